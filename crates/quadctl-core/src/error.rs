@@ -1,0 +1,114 @@
+//! Error types of the offline design step. The per-tick laws never fail: they flag instead
+//! (see [`crate::Flags`]).
+
+use core::fmt;
+
+/// Why the continuous algebraic Riccati equation (CARE)
+/// `A^T P + P A - P B R^-1 B^T P + Q = 0` has no stabilizing solution the solver can return.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RiccatiError {
+    /// An entry of `A`, `B`, `Q` or `R` is NaN or infinite.
+    NonFinite,
+    /// `Q` is not symmetric.
+    QNotSymmetric,
+    /// `Q` is not positive semidefinite.
+    QNotPositiveSemidefinite,
+    /// `R` is not symmetric positive definite.
+    RNotPositiveDefinite,
+    /// `(A, B)` is not stabilizable: some unstable mode cannot be moved by the input.
+    Unstabilizable,
+    /// `(A, Q)` is not detectable: some unstable mode is invisible in the cost.
+    Undetectable,
+    /// The iteration did not converge within its iteration budget (ill-conditioned problem,
+    /// or eigenvalues of the Hamiltonian on or too close to the imaginary axis).
+    NoConvergence,
+    /// The iteration converged, but the closed loop `A - B K` is not Hurwitz, or the solution
+    /// is not finite or not symmetric positive semidefinite.
+    NotStabilizing,
+}
+
+impl fmt::Display for RiccatiError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let s = match self {
+            Self::NonFinite => "an entry of A, B, Q or R is NaN or infinite",
+            Self::QNotSymmetric => "Q must be symmetric",
+            Self::QNotPositiveSemidefinite => "Q must be positive semidefinite",
+            Self::RNotPositiveDefinite => "R must be symmetric positive definite",
+            Self::Unstabilizable => "(A, B) is not stabilizable",
+            Self::Undetectable => "(A, Q) is not detectable",
+            Self::NoConvergence => "the Riccati iteration did not converge",
+            Self::NotStabilizing => "the Riccati solution does not stabilize A - B K",
+        };
+        f.write_str(s)
+    }
+}
+
+impl core::error::Error for RiccatiError {}
+
+/// Why a controller design was rejected.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DesignError {
+    /// A parameter is outside its valid range.
+    InvalidParameter {
+        /// The parameter's name as it is spelled in the API, e.g. `"vehicle.mass"`.
+        name: &'static str,
+        /// The value that was given (NaN is reported as NaN).
+        value: f64,
+        /// The valid range, in words, e.g. `"finite and > 0 [kg]"`.
+        valid: &'static str,
+    },
+    /// A weight matrix is not what the design needs.
+    InvalidWeight {
+        /// The weight's name, e.g. `"q_z"`.
+        name: &'static str,
+        /// What it must be, e.g. `"finite, symmetric and positive definite"`.
+        valid: &'static str,
+    },
+    /// A Riccati equation of the design has no stabilizing solution.
+    Riccati {
+        /// Which equation, e.g. `"P_z (20)"`.
+        equation: &'static str,
+        /// Why.
+        error: RiccatiError,
+    },
+}
+
+impl fmt::Display for DesignError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::InvalidParameter { name, value, valid } => {
+                write!(f, "{name} = {value}: must be {valid}")
+            }
+            Self::InvalidWeight { name, valid } => write!(f, "{name} must be {valid}"),
+            Self::Riccati { equation, error } => write!(f, "Riccati equation {equation}: {error}"),
+        }
+    }
+}
+
+impl core::error::Error for DesignError {}
+
+impl DesignError {
+    /// Checks that `value` is finite and strictly positive.
+    pub fn positive(name: &'static str, value: f64, valid: &'static str) -> Result<(), Self> {
+        if value.is_finite() && value > 0.0 {
+            Ok(())
+        } else {
+            Err(Self::InvalidParameter { name, value, valid })
+        }
+    }
+
+    /// Checks that `value` is finite and within `[lo, hi]`.
+    pub fn within(
+        name: &'static str,
+        value: f64,
+        lo: f64,
+        hi: f64,
+        valid: &'static str,
+    ) -> Result<(), Self> {
+        if value.is_finite() && value >= lo && value <= hi {
+            Ok(())
+        } else {
+            Err(Self::InvalidParameter { name, value, valid })
+        }
+    }
+}
