@@ -8,21 +8,50 @@
 //! equations once, returning immutable `Copy` [`Gains`]; a [`Controller`] then runs one cascade
 //! tick per call with [`Controller::step`], which cannot fail, never allocates and never returns
 //! NaN. Everything is generic over [`Real`] (`f32` and `f64`).
+//!
+//! | module | paper |
+//! |---|---|
+//! | [`riccati`] | the CAREs (20) and after (41), solved offline |
+//! | [`design`] | validated design, `P_z`, `P_p`, Table 1 defaults |
+//! | [`ioc`] | altitude (11)-(21), position (30)-(41), reference angles (43)-(44) |
+//! | [`pid`] | attitude PID, Section 4.1, Table 1 |
+//! | [`mixer`] | (52) both ways |
+//! | [`reference`] | setpoint, ascending circle (Figures 3-15) |
+//! | [`baseline_lqr`], [`baseline_pd`] | the comparison of Figures 11-15 |
+//! | [`controller`] | the cascade of Figure 2 |
 #![no_std]
 #![forbid(unsafe_code)]
 
+// pub mod baseline_lqr;
+// pub mod baseline_pd;
+// pub mod chi;
 pub mod command;
+// pub mod controller;
+// pub mod design;
 pub mod error;
+// pub mod guard;
+// pub(crate) mod hover;
+// pub mod ioc;
+pub mod limits;
 pub mod mixer;
 pub mod pid;
+// pub mod position;
 pub mod real;
 pub mod reference;
 pub mod riccati;
 pub mod state;
 pub mod vehicle;
 
+// pub use baseline_lqr::LqrPosition;
+// pub use baseline_pd::{PdGains, PdPosition};
+// pub use chi::ErrorState;
 pub use command::{Command, Diagnostics, Flags, PositionOutput, Wrench};
+// pub use controller::Controller;
+// pub use design::{Design, Gains};
 pub use error::{DesignError, RiccatiError};
+// pub use ioc::InverseOptimal;
+pub use limits::Limits;
+// pub use position::{LawKind, PositionController, PositionLaw};
 pub use real::Real;
 pub use state::{Reference, State};
 pub use vehicle::Vehicle;

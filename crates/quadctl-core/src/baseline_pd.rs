@@ -1,0 +1,92 @@
+//! Baseline 2 of the paper's comparison (Figures 11-15): PD position control on the hover
+//! linearisation.
+//!
+//! The paper's rule for its gains: "the range of the reference attitude angle and the magnitude
+//! of the altitude input were selected in comparison with the other two control methods". The
+//! defaults of [`PdGains::paper`] follow that rule (see there); the acceleration command
+//! `a = -(k_p e + k_d ev)` per axis becomes thrust and attitude with the small-angle map of
+//! [`crate::hover`], as for the LQR baseline.
+
+use crate::chi::ErrorState;
+use crate::command::PositionOutput;
+use crate::design::{Design, Gains};
+use crate::error::DesignError;
+use crate::hover::{feedforward, hover_output};
+use crate::limits::Limits;
+use crate::position::PositionLaw;
+use crate::real::Real;
+use crate::state::{Reference, State};
+use crate::vehicle::Vehicle;
+use nalgebra::Vector3;
+
+/// PD gains of the position baseline.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PdGains<T> {
+    /// Horizontal proportional gain [1/s^2], finite and > 0.
+    pub kp_xy: T,
+    /// Horizontal derivative gain [1/s], finite and > 0.
+    pub kd_xy: T,
+    /// Vertical proportional gain [1/s^2], finite and > 0.
+    pub kp_z: T,
+    /// Vertical derivative gain [1/s], finite and > 0.
+    pub kd_z: T,
+}
+
+impl<T: Real> PdGains<T> {
+    /// Defaults chosen by the paper's rule (comparable attitude range and thrust on the circle):
+    /// critically damped axes, horizontal natural frequency 4 rad/s (`k_p = 16, k_d = 8`) and
+    /// vertical 2.5 rad/s (`k_p = 6.25, k_d = 5`). For comparison the inverse optimal law at
+    /// hover is `k_p = 31.6, k_d = 32.6` horizontally and `5.77, 6.71` vertically (heavily damped).
+    pub fn paper() -> Self {
+        Self { kp_xy: T::c(16.0), kd_xy: T::c(8.0), kp_z: T::c(6.25), kd_z: T::c(5.0) }
+    }
+
+    /// Checks every gain's range.
+    pub fn validate(&self) -> Result<(), DesignError> {
+        DesignError::positive("pd.kp_xy", self.kp_xy.to_f64(), "finite and > 0 [1/s^2]")?;
+        DesignError::positive("pd.kd_xy", self.kd_xy.to_f64(), "finite and > 0 [1/s]")?;
+        DesignError::positive("pd.kp_z", self.kp_z.to_f64(), "finite and > 0 [1/s^2]")?;
+        DesignError::positive("pd.kd_z", self.kd_z.to_f64(), "finite and > 0 [1/s]")
+    }
+}
+
+/// PD position law on the hover linearisation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PdPosition<T> {
+    gains: Gains<T>,
+    pd: PdGains<T>,
+}
+
+impl<T: Real> PdPosition<T> {
+    /// `design` supplies the vehicle, limits and the `P` matrices used for comparable Lyapunov
+    /// diagnostics; `pd` the gains.
+    pub fn new(design: &Design<T>, pd: PdGains<T>) -> Result<Self, DesignError> {
+        pd.validate()?;
+        Ok(Self { gains: design.build()?, pd })
+    }
+
+    /// The PD gains.
+    pub fn pd_gains(&self) -> &PdGains<T> {
+        &self.pd
+    }
+}
+
+impl<T: Real> PositionLaw<T> for PdPosition<T> {
+    fn update(&self, state: &State<T>, reference: &Reference<T>) -> PositionOutput<T> {
+        let err = ErrorState::new(state, reference);
+        let (p, z) = (&err.chi_p, &err.chi_z);
+        let pd = &self.pd;
+        let accel = Vector3::new(
+            -(pd.kp_xy * p[0] + pd.kd_xy * p[2]),
+            -(pd.kp_xy * p[1] + pd.kd_xy * p[3]),
+            -(pd.kp_z * z[0] + pd.kd_z * z[1]),
+        ) + feedforward(&self.gains, reference);
+        hover_output(&self.gains, &err, state, accel)
+    }
+    fn vehicle(&self) -> &Vehicle<T> {
+        &self.gains.vehicle
+    }
+    fn limits(&self) -> &Limits<T> {
+        &self.gains.limits
+    }
+}

@@ -1,0 +1,159 @@
+//! The cascade of Figure 2: position law -> reference attitude -> attitude PID -> mixer (52),
+//! one call per tick.
+
+use crate::command::{Command, Diagnostics, Flags, PositionOutput, Wrench};
+use crate::design::Design;
+use crate::error::DesignError;
+use crate::guard::{screen, wrap_angle};
+use crate::ioc::clamp_tilt;
+use crate::mixer::Mixer;
+use crate::pid::{AttitudePid, AttitudePidConfig};
+use crate::position::{LawKind, PositionController, PositionLaw};
+use crate::real::Real;
+use crate::state::{Reference, State};
+use nalgebra::{Vector2, Vector3, Vector4};
+
+/// The full controller: a position law `L` (the inverse optimal law by default), the attitude PID
+/// of Section 4.1 and the mixer (52).
+///
+/// ```
+/// use quadctl_core::{Controller, Reference, State};
+/// use nalgebra::Vector3;
+/// let mut ctl = Controller::<f64>::paper().unwrap();
+/// let state = State::at_rest(Vector3::zeros());
+/// let target = Reference::setpoint(Vector3::new(1.0, 1.0, 1.0));
+/// let cmd = ctl.step(&state, &target, 1e-3);
+/// assert!(cmd.wrench.thrust > 9.806); // climbing
+/// assert!(cmd.diagnostics.flags.is_empty());
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub struct Controller<T, L = PositionController<T>> {
+    law: L,
+    pid: AttitudePid<T>,
+    mixer: Mixer<T>,
+    /// The previous tick saturated a rotor: hold the PID integrators (anti-windup).
+    saturated: bool,
+}
+
+impl<T: Real> Controller<T, PositionController<T>> {
+    /// The paper's cascade: inverse optimal law (Table 1, `Q = I`), Table 1 PID.
+    pub fn paper() -> Result<Self, DesignError> {
+        Self::with_law(LawKind::InverseOptimal, &Design::paper(), AttitudePidConfig::paper())
+    }
+
+    /// A cascade with the chosen position law designed from `design`.
+    pub fn with_law(
+        kind: LawKind,
+        design: &Design<T>,
+        attitude: AttitudePidConfig<T>,
+    ) -> Result<Self, DesignError> {
+        Self::new(PositionController::from_design(kind, design)?, attitude)
+    }
+}
+
+impl<T: Real, L: PositionLaw<T>> Controller<T, L> {
+    /// A cascade around any position law.
+    pub fn new(law: L, attitude: AttitudePidConfig<T>) -> Result<Self, DesignError> {
+        attitude.validate()?;
+        let mixer = Mixer::new(law.vehicle());
+        Ok(Self { law, pid: AttitudePid::new(attitude), mixer, saturated: false })
+    }
+
+    /// The position law.
+    pub fn law(&self) -> &L {
+        &self.law
+    }
+
+    /// The mixer.
+    pub fn mixer(&self) -> &Mixer<T> {
+        &self.mixer
+    }
+
+    /// Clears the PID integrators and memory.
+    pub fn reset(&mut self) {
+        self.pid.reset();
+        self.saturated = false;
+    }
+
+    /// One tick: cannot fail, never allocates, never returns NaN or Inf.
+    ///
+    /// Non-finite inputs, inputs beyond [`crate::Limits`] or `dt` outside `(0, max_dt]` give the
+    /// safe command: hover thrust `m g` (within the thrust limits), zero torque, the PID state
+    /// untouched, flagged [`Flags::SAFE_COMMAND`] plus the reason.
+    pub fn step(&mut self, state: &State<T>, reference: &Reference<T>, dt: T) -> Command<T> {
+        let limits = *self.law.limits();
+        let bad = screen(state, reference, dt, &limits);
+        if !bad.is_empty() {
+            return self.safe_command(bad | Flags::SAFE_COMMAND);
+        }
+        let out = self.law.update(state, reference);
+        let mut flags = out.flags;
+        let roll_ref = clamp_tilt(out.roll_ref, limits.max_tilt, &mut flags);
+        let pitch_ref = clamp_tilt(out.pitch_ref, limits.max_tilt, &mut flags);
+        let attitude_ref = Vector3::new(roll_ref, pitch_ref, reference.yaw);
+        let pid = self.pid.update(&attitude_ref, &state.attitude, &state.attitude_rate, dt, self.saturated);
+        if pid.integrator_clamped {
+            flags.insert(Flags::INTEGRATOR_CLAMPED);
+        }
+        let wrench = Wrench { thrust: out.thrust, torque: pid.torque };
+        self.finish(wrench, out, attitude_ref, pid.error, flags)
+    }
+
+    fn finish(
+        &mut self,
+        wrench: Wrench<T>,
+        position: PositionOutput<T>,
+        attitude_ref: Vector3<T>,
+        attitude_error: Vector3<T>,
+        mut flags: Flags,
+    ) -> Command<T> {
+        let mix = self.mixer.mix(&wrench);
+        self.saturated = mix.saturated;
+        if mix.saturated {
+            flags.insert(Flags::ROTOR_SATURATED);
+        }
+        Command {
+            wrench,
+            rotor_speed_sq: mix.rotor_speed_sq,
+            diagnostics: Diagnostics {
+                position,
+                attitude_ref,
+                attitude_error,
+                achieved: mix.achieved,
+                residual: mix.residual,
+                flags,
+            },
+        }
+    }
+
+    fn safe_command(&mut self, flags: Flags) -> Command<T> {
+        let limits = self.law.limits();
+        let vehicle = self.law.vehicle();
+        let thrust = vehicle.hover_thrust().max(limits.min_thrust).min(limits.max_thrust);
+        let position = PositionOutput {
+            thrust,
+            roll_ref: T::zero(),
+            pitch_ref: T::zero(),
+            chi_z: Vector2::zeros(),
+            chi_p: Vector4::zeros(),
+            lyapunov_z: T::zero(),
+            lyapunov_p: T::zero(),
+            v1: T::zero(),
+            u_p: Vector2::zeros(),
+            gamma_alt: T::zero(),
+            gamma_pos: T::zero(),
+            flags,
+        };
+        let wrench = Wrench { thrust, torque: Vector3::zeros() };
+        let saturated = self.saturated;
+        let cmd = self.finish(wrench, position, Vector3::zeros(), Vector3::zeros(), flags);
+        self.saturated = saturated;
+        cmd
+    }
+}
+
+/// The yaw error the cascade's PID sees, wrapped to `(-pi, pi]` (re-exported for tests and sims).
+#[inline]
+pub fn yaw_error<T: Real>(yaw_ref: T, yaw: T) -> T {
+    wrap_angle(yaw_ref - yaw)
+}

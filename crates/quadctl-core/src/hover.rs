@@ -1,0 +1,64 @@
+//! The hover linearisation shared by the LQR and PD baselines: a commanded acceleration is turned
+//! into thrust and reference angles with small-angle formulas, without the inverse optimal law's
+//! exact inversion (`1/(cos phi cos theta)`, `T2^-1`, `atan`).
+
+use crate::chi::ErrorState;
+use crate::command::{Flags, PositionOutput};
+use crate::design::Gains;
+use crate::ioc::{clamp_thrust, clamp_tilt};
+use crate::real::Real;
+use crate::state::{Reference, State};
+use nalgebra::{Vector2, Vector3};
+
+/// Linearised (5) about hover with yaw `psi`:
+///
+/// ```text
+/// [xddot; yddot] = g M(psi) [theta; phi],  M = [cos psi, sin psi; sin psi, -cos psi]
+/// zddot          = (u1 - m g) / m
+/// => theta_d = (cos psi a_x + sin psi a_y) / g,  phi_d = (sin psi a_x - cos psi a_y) / g,
+///    u1 = m (g + a_z)
+/// ```
+///
+/// `accel` is the commanded acceleration (already including any feed-forward). Fills the
+/// diagnostics a position law returns, with the Lyapunov values of the inverse optimal design
+/// `gains` so that the three laws' `V` are comparable; `v1` is reported as `u1 - m g` and `u_p` as
+/// `(tan theta_d, sec theta_d tan phi_d)` of (42).
+pub(crate) fn hover_output<T: Real>(
+    gains: &Gains<T>,
+    err: &ErrorState<T>,
+    state: &State<T>,
+    accel: Vector3<T>,
+) -> PositionOutput<T> {
+    let vehicle = &gains.vehicle;
+    let mut flags = Flags::NONE;
+    let (lyapunov_z, lyapunov_p) = err.lyapunov(gains);
+    let (sin_psi, cos_psi) = state.attitude.z.sin_cos();
+    let inv_g = T::one() / vehicle.gravity;
+    let max = gains.limits.max_tilt;
+    let pitch_ref = clamp_tilt((cos_psi * accel.x + sin_psi * accel.y) * inv_g, max, &mut flags);
+    let roll_ref = clamp_tilt((sin_psi * accel.x - cos_psi * accel.y) * inv_g, max, &mut flags);
+    let thrust = clamp_thrust(vehicle.mass * (vehicle.gravity + accel.z), &gains.limits, &mut flags);
+    // |angles| <= max_tilt < pi/2, so tan and sec are finite.
+    let u_p = Vector2::new(pitch_ref.tan(), roll_ref.tan() / pitch_ref.cos());
+    let c = vehicle.mass.recip();
+    PositionOutput {
+        thrust,
+        roll_ref,
+        pitch_ref,
+        chi_z: err.chi_z,
+        chi_p: err.chi_p,
+        lyapunov_z,
+        lyapunov_p,
+        v1: thrust - vehicle.hover_thrust(),
+        u_p,
+        gamma_alt: c * c * gains.gamma_z,
+        gamma_pos: gains.gamma_p * vehicle.gravity * vehicle.gravity,
+        flags,
+    }
+}
+
+/// The reference acceleration to feed forward, or zero when the design has it off.
+#[inline]
+pub(crate) fn feedforward<T: Real>(gains: &Gains<T>, reference: &Reference<T>) -> Vector3<T> {
+    if gains.acceleration_feedforward { reference.acceleration } else { Vector3::zeros() }
+}

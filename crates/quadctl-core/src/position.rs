@@ -1,0 +1,114 @@
+//! The interface every position (outer-loop) law implements, and a run-time choice among them.
+
+use crate::baseline_lqr::LqrPosition;
+use crate::baseline_pd::PdPosition;
+use crate::command::PositionOutput;
+use crate::design::Design;
+use crate::error::DesignError;
+use crate::ioc::InverseOptimal;
+use crate::limits::Limits;
+use crate::real::Real;
+use crate::state::{Reference, State};
+use crate::vehicle::Vehicle;
+
+/// An outer-loop law: from the measured state and the reference to thrust and reference
+/// roll/pitch. It cannot fail; guards raise flags in the output instead.
+pub trait PositionLaw<T: Real> {
+    /// One evaluation. Inputs are finite and within [`Limits`] (the cascade guarantees it).
+    fn update(&self, state: &State<T>, reference: &Reference<T>) -> PositionOutput<T>;
+    /// The vehicle the law was designed for.
+    fn vehicle(&self) -> &Vehicle<T>;
+    /// The limits the law enforces.
+    fn limits(&self) -> &Limits<T>;
+}
+
+/// Which position law, by name (`"ioc" | "lqr" | "pd"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum LawKind {
+    /// The paper's inverse optimal law ([`InverseOptimal`]).
+    InverseOptimal,
+    /// LQR on the hover linearisation ([`LqrPosition`]).
+    Lqr,
+    /// PD on the hover linearisation ([`PdPosition`]).
+    Pd,
+}
+
+impl LawKind {
+    /// The short name: `"ioc"`, `"lqr"` or `"pd"`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::InverseOptimal => "ioc",
+            Self::Lqr => "lqr",
+            Self::Pd => "pd",
+        }
+    }
+
+    /// Parses `"ioc"`, `"lqr"` or `"pd"`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "ioc" => Some(Self::InverseOptimal),
+            "lqr" => Some(Self::Lqr),
+            "pd" => Some(Self::Pd),
+            _ => None,
+        }
+    }
+
+    /// Every law, in the paper's order of comparison (Figures 11-15).
+    pub const ALL: [Self; 3] = [Self::InverseOptimal, Self::Lqr, Self::Pd];
+}
+
+/// Any of the three laws behind one type, so a caller swaps them with one line.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PositionController<T> {
+    /// The paper's inverse optimal law.
+    InverseOptimal(InverseOptimal<T>),
+    /// LQR on the hover linearisation.
+    Lqr(LqrPosition<T>),
+    /// PD on the hover linearisation.
+    Pd(PdPosition<T>),
+}
+
+impl<T: Real> PositionController<T> {
+    /// Designs the chosen law from `design` (the PD law uses its documented default gains).
+    pub fn from_design(kind: LawKind, design: &Design<T>) -> Result<Self, DesignError> {
+        Ok(match kind {
+            LawKind::InverseOptimal => Self::InverseOptimal(InverseOptimal::new(design.build()?)),
+            LawKind::Lqr => Self::Lqr(LqrPosition::new(design)?),
+            LawKind::Pd => Self::Pd(PdPosition::new(design, crate::baseline_pd::PdGains::paper())?),
+        })
+    }
+
+    /// Which law this is.
+    pub fn kind(&self) -> LawKind {
+        match self {
+            Self::InverseOptimal(_) => LawKind::InverseOptimal,
+            Self::Lqr(_) => LawKind::Lqr,
+            Self::Pd(_) => LawKind::Pd,
+        }
+    }
+}
+
+impl<T: Real> PositionLaw<T> for PositionController<T> {
+    #[inline]
+    fn update(&self, state: &State<T>, reference: &Reference<T>) -> PositionOutput<T> {
+        match self {
+            Self::InverseOptimal(l) => l.update(state, reference),
+            Self::Lqr(l) => l.update(state, reference),
+            Self::Pd(l) => l.update(state, reference),
+        }
+    }
+    fn vehicle(&self) -> &Vehicle<T> {
+        match self {
+            Self::InverseOptimal(l) => l.vehicle(),
+            Self::Lqr(l) => l.vehicle(),
+            Self::Pd(l) => l.vehicle(),
+        }
+    }
+    fn limits(&self) -> &Limits<T> {
+        match self {
+            Self::InverseOptimal(l) => l.limits(),
+            Self::Lqr(l) => l.limits(),
+            Self::Pd(l) => l.limits(),
+        }
+    }
+}
