@@ -157,3 +157,104 @@ impl<T: Real, L: PositionLaw<T>> Controller<T, L> {
 pub fn yaw_error<T: Real>(yaw_ref: T, yaw: T) -> T {
     wrap_angle(yaw_ref - yaw)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::baseline_lqr::LqrPosition;
+    use crate::ioc::InverseOptimal;
+
+    const TOL: f64 = 1e-12;
+
+    #[test]
+    fn hover_at_the_setpoint_gives_m_g_and_zero_torque() {
+        for kind in LawKind::ALL {
+            let mut ctl = Controller::<f64>::with_law(kind, &Design::paper(), AttitudePidConfig::paper()).unwrap();
+            let p = nalgebra::Vector3::new(1.0, 1.0, 1.0);
+            for _ in 0..10 {
+                let cmd = ctl.step(&State::at_rest(p), &Reference::setpoint(p), 1e-3);
+                assert!((cmd.wrench.thrust - 9.806).abs() < TOL, "{kind:?}");
+                assert!(cmd.wrench.torque.amax() < TOL, "{kind:?}");
+                let w = cmd.rotor_speed_sq;
+                assert!((w.max() - w.min()).abs() < 1e-9 * w.max());
+                assert!((4.0 * 3.13e-5 * w[0] - 9.806).abs() < 1e-9);
+                assert!(cmd.diagnostics.flags.is_empty());
+                assert!(cmd.diagnostics.residual.thrust.abs() < TOL);
+            }
+        }
+    }
+
+    #[test]
+    fn bad_inputs_give_the_flagged_safe_command() {
+        let mut ctl = Controller::<f32>::paper().unwrap();
+        let ok = State::at_rest(nalgebra::Vector3::zeros());
+        let target = Reference::setpoint(nalgebra::Vector3::new(1.0, 1.0, 1.0));
+        let mut nan = ok;
+        nan.velocity.y = f32::NAN;
+        let mut huge = ok;
+        huge.position.x = 1e30;
+        let cases: [(State<f32>, f32, Flags); 4] = [
+            (nan, 1e-3, Flags::NON_FINITE_INPUT),
+            (huge, 1e-3, Flags::INPUT_OUT_OF_BOUNDS),
+            (ok, 0.0, Flags::BAD_DT),
+            (ok, f32::NAN, Flags::BAD_DT),
+        ];
+        for (state, dt, why) in cases {
+            let cmd = ctl.step(&state, &target, dt);
+            let f = cmd.diagnostics.flags;
+            assert!(f.contains(Flags::SAFE_COMMAND | why), "{f:?}");
+            assert_eq!(cmd.wrench.torque, nalgebra::Vector3::zeros());
+            assert!((cmd.wrench.thrust - 9.806).abs() < 1e-5);
+        }
+        let mut bad_ref = target;
+        bad_ref.yaw = f32::INFINITY;
+        let cmd = ctl.step(&ok, &bad_ref, 1e-3);
+        assert!(cmd.diagnostics.flags.contains(Flags::NON_FINITE_INPUT));
+    }
+
+    #[test]
+    fn laws_swap_with_one_line() {
+        let p = nalgebra::Vector3::new(0.5, 0.0, 0.0);
+        let state = State::at_rest(nalgebra::Vector3::zeros());
+        let mut ioc = Controller::new(InverseOptimal::<f64>::paper().unwrap(), AttitudePidConfig::paper()).unwrap();
+        let mut lqr = Controller::new(LqrPosition::<f64>::paper().unwrap(), AttitudePidConfig::paper()).unwrap();
+        let a = ioc.step(&state, &Reference::setpoint(p), 1e-3);
+        let b = lqr.step(&state, &Reference::setpoint(p), 1e-3);
+        // Both pitch forward (negative x error), by different amounts (exact vs small-angle inversion).
+        assert!(a.diagnostics.attitude_ref.y > 0.0 && b.diagnostics.attitude_ref.y > 0.0);
+        assert!((a.diagnostics.attitude_ref.y - b.diagnostics.attitude_ref.y).abs() > 1e-3);
+    }
+
+    /// At hover the LQR on the hover linearisation and the inverse optimal law have the same
+    /// weights, so the same gain: K = [k_p; k_z] rearranged.
+    #[test]
+    fn lqr_gain_equals_the_inverse_optimal_gain_at_hover() {
+        let lqr = LqrPosition::<f64>::paper().unwrap();
+        let ioc = InverseOptimal::<f64>::paper().unwrap();
+        let (kp, kz) = (ioc.gains().k_p, ioc.gains().k_z);
+        let k = lqr.gain();
+        // rows x, y of K over [e_x, e_y, e_z, ev_x, ev_y, ev_z]
+        let cols = [0usize, 1, 3, 4];
+        for row in 0..2 {
+            for (j, &c) in cols.iter().enumerate() {
+                assert!((k[(row, c)] - kp[(row, j)]).abs() < 1e-9 * kp.amax(), "K={k}");
+            }
+        }
+        assert!((k[(2, 2)] - kz[0]).abs() < 1e-9 * kz.amax());
+        assert!((k[(2, 5)] - kz[1]).abs() < 1e-9 * kz.amax());
+    }
+
+    #[test]
+    fn tilt_limit_holds() {
+        let mut design = Design::<f64>::paper();
+        design.limits.max_tilt = 0.2;
+        let mut ctl = Controller::with_law(LawKind::InverseOptimal, &design, AttitudePidConfig::paper()).unwrap();
+        let cmd = ctl.step(
+            &State::at_rest(nalgebra::Vector3::zeros()),
+            &Reference::setpoint(nalgebra::Vector3::new(10.0, -10.0, 0.0)),
+            1e-3,
+        );
+        assert!(cmd.diagnostics.flags.contains(Flags::TILT_LIMIT));
+        assert!(cmd.diagnostics.attitude_ref.x.abs() <= 0.2 && cmd.diagnostics.attitude_ref.y.abs() <= 0.2);
+    }
+}

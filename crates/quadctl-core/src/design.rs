@@ -178,3 +178,93 @@ impl<T: Real> Gains<T> {
         q.min() / p.max()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::riccati::double_integrator_care;
+
+    /// Agreement with the closed form, relative (the solver's own accuracy target is 1e-12).
+    const CLOSED_FORM_TOL: f64 = 1e-12;
+
+    #[test]
+    fn paper_gains_match_the_double_integrator_closed_form() {
+        let g = Gains::<f64>::paper().unwrap();
+        let pz = double_integrator_care(1.0, 1.0, 0.03);
+        assert!((g.p_z - pz).norm() <= CLOSED_FORM_TOL * pz.norm());
+        // Q_p = I decouples x and y: P_p is the 2x2 closed form on [e_x, ev_x] and [e_y, ev_y].
+        let pp = double_integrator_care(1.0, 1.0, 0.001);
+        for axis in 0..2 {
+            let idx = [axis, axis + 2];
+            for (i, &a) in idx.iter().enumerate() {
+                for (j, &b) in idx.iter().enumerate() {
+                    assert!((g.p_p[(a, b)] - pp[(i, j)]).abs() <= CLOSED_FORM_TOL * pp.norm());
+                }
+            }
+        }
+        assert!(g.p_p[(0, 1)].abs() < 1e-15 && g.p_p[(0, 3)].abs() < 1e-15);
+        // Hand values: P12 = sqrt(gamma), P22 = sqrt(gamma (1 + 2 sqrt(gamma))), P11 = P12 P22 / gamma.
+        let s = 0.03f64.sqrt();
+        let p22 = (0.03 * (1.0 + 2.0 * s)).sqrt();
+        assert!((g.p_z[(0, 1)] - s).abs() < 1e-14);
+        assert!((g.p_z[(1, 1)] - p22).abs() < 1e-14);
+        assert!((g.k_z[0] - s / 0.03).abs() < 1e-12 && (g.k_z[1] - p22 / 0.03).abs() < 1e-12);
+    }
+
+    #[test]
+    fn f32_design_agrees_with_f64() {
+        let g32 = Gains::<f32>::paper().unwrap();
+        let g64 = Gains::<f64>::paper().unwrap();
+        for (a, b) in g32.p_p.iter().zip(g64.p_p.iter()) {
+            assert!(((*a as f64) - b).abs() <= 1e-5 * g64.p_p.amax());
+        }
+    }
+
+    #[test]
+    fn decay_rates_are_positive_and_consistent() {
+        let g = Gains::<f64>::paper().unwrap();
+        let pz_max = g.p_z.symmetric_eigenvalues().max();
+        assert!((g.alpha_z() - 1.0 / pz_max).abs() < 1e-12);
+        assert!(g.alpha_z() > 0.0 && g.alpha_p() > 0.0);
+    }
+
+    #[test]
+    fn invalid_parameters_name_the_field() {
+        let mut d = Design::<f64>::paper();
+        d.vehicle.mass = -1.0;
+        match d.build() {
+            Err(DesignError::InvalidParameter { name, value, .. }) => {
+                assert_eq!(name, "vehicle.mass");
+                assert_eq!(value, -1.0);
+            }
+            other => panic!("expected InvalidParameter, got {other:?}"),
+        }
+        let mut d = Design::<f64>::paper();
+        d.gamma_z = 0.0;
+        assert!(matches!(d.build(), Err(DesignError::InvalidParameter { name: "gamma_z", .. })));
+        let mut d = Design::<f64>::paper();
+        d.gamma_p = f64::NAN;
+        assert!(matches!(d.build(), Err(DesignError::InvalidParameter { name: "gamma_p", .. })));
+        let mut d = Design::<f64>::paper();
+        d.q_z[(0, 0)] = f64::INFINITY;
+        assert!(matches!(d.build(), Err(DesignError::InvalidWeight { name: "q_z", .. })));
+        let mut d = Design::<f64>::paper();
+        d.q_p[(1, 1)] = -1.0;
+        assert!(matches!(d.build(), Err(DesignError::InvalidWeight { name: "q_p", .. })));
+        let mut d = Design::<f64>::paper();
+        d.q_p[(0, 1)] = 0.5; // not symmetric
+        assert!(matches!(d.build(), Err(DesignError::InvalidWeight { name: "q_p", .. })));
+        let mut d = Design::<f64>::paper();
+        d.limits.max_tilt = 2.0;
+        assert!(matches!(d.build(), Err(DesignError::InvalidParameter { name: "limits.max_tilt", .. })));
+    }
+
+    #[test]
+    fn error_messages_give_the_valid_range() {
+        let mut d = Design::<f64>::paper();
+        d.vehicle.mass = 0.0;
+        let mut buf = [0u8; 128];
+        let msg = crate::test_util::fmt(&mut buf, &d.build().unwrap_err());
+        assert_eq!(msg, "vehicle.mass = 0: must be finite and > 0 [kg]");
+    }
+}

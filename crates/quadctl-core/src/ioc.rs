@@ -196,3 +196,153 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
         &self.gains.limits
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::design::Design;
+    use nalgebra::Vector3;
+
+    /// Round-off allowance for a handful of f64 operations.
+    const TOL_F64: f64 = 1e-12;
+
+    #[test]
+    fn t2_times_its_inverse_is_identity() {
+        for &psi in &[0.0, 0.3, -1.2, 2.9, core::f64::consts::PI] {
+            for &u1t in &[0.98, 9.806, 25.0] {
+                let (s, c) = f64::sin_cos(psi);
+                for a in [Vector2::new(1.0, 0.0), Vector2::new(0.0, 1.0), Vector2::new(-3.0, 7.5)] {
+                    let back = t2_apply(u1t, s, c, &t2_inverse_apply(u1t, s, c, &a));
+                    assert!((back - a).amax() < TOL_F64 * 10.0, "psi={psi} u1~={u1t}: {back} != {a}");
+                    let fwd = t2_inverse_apply(u1t, s, c, &t2_apply(u1t, s, c, &a));
+                    assert!((fwd - a).amax() < TOL_F64 * 10.0);
+                }
+            }
+        }
+    }
+
+    /// Lemma 1: T2 Gamma_p^-1 T2^T = gamma_p^-1 I.
+    #[test]
+    fn lemma_1_holds() {
+        let gamma_p = 0.001;
+        for &psi in &[0.0, 0.7, -2.0] {
+            for &u1t in &[1.0, 9.806, 30.0] {
+                let (s, c) = f64::sin_cos(psi);
+                let t2 = nalgebra::Matrix2::new(c, s, s, -c) * u1t;
+                let lhs = t2 * (t2.transpose() / (gamma_p * u1t * u1t));
+                let rhs = nalgebra::Matrix2::identity() / gamma_p;
+                assert!((lhs - rhs).amax() < TOL_F64 * rhs.amax());
+            }
+        }
+    }
+
+    /// Under Assumption 3 (attitude = reference), the angles (43)-(44) put into u_x, u_y of (33)
+    /// give back the commanded horizontal acceleration: (u1/m) [u_x, u_y] = a.
+    #[test]
+    fn reference_angles_round_trip_through_33() {
+        let m = 1.3;
+        for &psi in &[0.0, 0.4, -1.0, 3.0] {
+            for a in [Vector2::new(2.0, -1.0), Vector2::new(-15.0, 8.0), Vector2::new(0.0, 0.0)] {
+                let u1_tilde = 11.0; // vertical specific force, (30)
+                let (s, c) = f64::sin_cos(psi);
+                let u_p = t2_inverse_apply(u1_tilde, s, c, &a);
+                let (phi, theta) = reference_angles(&u_p);
+                let u1 = u1_tilde * m / (phi.cos() * theta.cos());
+                let ux = phi.cos() * theta.sin() * psi.cos() + phi.sin() * psi.sin();
+                let uy = phi.cos() * theta.sin() * psi.sin() - phi.sin() * psi.cos();
+                let got = Vector2::new(ux, uy) * (u1 / m);
+                assert!((got - a).amax() < 1e-10, "psi={psi}: {got} != {a}");
+                // and the vertical specific force is the one the law assumed
+                assert!((phi.cos() * theta.cos() * u1 / m - u1_tilde).abs() < 1e-10);
+            }
+        }
+    }
+
+    #[test]
+    fn hover_at_setpoint_is_m_g() {
+        let law = InverseOptimal::<f64>::paper().unwrap();
+        let target = Vector3::new(1.0, -2.0, 3.0);
+        let out = law.update(&State::at_rest(target), &Reference::setpoint(target));
+        assert!((out.thrust - 9.806).abs() < TOL_F64);
+        assert_eq!((out.roll_ref, out.pitch_ref), (0.0, 0.0));
+        assert_eq!((out.lyapunov_z, out.lyapunov_p), (0.0, 0.0));
+        assert!(out.flags.is_empty());
+    }
+
+    /// (21): u1 = v1 + g m / (cos phi cos theta), and v1 = -gamma_alt^-1 B_z^T P_z chi_z (17)-(19)
+    /// written out with the matrices, not the precomputed gain.
+    #[test]
+    fn altitude_law_matches_equations_17_to_21() {
+        let law = InverseOptimal::<f64>::paper().unwrap();
+        let g = law.gains();
+        let mut state = State::at_rest(Vector3::new(0.0, 0.0, 0.2));
+        state.velocity.z = -0.1;
+        state.attitude = Vector3::new(0.1, -0.2, 0.3);
+        let out = law.update(&state, &Reference::setpoint(Vector3::new(0.0, 0.0, 1.0)));
+        let (phi, theta) = (0.1f64, -0.2f64);
+        let t1 = phi.cos() * theta.cos() / 1.0;
+        let gamma_alt = t1 * t1 * 0.03;
+        let chi = Vector2::new(-0.8, -0.1);
+        let b_z = Vector2::new(0.0, t1);
+        let v1 = -(b_z.transpose() * g.p_z * chi)[0] / gamma_alt;
+        assert!((out.v1 - v1).abs() < TOL_F64 * 100.0);
+        assert!((out.thrust - (v1 + 9.806 / (phi.cos() * theta.cos()))).abs() < TOL_F64 * 100.0);
+        assert!((out.gamma_alt - gamma_alt).abs() < TOL_F64);
+    }
+
+    /// (39)-(41) with the matrices: u_p = -Gamma_p^-1 B_p^T P_p chi_p, B_p = [0; T2].
+    #[test]
+    fn position_law_matches_equations_39_to_41() {
+        let law = InverseOptimal::<f64>::paper().unwrap();
+        let g = law.gains();
+        let mut state = State::at_rest(Vector3::new(0.3, -0.4, 1.0));
+        state.velocity = Vector3::new(0.1, 0.2, 0.0);
+        state.attitude = Vector3::new(0.05, 0.1, 0.7);
+        let out = law.update(&state, &Reference::setpoint(Vector3::new(0.0, 0.0, 1.0)));
+        let psi = 0.7f64;
+        let u1_tilde = (0.05f64).cos() * (0.1f64).cos() * out.thrust;
+        let t2 = nalgebra::Matrix2::new(psi.cos(), psi.sin(), psi.sin(), -psi.cos()) * u1_tilde;
+        let mut b_p = nalgebra::SMatrix::<f64, 4, 2>::zeros();
+        b_p.fixed_view_mut::<2, 2>(2, 0).copy_from(&t2);
+        let gamma = 0.001 * u1_tilde * u1_tilde;
+        let chi = nalgebra::Vector4::new(0.3, -0.4, 0.1, 0.2);
+        let u_p = -(b_p.transpose() * g.p_p * chi) / gamma;
+        assert!((out.u_p - u_p).amax() < 1e-9 * u_p.amax(), "{} vs {}", out.u_p, u_p);
+    }
+
+    #[test]
+    fn guards_keep_t1_and_t2_invertible() {
+        let law = InverseOptimal::<f32>::paper().unwrap();
+        let mut state = State::at_rest(Vector3::zeros());
+        state.attitude = Vector3::new(1.56, 0.0, 0.0); // 89.4 deg of roll
+        let out = law.update(&state, &Reference::setpoint(Vector3::new(0.0, 0.0, 1.0)));
+        assert!(out.flags.contains(Flags::TILT_GUARD));
+        assert!(out.thrust.is_finite() && out.u_p.iter().all(|x| x.is_finite()));
+        // Far above the target with zero thrust demand: u1~ floors.
+        let high = State::at_rest(Vector3::new(0.0, 0.0, 500.0));
+        let out = law.update(&high, &Reference::setpoint(Vector3::new(1.0, 0.0, 0.0)));
+        assert!(out.flags.contains(Flags::THRUST_GUARD | Flags::THRUST_LIMIT));
+        assert_eq!(out.thrust, 0.0);
+        assert!(out.roll_ref.is_finite() && out.pitch_ref.is_finite());
+        // Upside down: thrust cut.
+        state.attitude = Vector3::new(3.0, 0.0, 0.0);
+        let out = law.update(&state, &Reference::setpoint(Vector3::new(0.0, 0.0, 1.0)));
+        assert_eq!(out.thrust, 0.0);
+    }
+
+    #[test]
+    fn feedforward_is_off_by_default_and_adds_the_reference_acceleration() {
+        let mut reference = Reference::setpoint(Vector3::zeros());
+        reference.acceleration = Vector3::new(1.0, -2.0, 0.5);
+        let state = State::at_rest(Vector3::zeros());
+        let off = InverseOptimal::<f64>::paper().unwrap().update(&state, &reference);
+        assert!((off.thrust - 9.806).abs() < TOL_F64);
+        let mut design = Design::paper();
+        design.acceleration_feedforward = true;
+        let on = InverseOptimal::new(design.build().unwrap()).update(&state, &reference);
+        assert!((on.thrust - 1.0 * (9.806 + 0.5)).abs() < TOL_F64 * 10.0);
+        let u1_tilde = on.thrust; // level: T1 = 1/m = 1
+        let a = t2_apply(u1_tilde, 0.0, 1.0, &on.u_p);
+        assert!((a - Vector2::new(1.0, -2.0)).amax() < 1e-10);
+    }
+}

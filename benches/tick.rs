@@ -1,0 +1,40 @@
+//! The per-tick cost: the whole cascade (law + PID + mixer) and the inverse optimal law alone,
+//! in f32 and f64. `cargo bench --bench tick`.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::Vector3;
+use quadctl_core::{Controller, InverseOptimal, PositionLaw, Real, Reference, State};
+use std::hint::black_box;
+
+fn inputs<T: Real>() -> (State<T>, Reference<T>) {
+    let mut state = State::at_rest(Vector3::new(T::c(0.2), T::c(-0.1), T::c(0.4)));
+    state.velocity = Vector3::new(T::c(0.3), T::c(0.1), T::c(-0.05));
+    state.attitude = Vector3::new(T::c(0.05), T::c(-0.08), T::c(0.02));
+    state.attitude_rate = Vector3::new(T::c(0.1), T::c(0.0), T::c(-0.02));
+    (state, Reference::setpoint(Vector3::new(T::one(), T::one(), T::one())))
+}
+
+fn bench_cascade<T: Real>(c: &mut Criterion, name: &str) {
+    let mut ctl = Controller::<T>::paper().expect("paper design");
+    let (state, reference) = inputs::<T>();
+    let dt = T::c(1e-3);
+    c.bench_function(name, |b| {
+        b.iter(|| ctl.step(black_box(&state), black_box(&reference), black_box(dt)))
+    });
+}
+
+fn bench_law<T: Real>(c: &mut Criterion, name: &str) {
+    let law = InverseOptimal::<T>::paper().expect("paper design");
+    let (state, reference) = inputs::<T>();
+    c.bench_function(name, |b| b.iter(|| law.update(black_box(&state), black_box(&reference))));
+}
+
+fn benches(c: &mut Criterion) {
+    bench_cascade::<f64>(c, "cascade tick f64");
+    bench_cascade::<f32>(c, "cascade tick f32");
+    bench_law::<f64>(c, "ioc law f64");
+    bench_law::<f32>(c, "ioc law f32");
+}
+
+criterion_group!(tick, benches);
+criterion_main!(tick);

@@ -1,0 +1,132 @@
+//! Properties of the tick over arbitrary inputs, NaN, Inf and huge values included: no panic,
+//! finite outputs, limits held. 10,000 cases per property (run the suite in release).
+
+use nalgebra::{Vector3, Vector4};
+use proptest::prelude::*;
+use quadctl_core::{Command, Controller, Design, Flags, LawKind, Real, Reference, State, pid::AttitudePidConfig};
+
+/// Any f64 at all, weighted towards the troublesome ones.
+fn any_value() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        4 => -10.0..10.0f64,
+        2 => -1e4..1e4f64,
+        1 => proptest::num::f64::ANY,
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+        1 => Just(f64::NEG_INFINITY),
+        1 => Just(1e300),
+        1 => Just(-3.4e38),
+    ]
+}
+
+fn vec3() -> impl Strategy<Value = Vector3<f64>> {
+    (any_value(), any_value(), any_value()).prop_map(|(a, b, c)| Vector3::new(a, b, c))
+}
+
+fn state() -> impl Strategy<Value = State<f64>> {
+    (vec3(), vec3(), vec3(), vec3()).prop_map(|(position, velocity, attitude, attitude_rate)| State {
+        position,
+        velocity,
+        attitude,
+        attitude_rate,
+    })
+}
+
+fn reference() -> impl Strategy<Value = Reference<f64>> {
+    (vec3(), vec3(), vec3(), any_value()).prop_map(|(position, velocity, acceleration, yaw)| Reference {
+        position,
+        velocity,
+        acceleration,
+        yaw,
+    })
+}
+
+fn dt() -> impl Strategy<Value = f64> {
+    prop_oneof![4 => 1e-5..0.05f64, 1 => any_value()]
+}
+
+fn cast<T: Real>(v: &Vector3<f64>) -> Vector3<T> {
+    v.map(|x| T::c(x))
+}
+
+fn check<T: Real>(cmd: &Command<T>, design: &Design<f64>) -> Result<(), TestCaseError> {
+    let d = &cmd.diagnostics;
+    let p = &d.position;
+    let finite = cmd.wrench.thrust.is_finite()
+        && cmd.wrench.torque.iter().all(|x| x.is_finite())
+        && cmd.rotor_speed_sq.iter().all(|x| x.is_finite())
+        && d.attitude_ref.iter().all(|x| x.is_finite())
+        && d.attitude_error.iter().all(|x| x.is_finite())
+        && d.achieved.thrust.is_finite()
+        && d.achieved.torque.iter().all(|x| x.is_finite())
+        && d.residual.thrust.is_finite()
+        && d.residual.torque.iter().all(|x| x.is_finite())
+        && [p.thrust, p.roll_ref, p.pitch_ref, p.lyapunov_z, p.lyapunov_p, p.v1, p.gamma_alt, p.gamma_pos]
+            .iter()
+            .all(|x| x.is_finite())
+        && p.chi_z.iter().chain(p.chi_p.iter()).chain(p.u_p.iter()).all(|x| x.is_finite());
+    prop_assert!(finite, "non-finite output: {:?}", cmd);
+    let l = &design.limits;
+    let u1 = cmd.wrench.thrust.to_f64();
+    prop_assert!(u1 >= l.min_thrust && u1 <= l.max_thrust, "thrust {u1}");
+    let tilt = d.attitude_ref.x.abs().max(d.attitude_ref.y.abs()).to_f64();
+    prop_assert!(tilt <= l.max_tilt * (1.0 + 1e-6), "tilt {tilt}");
+    let wmax = (design.vehicle.max_rotor_speed * design.vehicle.max_rotor_speed) * (1.0 + 1e-6);
+    prop_assert!(cmd.rotor_speed_sq.iter().all(|w| w.to_f64() >= 0.0 && w.to_f64() <= wmax));
+    Ok(())
+}
+
+fn run<T: Real>(kind: LawKind, s: &State<f64>, r: &Reference<f64>, dt: f64, ticks: usize) -> Result<(), TestCaseError> {
+    let design = Design::<f64>::paper();
+    let mut ctl = Controller::<T>::with_law(kind, &Design::paper(), AttitudePidConfig::paper()).unwrap();
+    let state = State { position: cast(&s.position), velocity: cast(&s.velocity), attitude: cast(&s.attitude), attitude_rate: cast(&s.attitude_rate) };
+    let reference = Reference { position: cast(&r.position), velocity: cast(&r.velocity), acceleration: cast(&r.acceleration), yaw: T::c(r.yaw) };
+    for _ in 0..ticks {
+        let cmd = ctl.step(&state, &reference, T::c(dt));
+        check(&cmd, &design)?;
+        let screened = quadctl_core::guard::screen(&state, &reference, T::c(dt), &quadctl_core::Limits::paper());
+        prop_assert_eq!(!screened.is_empty(), cmd.diagnostics.flags.contains(Flags::SAFE_COMMAND));
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 10_000, ..ProptestConfig::default() })]
+
+    #[test]
+    fn ioc_tick_is_total_f64(s in state(), r in reference(), dt in dt()) {
+        run::<f64>(LawKind::InverseOptimal, &s, &r, dt, 3)?;
+    }
+
+    #[test]
+    fn ioc_tick_is_total_f32(s in state(), r in reference(), dt in dt()) {
+        run::<f32>(LawKind::InverseOptimal, &s, &r, dt, 3)?;
+    }
+
+    #[test]
+    fn baselines_are_total(s in state(), r in reference(), dt in dt(), lqr in any::<bool>()) {
+        let kind = if lqr { LawKind::Lqr } else { LawKind::Pd };
+        run::<f32>(kind, &s, &r, dt, 2)?;
+        run::<f64>(kind, &s, &r, dt, 2)?;
+    }
+}
+
+/// A guarded tick falls back without touching the PID state: the next good tick is the same
+/// as if the bad one never happened.
+#[test]
+fn safe_command_leaves_the_pid_state_alone() {
+    let design = Design::<f64>::paper();
+    let mut a = Controller::<f64>::with_law(LawKind::InverseOptimal, &design, AttitudePidConfig::paper()).unwrap();
+    let mut b = a;
+    let s = State::at_rest(Vector3::new(0.1, 0.2, 0.3));
+    let r = Reference::setpoint(Vector3::new(1.0, 1.0, 1.0));
+    a.step(&s, &r, 1e-3);
+    b.step(&s, &r, 1e-3);
+    let mut bad = s;
+    bad.attitude.x = f64::NAN;
+    assert!(b.step(&bad, &r, 1e-3).diagnostics.flags.contains(Flags::SAFE_COMMAND));
+    let ca = a.step(&s, &r, 1e-3);
+    let cb = b.step(&s, &r, 1e-3);
+    assert_eq!(ca.wrench, cb.wrench);
+    let _ = Vector4::<f64>::zeros();
+}
