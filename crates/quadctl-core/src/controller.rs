@@ -4,10 +4,10 @@
 use crate::command::{Command, Diagnostics, Flags, PositionOutput, Wrench};
 use crate::design::Design;
 use crate::error::DesignError;
-use crate::guard::{screen, wrap_angle};
+use crate::guard::screen;
 use crate::ioc::clamp_tilt;
 use crate::mixer::Mixer;
-use crate::pid::{AttitudePid, AttitudePidConfig};
+use crate::pid::{AttitudePid, AttitudePidConfig, wrap_angle};
 use crate::position::{LawKind, PositionController, PositionLaw};
 use crate::real::Real;
 use crate::state::{Reference, State};

@@ -35,15 +35,3 @@ pub fn screen<T: Real>(state: &State<T>, reference: &Reference<T>, dt: T, limits
     }
     flags
 }
-
-/// Wraps an angle to `(-pi, pi]`. Finite input gives finite output.
-#[inline]
-pub fn wrap_angle<T: Real>(a: T) -> T {
-    let two_pi = T::two_pi();
-    let mut w = a - two_pi * ((a + T::pi()) / two_pi).floor();
-    // (a + pi) / 2pi rounding can land exactly on the lower edge.
-    if w <= -T::pi() {
-        w += two_pi;
-    }
-    w
-}

@@ -22,36 +22,39 @@
 #![no_std]
 #![forbid(unsafe_code)]
 
-// pub mod baseline_lqr;
-// pub mod baseline_pd;
-// pub mod chi;
+pub mod baseline_lqr;
+pub mod baseline_pd;
+pub mod chi;
 pub mod command;
-// pub mod controller;
-// pub mod design;
+pub mod controller;
+pub mod design;
 pub mod error;
-// pub mod guard;
-// pub(crate) mod hover;
-// pub mod ioc;
+pub mod guard;
+pub(crate) mod hover;
+pub mod ioc;
 pub mod limits;
 pub mod mixer;
 pub mod pid;
-// pub mod position;
+pub mod position;
 pub mod real;
 pub mod reference;
 pub mod riccati;
 pub mod state;
 pub mod vehicle;
 
-// pub use baseline_lqr::LqrPosition;
-// pub use baseline_pd::{PdGains, PdPosition};
-// pub use chi::ErrorState;
+pub use baseline_lqr::LqrPosition;
+pub use baseline_pd::{PdGains, PdPosition};
+pub use chi::ErrorState;
 pub use command::{Command, Diagnostics, Flags, PositionOutput, Wrench};
-// pub use controller::Controller;
-// pub use design::{Design, Gains};
+pub use controller::Controller;
+pub use design::{Design, Gains};
 pub use error::{DesignError, RiccatiError};
-// pub use ioc::InverseOptimal;
+pub use ioc::InverseOptimal;
 pub use limits::Limits;
-// pub use position::{LawKind, PositionController, PositionLaw};
+pub use position::{LawKind, PositionController, PositionLaw};
 pub use real::Real;
 pub use state::{Reference, State};
 pub use vehicle::Vehicle;
+
+#[cfg(test)]
+mod test_util;
