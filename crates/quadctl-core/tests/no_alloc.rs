@@ -29,3 +29,12 @@ fn one_hundred_thousand_ticks_allocate_nothing() {
         assert_eq!(info.count_total, 0, "{kind:?}: {} allocations", info.count_total);
     }
 }
+
+/// The counter itself works: one boxed value is one allocation.
+#[test]
+fn the_counter_sees_an_allocation() {
+    let info = allocation_counter::measure(|| {
+        std::hint::black_box(Box::new(7u64));
+    });
+    assert_eq!(info.count_total, 1);
+}

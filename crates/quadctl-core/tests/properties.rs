@@ -1,7 +1,7 @@
 //! Properties of the tick over arbitrary inputs, NaN, Inf and huge values included: no panic,
 //! finite outputs, limits held. 10,000 cases per property (run the suite in release).
 
-use nalgebra::{Vector3, Vector4};
+use nalgebra::Vector3;
 use proptest::prelude::*;
 use quadctl_core::{Command, Controller, Design, Flags, LawKind, Real, Reference, State, pid::AttitudePidConfig};
 
@@ -128,5 +128,4 @@ fn safe_command_leaves_the_pid_state_alone() {
     let ca = a.step(&s, &r, 1e-3);
     let cb = b.step(&s, &r, 1e-3);
     assert_eq!(ca.wrench, cb.wrench);
-    let _ = Vector4::<f64>::zeros();
 }
