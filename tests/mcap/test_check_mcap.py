@@ -1,0 +1,137 @@
+"""Self-tests of check_mcap.check_file: it passes a good file and catches each kind of bad one.
+
+Run with ``python -m pytest tests/mcap``. The files are written here with the ``mcap`` package's
+own writer, so these tests need no Rust build. A file written by the Rust sink is checked when
+``QUADCTL_MCAP_OUT`` names one (``cargo test -p quadctl-sim write_sample`` writes it).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from pathlib import Path
+
+import pytest
+from mcap.writer import CompressionType, Writer
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from check_mcap import McapCheckError, check_file, main  # noqa: E402
+
+SCHEMA = {
+    "type": "object",
+    "title": "test.Sample",
+    "properties": {"t": {"type": "number"}, "flags": {"type": "integer", "minimum": 0}},
+    "required": ["t", "flags"],
+    "additionalProperties": False,
+}
+
+
+def write(path: Path, messages, *, schema=SCHEMA, finish: bool = True) -> Path:
+    """Writes (topic, log_time, payload) messages; payload is a dict (JSON-encoded) or bytes."""
+    with open(path, "wb") as stream:
+        writer = Writer(stream, compression=CompressionType.ZSTD)
+        writer.start()
+        schema_id = writer.register_schema(
+            name="test.Sample", encoding="jsonschema", data=json.dumps(schema).encode()
+        )
+        channels = {}
+        for topic, log_time, payload in messages:
+            if topic not in channels:
+                channels[topic] = writer.register_channel(
+                    topic=topic, message_encoding="json", schema_id=schema_id
+                )
+            data = payload if isinstance(payload, bytes) else json.dumps(payload).encode()
+            writer.add_message(
+                channel_id=channels[topic], log_time=log_time, publish_time=log_time, data=data
+            )
+        writer.add_metadata("quadctl.run", {"scenario": "unit"})
+        if finish:
+            writer.finish()
+    return path
+
+
+def good_messages(n: int = 50):
+    for i in range(n):
+        yield ("/a", i * 1_000_000, {"t": i * 1e-3, "flags": 0})
+        yield ("/b", i * 1_000_000, {"t": i * 1e-3, "flags": i % 4})
+
+
+def test_a_good_file_passes_and_reports_counts(tmp_path):
+    result = check_file(write(tmp_path / "good.mcap", good_messages(50)))
+    assert result["topics"] == {"/a": 50, "/b": 50}
+    assert result["message_count"] == 100
+    assert result["schemas"] == {"/a": "test.Sample", "/b": "test.Sample"}
+    assert (result["start_time"], result["end_time"]) == (0, 49_000_000)
+    assert result["compression"] == ["zstd"]
+    assert result["metadata"]["quadctl.run"] == {"scenario": "unit"}
+
+
+def test_an_unfinished_file_has_no_summary(tmp_path):
+    path = write(tmp_path / "unfinished.mcap", good_messages(5), finish=False)
+    with pytest.raises(McapCheckError, match="summary"):
+        check_file(path)
+
+
+def test_a_truncated_file_fails(tmp_path):
+    path = write(tmp_path / "full.mcap", good_messages(200))
+    data = path.read_bytes()
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(data[: len(data) // 2])
+    with pytest.raises(McapCheckError):
+        check_file(cut)
+
+
+def test_time_going_backwards_is_caught(tmp_path):
+    messages = list(good_messages(5)) + [("/a", 1_000_000, {"t": 1e-3, "flags": 0})]
+    with pytest.raises(McapCheckError, match="log time 1000000 ns after 4000000 ns"):
+        check_file(write(tmp_path / "backwards.mcap", messages))
+
+
+def test_a_message_off_its_schema_is_caught(tmp_path):
+    messages = list(good_messages(3)) + [("/b", 9_000_000, {"t": 0.009, "flags": 0, "x": 1})]
+    with pytest.raises(McapCheckError, match="message 4"):
+        check_file(write(tmp_path / "extra.mcap", messages))
+
+
+def test_a_null_number_fails_unless_nonfinite_is_allowed(tmp_path):
+    messages = list(good_messages(3)) + [("/a", 9_000_000, {"t": None, "flags": 0})]
+    path = write(tmp_path / "null.mcap", messages)
+    with pytest.raises(McapCheckError, match="None is not of type 'number'"):
+        check_file(path)
+    assert check_file(path, allow_nonfinite=True)["topics"]["/a"] == 4
+
+
+def test_invalid_json_is_caught(tmp_path):
+    messages = list(good_messages(2)) + [("/a", 5_000_000, b"{not json")]
+    with pytest.raises(McapCheckError, match="not JSON"):
+        check_file(write(tmp_path / "junk.mcap", messages))
+
+
+def test_a_schema_with_ref_is_caught(tmp_path):
+    schema = {"type": "object", "properties": {"t": {"$ref": "#/$defs/n"}},
+              "$defs": {"n": {"type": "number"}}}
+    with pytest.raises(McapCheckError, match=r"\$ref"):
+        check_file(write(tmp_path / "ref.mcap", [("/a", 0, {"t": 1.0})], schema=schema))
+
+
+def test_cli_exit_status(tmp_path, capsys):
+    good = write(tmp_path / "good.mcap", good_messages(3))
+    bad = write(tmp_path / "bad.mcap", good_messages(3), finish=False)
+    assert main([str(good)]) == 0
+    assert main([str(good), str(bad)]) == 1
+    assert main([]) == 2
+    out = capsys.readouterr().out
+    assert f"OK {good}" in out and f"FAIL {bad}" in out
+
+
+@pytest.mark.skipif("QUADCTL_MCAP_OUT" not in os.environ, reason="QUADCTL_MCAP_OUT not set")
+def test_the_rust_sinks_file_passes():
+    result = check_file(os.environ["QUADCTL_MCAP_OUT"], validate_every=10)
+    topics = result["topics"]
+    assert topics["/tf"] == topics["/telemetry"] > 0
+    assert topics["/reference_path"] == topics["/vehicle"] == 1
+    assert result["schemas"]["/tf"] == "foxglove.FrameTransform"
+    assert result["schemas"]["/telemetry"] == "quadctl.Telemetry"
+    assert result["metadata"]["quadctl.run"]["quadctl_version"]
