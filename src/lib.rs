@@ -1,1 +1,5 @@
-//! quadctl
+#![doc = include_str!("../README.md")]
+#![forbid(unsafe_code)]
+
+/// The `no_std` controller: design, laws, PID, mixer, references, baselines.
+pub use quadctl_core as control;

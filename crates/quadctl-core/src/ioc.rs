@@ -77,15 +77,15 @@ pub fn reference_angles<T: Real>(u_p: &Vector2<T>) -> (T, T) {
     (phi_d, theta_d)
 }
 
-/// `cos(phi) cos(theta)` clamped below by the Assumption 2 guard; flags when it acted.
+/// `cos(phi) cos(theta)`, raw and clamped below by the Assumption 2 guard (flagged when it acted).
 #[inline]
-pub(crate) fn guarded_tilt_cosine<T: Real>(state: &State<T>, limits: &Limits<T>, flags: &mut Flags) -> T {
+pub(crate) fn guarded_tilt_cosine<T: Real>(state: &State<T>, limits: &Limits<T>, flags: &mut Flags) -> (T, T) {
     let c = state.attitude.x.cos() * state.attitude.y.cos();
     if c < limits.min_tilt_cosine {
         flags.insert(Flags::TILT_GUARD);
-        limits.min_tilt_cosine
+        (c, limits.min_tilt_cosine)
     } else {
-        c
+        (c, c)
     }
 }
 
@@ -146,7 +146,7 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
         let (lyapunov_z, lyapunov_p) = err.lyapunov(g);
 
         // Altitude (11)-(21).
-        let c = guarded_tilt_cosine(state, &g.limits, &mut flags);
+        let (raw_c, c) = guarded_tilt_cosine(state, &g.limits, &mut flags);
         let t1 = c / vehicle.mass;
         let v1 = -(g.k_z * err.chi_z)[0] / t1;
         let mut gravity = vehicle.gravity;
@@ -154,8 +154,7 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
             gravity += reference.acceleration.z;
         }
         let u1_law = v1 + gravity * vehicle.mass / c;
-        let inverted = state.attitude.x.cos() * state.attitude.y.cos() <= T::zero();
-        let u1 = if inverted { g.limits.min_thrust } else { clamp_thrust(u1_law, &g.limits, &mut flags) };
+        let u1 = if raw_c <= T::zero() { g.limits.min_thrust } else { clamp_thrust(u1_law, &g.limits, &mut flags) };
 
         // Position (30)-(41).
         let mut u1_tilde = t1 * u1;
