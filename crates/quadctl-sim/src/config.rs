@@ -1,0 +1,379 @@
+//! What to simulate: the scenarios of the paper's Section 4.2, the plant model, the numerics and
+//! the options, in one `Copy` configuration ([`SimConfig`]) with a [`SimConfig::validate`] that
+//! names the offending field and its valid range.
+
+use crate::disturbance::Options;
+use crate::error::SimError;
+use crate::integrator::IntegratorKind;
+use crate::plant::DEFAULT_ROTOR_TIME_CONSTANT;
+use nalgebra::Vector3;
+use quadctl_core::pid::AttitudePidConfig;
+use quadctl_core::reference::{AscendingCircle, Path, Setpoint};
+use quadctl_core::{Design, LawKind, State};
+
+/// Longest simulated time a configuration may ask for [s].
+pub const MAX_DURATION: f64 = 3600.0;
+/// Smallest integration step [s].
+pub const MIN_DT: f64 = 1e-6;
+/// Largest integration step [s].
+pub const MAX_DT: f64 = 0.01;
+/// Largest control period [s].
+pub const MAX_CONTROL_PERIOD: f64 = 0.1;
+/// Largest number of control ticks of one run (bounds the trace's memory, about 350 bytes a
+/// tick, to about 700 MB).
+pub const MAX_TICKS: usize = 2_000_000;
+/// Relative tolerance of "a multiple of": `control_period / dt` and `duration /
+/// control_period` are taken as integers when within this of one (relative to the integer).
+pub const MULTIPLE_TOL: f64 = 1e-9;
+
+/// The paper's scenarios (Section 4.2), by name (`"step" | "circle"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Scenario {
+    /// Figures 3-7: from rest at `(0, 0, 0)` to the setpoint `(1, 1, 1)` m, yaw 0
+    /// ([`Setpoint::paper_step`]). Default duration 10 s.
+    Step,
+    /// Figures 8-15: the ascending circle [`AscendingCircle::paper`] from rest at `(0, 1, 0)`
+    /// (the circle's point at `t = 0`). Default duration 20 s (about nine laps).
+    Circle,
+}
+
+impl Scenario {
+    /// Both scenarios.
+    pub const ALL: [Self; 2] = [Self::Step, Self::Circle];
+
+    /// The short name: `"step"` or `"circle"`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Step => "step",
+            Self::Circle => "circle",
+        }
+    }
+
+    /// Parses `"step"` or `"circle"`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "step" => Some(Self::Step),
+            "circle" => Some(Self::Circle),
+            _ => None,
+        }
+    }
+
+    /// The reference trajectory.
+    pub fn path(self) -> Path<f64> {
+        match self {
+            Self::Step => Path::Setpoint(Setpoint::paper_step()),
+            Self::Circle => Path::Circle(AscendingCircle::paper()),
+        }
+    }
+
+    /// The initial state: at rest, level, at `(0, 0, 0)` (step) or `(0, 1, 0)` (circle).
+    pub fn start(self) -> State<f64> {
+        match self {
+            Self::Step => State::at_rest(Vector3::zeros()),
+            Self::Circle => State::at_rest(Vector3::new(0.0, 1.0, 0.0)),
+        }
+    }
+
+    /// The default duration [s]: 10 (step, as Figures 4-7) or 20 (circle).
+    pub const fn default_duration(self) -> f64 {
+        match self {
+            Self::Step => 10.0,
+            Self::Circle => 20.0,
+        }
+    }
+}
+
+/// Which plant model, by name (`"paper" | "rigid"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum ModelKind {
+    /// The paper's Section 4.1 model ([`crate::PaperModel`]), the default.
+    #[default]
+    Paper,
+    /// The rigid body with gyroscopic terms and rotor dynamics ([`crate::RigidBody`]).
+    Rigid,
+}
+
+impl ModelKind {
+    /// The short name: `"paper"` or `"rigid"`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Paper => "paper",
+            Self::Rigid => "rigid",
+        }
+    }
+
+    /// Parses `"paper"` or `"rigid"`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "paper" => Some(Self::Paper),
+            "rigid" => Some(Self::Rigid),
+            _ => None,
+        }
+    }
+}
+
+/// Everything one run needs. `Copy`; check it with [`SimConfig::validate`] (the runner does).
+///
+/// The run covers `[0, N T_c]` with `N = ceil(duration / T_c)` control ticks (a duration within
+/// [`MULTIPLE_TOL`] of a multiple of `T_c` counts as that multiple). The controller ticks at
+/// `t_k = k T_c`, `k = 0..=N`; its command is held over `[t_k, t_k+1)` while the plant is
+/// integrated with `T_c / dt` steps of `dt`. The command of the last tick, at `t_N`, is recorded
+/// but never applied.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimConfig {
+    /// The scenario (reference and initial state).
+    pub scenario: Scenario,
+    /// The position law: inverse optimal (the paper's), LQR or PD.
+    pub law: LawKind,
+    /// The plant model. Default [`ModelKind::Paper`].
+    pub model: ModelKind,
+    /// The integrator. Default [`IntegratorKind::Rk4`].
+    pub integrator: IntegratorKind,
+    /// Simulated time [s], finite, in `(0, MAX_DURATION]`, at most `MAX_TICKS` control periods.
+    /// Default: [`Scenario::default_duration`].
+    pub duration: f64,
+    /// Integration step [s], finite, in `[MIN_DT, MAX_DT]`; for the rigid model also
+    /// `<= rotor_time_constant / 2`. Default 1e-3 (the paper's sampling time).
+    pub dt: f64,
+    /// Control period `T_c` [s]: finite, in `[dt, MAX_CONTROL_PERIOD]`, a multiple of `dt`
+    /// (within [`MULTIPLE_TOL`]). Default 1e-3 (1 kHz, the paper's sampling time).
+    pub control_period: f64,
+    /// Ideal-attitude mode (Assumption 3): at each tick the attitude is set to the reference
+    /// attitude the law computes and held over the tick (attitude dynamics off). Because the
+    /// inverse optimal law computes `u1` from the current attitude (21), the tick is iterated to
+    /// a fixed point (see [`crate::runner`]). Attitude and rate noise are not applied in this
+    /// mode. Default false.
+    pub ideal_attitude: bool,
+    /// Rotor time constant of the rigid model [s], finite, in `[1e-3, 1]`. Default
+    /// [`DEFAULT_ROTOR_TIME_CONSTANT`] (5 ms). Ignored by the paper model.
+    pub rotor_time_constant: f64,
+    /// Drag, wind, sensor noise, parameter mismatch: all off by default.
+    pub options: Options,
+    /// The controller's design: vehicle model, weights, limits. Default [`Design::paper`]. The
+    /// plant is this vehicle with [`Options::mismatch`] applied.
+    pub design: Design<f64>,
+    /// The attitude PID. Default [`AttitudePidConfig::paper`] (Table 1).
+    pub attitude_pid: AttitudePidConfig<f64>,
+    /// Seed of every random draw of the run (wind gusts, sensor noise). Any value; default 0.
+    pub seed: u64,
+}
+
+impl SimConfig {
+    /// The paper's setting for `scenario` and `law`: paper model, RK4, `dt = T_c = 1 ms`, the
+    /// scenario's default duration, no options, `Design::paper()`, Table 1 PID, seed 0.
+    pub fn paper(scenario: Scenario, law: LawKind) -> Self {
+        Self {
+            scenario,
+            law,
+            model: ModelKind::Paper,
+            integrator: IntegratorKind::Rk4,
+            duration: scenario.default_duration(),
+            dt: 1e-3,
+            control_period: 1e-3,
+            ideal_attitude: false,
+            rotor_time_constant: DEFAULT_ROTOR_TIME_CONSTANT,
+            options: Options::default(),
+            design: Design::paper(),
+            attitude_pid: AttitudePidConfig::paper(),
+            seed: 0,
+        }
+    }
+
+    /// Number of control periods `N` of the run (the trace has `N + 1` samples). Meaningful
+    /// after [`SimConfig::validate`].
+    pub fn ticks(&self) -> usize {
+        nearest_multiple(self.duration, self.control_period)
+            .unwrap_or_else(|| (self.duration / self.control_period).ceil() as usize)
+    }
+
+    /// Integration steps per control period, `T_c / dt`. Meaningful after
+    /// [`SimConfig::validate`].
+    pub fn substeps(&self) -> usize {
+        nearest_multiple(self.control_period, self.dt)
+            .unwrap_or(1)
+            .max(1)
+    }
+
+    /// Checks every field; the error names the field and its valid range. Also designs the
+    /// controller once, so that a design error surfaces here.
+    pub fn validate(&self) -> Result<(), SimError> {
+        SimError::check_above(
+            "duration",
+            self.duration,
+            0.0,
+            MAX_DURATION,
+            "finite, in (0, 3600] [s]",
+        )?;
+        SimError::check("dt", self.dt, MIN_DT, MAX_DT, "finite, in [1e-6, 0.01] [s]")?;
+        SimError::check(
+            "control_period",
+            self.control_period,
+            self.dt,
+            MAX_CONTROL_PERIOD,
+            "finite, in [dt, 0.1] [s]",
+        )?;
+        if nearest_multiple(self.control_period, self.dt).is_none() {
+            return Err(SimError::InvalidConfig {
+                field: "control_period",
+                value: self.control_period,
+                valid: "a multiple of dt (within a relative 1e-9)",
+            });
+        }
+        let ticks = (self.duration / self.control_period).ceil();
+        if ticks > MAX_TICKS as f64 {
+            return Err(SimError::InvalidConfig {
+                field: "duration",
+                value: self.duration,
+                valid: "at most 2e6 control periods (duration / control_period <= 2e6)",
+            });
+        }
+        SimError::check(
+            "rotor_time_constant",
+            self.rotor_time_constant,
+            1e-3,
+            1.0,
+            "finite, in [1e-3, 1] [s]",
+        )?;
+        if self.model == ModelKind::Rigid && self.dt > 0.5 * self.rotor_time_constant {
+            return Err(SimError::InvalidConfig {
+                field: "dt",
+                value: self.dt,
+                valid: "<= rotor_time_constant / 2 with the rigid model (explicit integration of the rotor lag)",
+            });
+        }
+        self.options.validate()?;
+        self.attitude_pid.validate()?;
+        self.design.build()?;
+        self.options
+            .mismatch
+            .apply(&self.design.vehicle)
+            .validate()?;
+        Ok(())
+    }
+}
+
+/// `Some(n)` if `x / step` is within [`MULTIPLE_TOL`] (relative) of the integer `n >= 1`.
+fn nearest_multiple(x: f64, step: f64) -> Option<usize> {
+    let r = x / step;
+    let n = r.round();
+    if n >= 1.0 && (r - n).abs() <= MULTIPLE_TOL * n {
+        Some(n as usize)
+    } else {
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_config_is_valid() {
+        for s in Scenario::ALL {
+            for law in LawKind::ALL {
+                let c = SimConfig::paper(s, law);
+                assert!(c.validate().is_ok(), "{s:?} {law:?}: {:?}", c.validate());
+            }
+        }
+        let c = SimConfig::paper(Scenario::Step, LawKind::InverseOptimal);
+        assert_eq!(c.ticks(), 10_000);
+        assert_eq!(c.substeps(), 1);
+    }
+
+    #[test]
+    fn names_round_trip() {
+        for s in Scenario::ALL {
+            assert_eq!(Scenario::from_name(s.name()), Some(s));
+        }
+        for m in [ModelKind::Paper, ModelKind::Rigid] {
+            assert_eq!(ModelKind::from_name(m.name()), Some(m));
+        }
+        assert_eq!(Scenario::from_name("compare"), None);
+        assert_eq!(ModelKind::from_name("Paper"), None);
+    }
+
+    fn field_of(c: &SimConfig) -> &'static str {
+        match c.validate() {
+            Err(SimError::InvalidConfig { field, .. }) => field,
+            other => panic!("expected InvalidConfig, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn validate_names_the_field() {
+        let base = SimConfig::paper(Scenario::Step, LawKind::InverseOptimal);
+        assert_eq!(field_of(&SimConfig { dt: 0.0, ..base }), "dt");
+        assert_eq!(
+            field_of(&SimConfig {
+                dt: f64::NAN,
+                ..base
+            }),
+            "dt"
+        );
+        assert_eq!(
+            field_of(&SimConfig {
+                duration: 0.0,
+                ..base
+            }),
+            "duration"
+        );
+        assert_eq!(
+            field_of(&SimConfig {
+                duration: 4000.0,
+                ..base
+            }),
+            "duration"
+        );
+        assert_eq!(
+            field_of(&SimConfig {
+                control_period: 5e-4,
+                ..base
+            }),
+            "control_period"
+        );
+        assert_eq!(field_of(&SimConfig { dt: 3e-4, ..base }), "control_period");
+        assert_eq!(
+            field_of(&SimConfig {
+                dt: 1e-6,
+                control_period: 1e-6,
+                ..base
+            }),
+            "duration"
+        );
+        let rigid = SimConfig {
+            model: ModelKind::Rigid,
+            dt: 0.01,
+            control_period: 0.01,
+            rotor_time_constant: 0.01,
+            ..base
+        };
+        assert_eq!(field_of(&rigid), "dt");
+        let design = Design {
+            gamma_z: -1.0,
+            ..Design::paper()
+        };
+        assert!(matches!(
+            SimConfig { design, ..base }.validate(),
+            Err(SimError::Design(_))
+        ));
+    }
+
+    #[test]
+    fn multiples_within_tolerance() {
+        let c = SimConfig {
+            dt: 2.5e-4,
+            control_period: 1e-3,
+            duration: 0.3,
+            ..SimConfig::paper(Scenario::Step, LawKind::InverseOptimal)
+        };
+        assert!(c.validate().is_ok());
+        assert_eq!(c.substeps(), 4);
+        assert_eq!(c.ticks(), 300);
+        // Not a multiple: rounds up.
+        let c = SimConfig {
+            duration: 0.3004,
+            ..c
+        };
+        assert_eq!(c.ticks(), 301);
+    }
+}

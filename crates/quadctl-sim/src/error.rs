@@ -1,0 +1,138 @@
+//! The simulator's error type, by domain: configuration, controller design, numerics, logging.
+
+use crate::sink::LogError;
+use core::fmt;
+use quadctl_core::DesignError;
+
+/// Which part of the plant state stopped being finite.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Quantity {
+    /// Position `(X, Y, Z)` [m].
+    Position,
+    /// Velocity [m/s].
+    Velocity,
+    /// Euler angles `(phi, theta, psi)` [rad].
+    Attitude,
+    /// Euler angle rates [rad/s] (paper model) or body rates `(p, q, r)` [rad/s] (rigid body).
+    AngularRate,
+    /// Rotor speeds `Omega_i` [rad/s].
+    RotorSpeed,
+}
+
+impl Quantity {
+    /// The name used in messages, e.g. `"attitude"`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Position => "position",
+            Self::Velocity => "velocity",
+            Self::Attitude => "attitude",
+            Self::AngularRate => "angular rate",
+            Self::RotorSpeed => "rotor speed",
+        }
+    }
+}
+
+impl fmt::Display for Quantity {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Why a simulation could not be run or did not finish.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// A configuration field is outside its valid range.
+    #[error("invalid configuration: {field} = {value}: must be {valid}")]
+    InvalidConfig {
+        /// The field's path as spelled in the API, e.g. `"control_period"`.
+        field: &'static str,
+        /// The value given (NaN reported as NaN).
+        value: f64,
+        /// The valid range in words, e.g. `"a multiple of dt (within 1e-9) in [dt, 0.1] [s]"`.
+        valid: &'static str,
+    },
+    /// The controller could not be designed from the configuration's design parameters.
+    #[error("controller design: {0}")]
+    Design(#[from] DesignError),
+    /// The plant state became NaN or infinite: the run stopped (the sink was finished first).
+    #[error("non-finite {quantity} at t = {t} s: the simulation diverged")]
+    NonFinite {
+        /// Simulation time at the end of the integration step that produced it [s].
+        t: f64,
+        /// Which part of the state.
+        quantity: Quantity,
+    },
+    /// The sink failed (the run stopped; the sink's `finish` was still called).
+    #[error("log: {0}")]
+    Log(#[from] LogError),
+}
+
+impl SimError {
+    /// Checks that `value` is finite and in `[lo, hi]`, else an [`SimError::InvalidConfig`].
+    pub(crate) fn check(
+        field: &'static str,
+        value: f64,
+        lo: f64,
+        hi: f64,
+        valid: &'static str,
+    ) -> Result<(), Self> {
+        if value.is_finite() && value >= lo && value <= hi {
+            Ok(())
+        } else {
+            Err(Self::InvalidConfig {
+                field,
+                value,
+                valid,
+            })
+        }
+    }
+
+    /// Checks that `value` is finite and in `(lo, hi]`.
+    pub(crate) fn check_above(
+        field: &'static str,
+        value: f64,
+        lo: f64,
+        hi: f64,
+        valid: &'static str,
+    ) -> Result<(), Self> {
+        if value.is_finite() && value > lo && value <= hi {
+            Ok(())
+        } else {
+            Err(Self::InvalidConfig {
+                field,
+                value,
+                valid,
+            })
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn messages_name_field_time_and_quantity() {
+        let e = SimError::InvalidConfig {
+            field: "dt",
+            value: -1.0,
+            valid: "in [1e-6, 0.01] [s]",
+        };
+        assert_eq!(
+            e.to_string(),
+            "invalid configuration: dt = -1: must be in [1e-6, 0.01] [s]"
+        );
+        let e = SimError::NonFinite {
+            t: 1.25,
+            quantity: Quantity::Attitude,
+        };
+        assert_eq!(
+            e.to_string(),
+            "non-finite attitude at t = 1.25 s: the simulation diverged"
+        );
+        assert!(SimError::check("x", f64::NAN, 0.0, 1.0, "in [0, 1]").is_err());
+        assert!(SimError::check("x", 0.0, 0.0, 1.0, "in [0, 1]").is_ok());
+        assert!(SimError::check_above("x", 0.0, 0.0, 1.0, "in (0, 1]").is_err());
+        assert!(SimError::check_above("x", 1.0, 0.0, 1.0, "in (0, 1]").is_ok());
+    }
+}

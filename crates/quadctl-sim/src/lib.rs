@@ -1,0 +1,54 @@
+//! # quadctl-sim
+//!
+//! The simulator of quadctl: plant models, integrators, the paper's scenarios, metrics,
+//! logging sinks and parallel batch runs, around the `no_std` controller of `quadctl-core`.
+//!
+//! | module | what |
+//! |---|---|
+//! | [`paper_model`] | the paper's Section 4.1 model (5) + `phi'' = u2/Ixx`, ..., the default |
+//! | [`rigid_body`] | Newton-Euler (4), Euler's equations with gyroscopic terms, (1)-(3), rotor lag, (52) |
+//! | [`integrator`] | the model/integrator split: [`Rk4`] (default), [`Euler`], public `step(dt)` |
+//! | [`disturbance`] | drag, wind (mean + Ornstein-Uhlenbeck gusts), sensor noise, mismatch |
+//! | [`config`] | [`Scenario`] (step, circle), [`SimConfig`] with `validate` |
+//! | [`runner`] | the closed loop: [`simulate`], [`compare`], the ideal-attitude fixed point |
+//! | [`trace`], [`metrics`] | struct-of-arrays [`Trace`], [`Metrics`] with precise definitions |
+//! | [`monte_carlo`] | [`monte_carlo`] over mismatch, wind and noise, thread-count independent |
+//! | [`sink`], [`mcap_sink`] | the injected logging sink, the MCAP file sink for Foxglove |
+//! | [`rng`] | the seeded, platform-independent PRNG |
+//!
+//! ```
+//! use quadctl_core::LawKind;
+//! use quadctl_sim::{NullSink, Scenario, SimConfig, simulate};
+//! let run = simulate(&SimConfig::paper(Scenario::Step, LawKind::InverseOptimal), &mut NullSink)?;
+//! assert!(run.metrics.final_error < 0.01); // (1, 1, 1) reached within 1 cm by t = 10 s
+//! # Ok::<(), quadctl_sim::SimError>(())
+//! ```
+#![forbid(unsafe_code)]
+
+pub mod config;
+pub mod disturbance;
+pub mod error;
+pub mod integrator;
+pub mod mcap_sink;
+pub mod metrics;
+pub mod monte_carlo;
+pub mod paper_model;
+pub mod plant;
+pub mod rigid_body;
+pub mod rng;
+pub mod runner;
+pub mod sink;
+pub mod trace;
+
+pub use config::{ModelKind, Scenario, SimConfig};
+pub use disturbance::{Mismatch, Options, SensorNoise, Wind};
+pub use error::{Quantity, SimError};
+pub use integrator::{Dynamics, Euler, Integrator, IntegratorKind, Rk4, StateVector};
+pub use metrics::{Metrics, Percentiles};
+pub use monte_carlo::{McConfig, McOutcome, McRun, McSummary, monte_carlo};
+pub use paper_model::{PaperModel, PaperState};
+pub use plant::{Plant, PlantInput, PlantParams};
+pub use rigid_body::{RigidBody, RigidState};
+pub use runner::{SimResult, compare, run_controller, simulate};
+pub use sink::{LogError, NullSink, RunInfo, Sink, TickRecord};
+pub use trace::Trace;

@@ -1,0 +1,135 @@
+//! Determinism: a seed fixes a run bit for bit, and a Monte Carlo batch does not depend on the
+//! number of threads.
+
+use quadctl_core::LawKind;
+use quadctl_sim::{
+    McConfig, McSummary, ModelKind, NullSink, Scenario, SimConfig, Trace, monte_carlo, simulate,
+};
+
+/// Every number of a trace as its bit pattern (so that `-0.0 != 0.0` and any last-bit change
+/// counts).
+fn bits(tr: &Trace) -> Vec<u64> {
+    fn push<const N: usize>(out: &mut Vec<u64>, v: &[[f64; N]]) {
+        out.extend(v.iter().flatten().map(|x| x.to_bits()));
+    }
+    let mut out: Vec<u64> = Vec::new();
+    for v in [
+        &tr.t,
+        &tr.thrust,
+        &tr.lyapunov_z,
+        &tr.lyapunov_p,
+        &tr.v1,
+        &tr.gamma_alt,
+        &tr.gamma_pos,
+    ] {
+        out.extend(v.iter().map(|x| x.to_bits()));
+    }
+    for v in [
+        &tr.position,
+        &tr.velocity,
+        &tr.attitude,
+        &tr.attitude_rate,
+        &tr.position_ref,
+        &tr.velocity_ref,
+        &tr.attitude_ref,
+        &tr.torque,
+    ] {
+        push(&mut out, v);
+    }
+    push(&mut out, &tr.rotor_speed);
+    push(&mut out, &tr.chi_z);
+    push(&mut out, &tr.chi_p);
+    push(&mut out, &tr.u_p);
+    out.extend(tr.flags.iter().map(|&f| u64::from(f)));
+    out
+}
+
+/// A run with every random option on: wind gusts, sensor noise, drag, mismatch.
+fn noisy(model: ModelKind, seed: u64) -> SimConfig {
+    let mut c = SimConfig {
+        model,
+        duration: 3.0,
+        seed,
+        ..SimConfig::paper(Scenario::Circle, LawKind::InverseOptimal)
+    };
+    c.options.drag = [0.1, 0.1, 0.2];
+    c.options.wind.mean = [1.0, -0.5, 0.0];
+    c.options.wind.gust_std = 0.8;
+    c.options.wind.gust_time_constant = 0.5;
+    c.options.noise.position_std = 0.005;
+    c.options.noise.velocity_std = 0.02;
+    c.options.noise.attitude_std = 0.003;
+    c.options.noise.rate_std = 0.02;
+    c.options.mismatch.mass_scale = 1.05;
+    c.options.mismatch.inertia_scale = [0.9, 1.1, 1.0];
+    c
+}
+
+#[test]
+fn same_seed_gives_bit_identical_traces() {
+    for model in [ModelKind::Paper, ModelKind::Rigid] {
+        let a = simulate(&noisy(model, 7), &mut NullSink).unwrap();
+        let b = simulate(&noisy(model, 7), &mut NullSink).unwrap();
+        assert_eq!(bits(&a.trace), bits(&b.trace), "{model:?}");
+        assert_eq!(a.metrics, b.metrics);
+        // The seed matters: another one gives another noise realisation.
+        let c = simulate(&noisy(model, 8), &mut NullSink).unwrap();
+        assert_ne!(bits(&a.trace), bits(&c.trace), "{model:?}");
+    }
+}
+
+fn batch() -> McConfig {
+    let mut base = SimConfig {
+        duration: 4.0,
+        ..SimConfig::paper(Scenario::Step, LawKind::InverseOptimal)
+    };
+    base.options.drag = [0.1; 3];
+    base.options.wind.gust_std = 0.5;
+    base.options.noise.position_std = 0.002;
+    base.options.noise.attitude_std = 0.002;
+    McConfig {
+        runs: 12,
+        seed: 2024,
+        ..McConfig::new(base)
+    }
+}
+
+fn summary_bits(s: &McSummary) -> Vec<u64> {
+    s.results
+        .iter()
+        .flat_map(|r| {
+            let m = r.outcome.metrics().expect("no run diverges in this batch");
+            [
+                r.seed,
+                r.mass_scale.to_bits(),
+                m.rmse_3d.to_bits(),
+                m.cost_p.to_bits(),
+                m.final_error.to_bits(),
+            ]
+        })
+        .collect()
+}
+
+#[test]
+fn monte_carlo_is_identical_on_one_and_two_threads() {
+    let mc = batch();
+    let on = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| monte_carlo(&mc)).unwrap()
+    };
+    let one = on(1);
+    let two = on(2);
+    assert_eq!(one.runs, 12);
+    assert_eq!(summary_bits(&one), summary_bits(&two));
+    assert_eq!(one, two);
+    // The runs really differ from one another (the perturbations are drawn per run).
+    let rmse: Vec<u64> = one
+        .results
+        .iter()
+        .map(|r| r.outcome.metrics().unwrap().rmse_3d.to_bits())
+        .collect();
+    assert!(rmse.windows(2).all(|w| w[0] != w[1]));
+}
