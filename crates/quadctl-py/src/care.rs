@@ -1,0 +1,221 @@
+//! `solve_care` and `lqr` for every size the core supports (`n` in 1..=12 states, `m` in 1..=4
+//! inputs): the run-time sizes are dispatched to const-generic instantiations by a macro.
+
+use crate::convert::{Mat, arr2, matrix};
+use crate::errors::{Exc, err, invalid, riccati};
+use nalgebra::{DMatrix, SMatrix};
+use numpy::{Complex64, PyArray1, PyArray2};
+use pyo3::prelude::*;
+use quadctl_core::RiccatiError;
+use quadctl_core::riccati::{lqr as core_lqr, solve_care as core_solve_care};
+
+/// Largest number of states.
+pub(crate) const MAX_N: usize = 12;
+/// Largest number of inputs.
+pub(crate) const MAX_M: usize = 4;
+
+/// What one solve returns: `P` (n x n) and, for the LQR, `K` (m x n) and the closed-loop matrix
+/// `A - B K` (n x n), all row-major.
+struct Solution {
+    p: Vec<f64>,
+    k: Option<Vec<f64>>,
+    closed_loop: Option<Vec<f64>>,
+}
+
+fn row_major<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Vec<f64> {
+    let mut out = Vec::with_capacity(R * C);
+    for i in 0..R {
+        for j in 0..C {
+            out.push(m[(i, j)]);
+        }
+    }
+    out
+}
+
+#[allow(non_snake_case)]
+fn solve_nm<const N: usize, const M: usize>(
+    a: &Mat,
+    b: &Mat,
+    q: &Mat,
+    r: &Mat,
+    with_gain: bool,
+) -> Result<Solution, RiccatiError> {
+    // Shapes were checked by `check_shapes`, so every slice has the right length.
+    let A = SMatrix::<f64, N, N>::from_row_slice(&a.data);
+    let B = SMatrix::<f64, N, M>::from_row_slice(&b.data);
+    let Q = SMatrix::<f64, N, N>::from_row_slice(&q.data);
+    let R = SMatrix::<f64, M, M>::from_row_slice(&r.data);
+    if with_gain {
+        let sol = core_lqr(&A, &B, &Q, &R)?;
+        let closed = A - B * sol.k;
+        Ok(Solution {
+            p: row_major(&sol.p),
+            k: Some(row_major(&sol.k)),
+            closed_loop: Some(row_major(&closed)),
+        })
+    } else {
+        let p = core_solve_care(&A, &B, &Q, &R)?;
+        Ok(Solution {
+            p: row_major(&p),
+            k: None,
+            closed_loop: None,
+        })
+    }
+}
+
+macro_rules! dispatch_m {
+    ($n:literal, $m:expr, $args:tt) => {
+        match $m {
+            1 => Some(solve_nm::<$n, 1> $args),
+            2 => Some(solve_nm::<$n, 2> $args),
+            3 => Some(solve_nm::<$n, 3> $args),
+            4 => Some(solve_nm::<$n, 4> $args),
+            _ => None,
+        }
+    };
+}
+
+macro_rules! dispatch {
+    ($n:expr, $m:expr, $args:tt) => {
+        match $n {
+            1 => dispatch_m!(1, $m, $args),
+            2 => dispatch_m!(2, $m, $args),
+            3 => dispatch_m!(3, $m, $args),
+            4 => dispatch_m!(4, $m, $args),
+            5 => dispatch_m!(5, $m, $args),
+            6 => dispatch_m!(6, $m, $args),
+            7 => dispatch_m!(7, $m, $args),
+            8 => dispatch_m!(8, $m, $args),
+            9 => dispatch_m!(9, $m, $args),
+            10 => dispatch_m!(10, $m, $args),
+            11 => dispatch_m!(11, $m, $args),
+            12 => dispatch_m!(12, $m, $args),
+            _ => None,
+        }
+    };
+}
+
+fn shape(m: &Mat) -> String {
+    format!("({}, {})", m.rows, m.cols)
+}
+
+/// Checks the shapes of `(A, B, Q, R)` and their finiteness; returns `(n, m)`.
+#[allow(non_snake_case)]
+fn check(A: &Mat, B: &Mat, Q: &Mat, R: &Mat) -> PyResult<(usize, usize)> {
+    let n = A.rows;
+    if A.rows != A.cols || !(1..=MAX_N).contains(&n) {
+        return Err(invalid(format!(
+            "A: expected a square (n, n) matrix with n in 1..={MAX_N}, got shape {}",
+            shape(A)
+        )));
+    }
+    let m = B.cols;
+    if B.rows != n || !(1..=MAX_M).contains(&m) {
+        return Err(invalid(format!(
+            "B: expected shape (n, m) = ({n}, m) with m in 1..={MAX_M}, got shape {}",
+            shape(B)
+        )));
+    }
+    if Q.rows != n || Q.cols != n {
+        return Err(invalid(format!(
+            "Q: expected shape (n, n) = ({n}, {n}), got shape {}",
+            shape(Q)
+        )));
+    }
+    if R.rows != m || R.cols != m {
+        return Err(invalid(format!(
+            "R: expected shape (m, m) = ({m}, {m}), got shape {}",
+            shape(R)
+        )));
+    }
+    for (name, mat) in [("A", A), ("B", B), ("Q", Q), ("R", R)] {
+        if !mat.is_finite() {
+            return Err(err(
+                Exc::NonFiniteError,
+                format!("{name}: every entry must be finite (no NaN or Inf)"),
+            ));
+        }
+    }
+    Ok((n, m))
+}
+
+#[allow(non_snake_case)]
+fn solve(
+    A: &Bound<'_, PyAny>,
+    B: &Bound<'_, PyAny>,
+    Q: &Bound<'_, PyAny>,
+    R: &Bound<'_, PyAny>,
+    with_gain: bool,
+) -> PyResult<(usize, usize, Solution)> {
+    let (a, b, q, r) = (
+        matrix(A, "A")?,
+        matrix(B, "B")?,
+        matrix(Q, "Q")?,
+        matrix(R, "R")?,
+    );
+    let (n, m) = check(&a, &b, &q, &r)?;
+    match dispatch!(n, m, (&a, &b, &q, &r, with_gain)) {
+        Some(Ok(sol)) => Ok((n, m, sol)),
+        Some(Err(e)) => Err(riccati(e)),
+        None => Err(invalid(format!(
+            "(n, m) = ({n}, {m}): n must be in 1..={MAX_N} and m in 1..={MAX_M}"
+        ))),
+    }
+}
+
+/// The stabilizing solution `P` of the continuous algebraic Riccati equation
+/// `A^T P + P A - P B R^-1 B^T P + Q = 0` (n x n, n in 1..=12; B n x m, m in 1..=4).
+#[pyfunction]
+#[allow(non_snake_case)]
+#[pyo3(signature = (A, B, Q, R))]
+pub(crate) fn solve_care<'py>(
+    py: Python<'py>,
+    A: &Bound<'py, PyAny>,
+    B: &Bound<'py, PyAny>,
+    Q: &Bound<'py, PyAny>,
+    R: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let (n, _, sol) = solve(A, B, Q, R, false)?;
+    arr2(py, n, n, sol.p)
+}
+
+/// Eigenvalues of a square row-major matrix, by the real Schur form.
+fn eigenvalues(n: usize, data: &[f64]) -> Option<Vec<Complex64>> {
+    let m = DMatrix::from_row_slice(n, n, data);
+    let schur = m.try_schur(f64::EPSILON, 10_000)?;
+    let ev = schur.complex_eigenvalues();
+    Some(ev.iter().map(|c| Complex64::new(c.re, c.im)).collect())
+}
+
+/// Linear quadratic regulator, python-control style: `(K, P, E)` with `u = -K x`,
+/// `K = R^-1 B^T P` (m x n), `P` the CARE solution and `E` the closed-loop eigenvalues of
+/// `A - B K` (complex, n).
+#[pyfunction]
+#[allow(non_snake_case, clippy::type_complexity)]
+#[pyo3(signature = (A, B, Q, R))]
+pub(crate) fn lqr<'py>(
+    py: Python<'py>,
+    A: &Bound<'py, PyAny>,
+    B: &Bound<'py, PyAny>,
+    Q: &Bound<'py, PyAny>,
+    R: &Bound<'py, PyAny>,
+) -> PyResult<(
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray1<Complex64>>,
+)> {
+    let (n, m, sol) = solve(A, B, Q, R, true)?;
+    let k = sol.k.unwrap_or_default();
+    let closed = sol.closed_loop.unwrap_or_default();
+    let e = eigenvalues(n, &closed).ok_or_else(|| {
+        err(
+            Exc::NoConvergenceError,
+            "the eigenvalues of A - B K did not converge (QR iteration budget)",
+        )
+    })?;
+    Ok((
+        arr2(py, m, n, k)?,
+        arr2(py, n, n, sol.p)?,
+        PyArray1::from_vec(py, e),
+    ))
+}

@@ -1,0 +1,57 @@
+//! Python bindings of quadctl: the extension module `quadctl._core`.
+//!
+//! A thin layer over `quadctl-core` and `quadctl-sim`: it converts arguments (numpy in, with
+//! messages that name the argument), maps every Rust error variant onto a Python exception
+//! class ([`errors`]), and returns trajectories as numpy arrays built in one go. Long runs
+//! release the GIL. Nothing here computes what the Rust crates already compute.
+
+mod care;
+mod controller;
+mod convert;
+mod design;
+mod errors;
+mod sim;
+
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// The extension module.
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("MAX_STATES", care::MAX_N)?;
+    m.add("MAX_INPUTS", care::MAX_M)?;
+    errors::register(m)?;
+    let flags = PyDict::new(py);
+    for (name, f) in controller::FLAG_NAMES {
+        flags.set_item(name, f.0)?;
+    }
+    m.add("FLAGS", flags)?;
+    m.add_function(wrap_pyfunction!(care::solve_care, m)?)?;
+    m.add_function(wrap_pyfunction!(care::lqr, m)?)?;
+    m.add_function(wrap_pyfunction!(controller::py_flag_names, m)?)?;
+    m.add_class::<design::Vehicle>()?;
+    m.add_class::<design::Limits>()?;
+    m.add_class::<design::Design>()?;
+    m.add_class::<design::Gains>()?;
+    m.add_class::<design::PidGains>()?;
+    m.add_class::<design::AttitudePidConfig>()?;
+    m.add_class::<design::PdGains>()?;
+    m.add_class::<controller::State>()?;
+    m.add_class::<controller::Reference>()?;
+    m.add_class::<controller::Command>()?;
+    m.add_class::<controller::Controller>()?;
+    m.add_class::<sim::Wind>()?;
+    m.add_class::<sim::SensorNoise>()?;
+    m.add_class::<sim::Mismatch>()?;
+    m.add_class::<sim::SimConfig>()?;
+    m.add_class::<sim::SimResult>()?;
+    m.add_class::<sim::MonteCarloResult>()?;
+    m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::compare, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::monte_carlo, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::_sim_result, m)?)?;
+    sim::add_constants(m)?;
+    Ok(())
+}

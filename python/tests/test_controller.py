@@ -1,0 +1,118 @@
+"""The cascade through Python: `Controller.step`, `step_batch`, commands and diagnostics."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import quadctl
+
+DT = 1e-3
+
+
+def test_paper_controller_first_tick() -> None:
+    c = quadctl.Controller.paper()
+    assert c.law == "ioc"
+    cmd = c.step(quadctl.State(), quadctl.Reference.setpoint([1.0, 1.0, 1.0]), DT)
+    assert cmd.thrust > 9.806  # climbing
+    assert cmd.u1 == cmd.thrust
+    np.testing.assert_array_equal(cmd.torque, [cmd.u2, cmd.u3, cmd.u4])
+    np.testing.assert_array_equal(cmd.chi_z, [-1.0, 0.0])
+    np.testing.assert_array_equal(cmd.chi_p, [-1.0, -1.0, 0.0, 0.0])
+    g = quadctl.Design.paper().build()
+    assert cmd.lyapunov_z == pytest.approx(cmd.chi_z @ g.p_z @ cmd.chi_z, rel=1e-12)
+    assert cmd.lyapunov_p == pytest.approx(cmd.chi_p @ g.p_p @ cmd.chi_p, rel=1e-12)
+    # u1 = v1 + m g / (cos phi cos theta) at level attitude (21).
+    assert cmd.thrust == pytest.approx(cmd.v1 + 9.806, rel=1e-12)
+    assert cmd.rotor_speed_sq.shape == (4,) and (cmd.rotor_speed_sq >= 0).all()
+    assert cmd.attitude_ref.shape == (3,)
+    assert isinstance(cmd.flags, int)
+    assert cmd.flag_names == quadctl.flag_names(cmd.flags)
+    d = cmd.to_dict()
+    assert d["thrust"] == cmd.thrust and d["flag_names"] == cmd.flag_names
+
+
+def test_arrays_and_objects_are_the_same_inputs() -> None:
+    s = quadctl.State(position=[0.1, -0.2, 0.3], velocity=[0.0, 0.1, 0.0], attitude=[0.01, 0.02, 0.03])
+    r = quadctl.Reference(position=[1, 1, 1], yaw=0.2)
+    assert quadctl.State.from_array(s.to_array()) == s
+    assert quadctl.Reference.from_array(r.to_array()) == r
+    a = quadctl.Controller().step(s, r, DT).to_dict()
+    b = quadctl.Controller().step(s.to_array(), r.to_array(), DT).to_dict()
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k])
+
+
+@pytest.mark.parametrize("law", ["ioc", "lqr", "pd"])
+def test_step_batch_equals_repeated_step(law: str) -> None:
+    rng = np.random.default_rng(1)
+    states = rng.normal(scale=0.2, size=(50, 12))
+    refs = np.tile(np.r_[1.0, 1.0, 1.0, np.zeros(7)], (50, 1))
+    one = quadctl.Controller(law=law)
+    singles = [one.step(s, r, DT) for s, r in zip(states, refs)]
+    batch = quadctl.Controller(law=law).step_batch(states, refs, DT)
+    np.testing.assert_array_equal(batch["thrust"], [c.thrust for c in singles])
+    np.testing.assert_array_equal(batch["torque"], [c.torque for c in singles])
+    np.testing.assert_array_equal(batch["rotor_speed_sq"], [c.rotor_speed_sq for c in singles])
+    np.testing.assert_array_equal(batch["chi_p"], [c.chi_p for c in singles])
+    np.testing.assert_array_equal(batch["attitude_ref"], [c.attitude_ref for c in singles])
+    np.testing.assert_array_equal(batch["flags"], [c.flags for c in singles])
+    assert batch["flags"].dtype == np.uint32
+    # One (10,) reference is broadcast to every row.
+    again = quadctl.Controller(law=law).step_batch(states, quadctl.Reference.setpoint([1, 1, 1]), DT)
+    np.testing.assert_array_equal(again["torque"], batch["torque"])
+
+
+def test_reset_clears_the_pid_memory() -> None:
+    c = quadctl.Controller()
+    s, r = quadctl.State(attitude=[0.1, 0.0, 0.0]), quadctl.Reference.setpoint([0, 0, 0])
+    first = c.step(s, r, DT).torque
+    for _ in range(100):
+        c.step(s, r, DT)
+    assert not np.array_equal(c.step(s, r, DT).torque, first)  # the integrator wound up
+    c.reset()
+    np.testing.assert_array_equal(c.step(s, r, DT).torque, first)
+
+
+@pytest.mark.parametrize(
+    ("state", "dt", "flag"),
+    [
+        (np.r_[np.nan, np.zeros(11)], DT, "NON_FINITE_INPUT"),
+        (np.r_[1e9, np.zeros(11)], DT, "INPUT_OUT_OF_BOUNDS"),
+        (np.zeros(12), 0.0, "BAD_DT"),
+        (np.zeros(12), float("inf"), "BAD_DT"),
+    ],
+)
+def test_bad_values_give_the_safe_command_not_an_exception(state: np.ndarray, dt: float, flag: str) -> None:
+    cmd = quadctl.Controller().step(state, quadctl.Reference.setpoint([1, 1, 1]), dt)
+    assert {"SAFE_COMMAND", flag} <= set(cmd.flag_names)
+    assert cmd.thrust == pytest.approx(9.806)
+    np.testing.assert_array_equal(cmd.torque, [0.0, 0.0, 0.0])
+    assert all(np.isfinite(v).all() for v in cmd.to_dict().values() if not isinstance(v, list))
+
+
+def test_lqr_and_pd_and_custom_design() -> None:
+    s, r = quadctl.State(), quadctl.Reference.setpoint([1, 1, 1])
+    thrusts = {law: quadctl.Controller(law=law).step(s, r, DT).thrust for law in ("ioc", "lqr", "pd")}
+    assert len(set(thrusts.values())) == 3
+    pd = quadctl.Controller(law="pd", pd=quadctl.PdGains(kp_z=1.0))
+    assert pd.pd == quadctl.PdGains(kp_z=1.0)
+    assert pd.step(s, r, DT).thrust < thrusts["pd"]
+    stiff = quadctl.Controller(design=quadctl.Design(gamma_z=0.003))
+    assert stiff.step(s, r, DT).thrust > thrusts["ioc"]
+    assert stiff.design.gamma_z == 0.003
+    assert quadctl.Controller().pd is None
+
+
+def test_controller_argument_errors() -> None:
+    with pytest.raises(quadctl.InvalidArgumentError, match='law: unknown law "mpc"; valid: "ioc", "lqr", "pd"'):
+        quadctl.Controller(law="mpc")  # type: ignore[arg-type]
+    with pytest.raises(quadctl.InvalidArgumentError, match='pd: PD gains apply only to law="pd"'):
+        quadctl.Controller(law="ioc", pd=quadctl.PdGains())
+    c = quadctl.Controller()
+    with pytest.raises(quadctl.InvalidArgumentError, match=r"state: expected shape \(12,\), got shape \[3\]"):
+        c.step(np.zeros(3), np.zeros(10), DT)
+    with pytest.raises(quadctl.InvalidArgumentTypeError, match="dt: expected a real number, got str"):
+        c.step(np.zeros(12), np.zeros(10), "1e-3")  # type: ignore[arg-type]
+    with pytest.raises(quadctl.InvalidArgumentError, match="references: expected 5 rows"):
+        c.step_batch(np.zeros((5, 12)), np.zeros((4, 10)), DT)
