@@ -12,7 +12,7 @@
 //! | [`config`] | [`Scenario`] (step, circle), [`SimConfig`] with `validate` |
 //! | [`runner`] | the closed loop: [`simulate`], [`compare`], the ideal-attitude fixed point |
 //! | [`trace`], [`metrics`] | struct-of-arrays [`Trace`], [`Metrics`] with precise definitions |
-//! | [`monte_carlo`] | [`monte_carlo`] over mismatch, wind and noise, thread-count independent |
+//! | [`mod@monte_carlo`] | [`monte_carlo()`] over mismatch, wind and noise, thread-count independent |
 //! | [`sink`], [`mcap_sink`] | the injected logging sink, the MCAP file sink for Foxglove |
 //! | [`rng`] | the seeded, platform-independent PRNG |
 //!
