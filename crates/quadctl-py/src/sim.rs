@@ -112,6 +112,17 @@ where
     }
     if let Ok(d) = obj.cast::<PyDict>() {
         let ty = obj.py().get_type::<T>();
+        let valid = ty.call0()?.call_method0("to_dict")?.cast_into::<PyDict>()?;
+        for k in d.keys() {
+            if !valid.contains(&k)? {
+                let names: Vec<String> = valid.keys().iter().map(|k| k.to_string()).collect();
+                return Err(invalid(format!(
+                    "{name}: unknown field {}; valid: {}",
+                    k.repr()?,
+                    names.join(", ")
+                )));
+            }
+        }
         let made = ty.call((), Some(d))?;
         return Ok(made
             .cast::<T>()
