@@ -1,0 +1,163 @@
+//! The structure-preserving doubling algorithm (SDA) of Chu, Fan & Lin (2005) on `N x N`
+//! blocks. See the module documentation of [`crate::riccati`] for the equations.
+
+use core::f64::consts::E;
+
+use nalgebra::SMatrix;
+
+use super::linalg::{all_finite, inverse, solve2, symmetrize};
+use super::lyapunov::max_squarings;
+use crate::{Real, RiccatiError};
+
+/// Cap on doubling steps: [`max_squarings`] + 6 (31 in f64, 17 in f32).
+///
+/// Step `k` leaves an error of about `rho^(2^(k+1))`, `rho` the spectral radius of the
+/// Cayley transform of the closed loop. The post-check certifies a Hurwitz closed loop only for
+/// `rho <= 1 - sqrt(EPS)` (see [`max_squarings`]); for those, `2^(k+1) >= ln(1/EPS) / sqrt(EPS)`
+/// steps reach round-off, which is `k = max_squarings + 6`. Running longer could only
+/// produce a solution that the post-check refuses; hitting the cap means Hamiltonian
+/// eigenvalues on (or numerically on) the imaginary axis.
+fn max_iter<T: Real>() -> usize {
+    max_squarings::<T>() + 6
+}
+
+/// Factors tried on the first shift when `A - gamma I` is ill-conditioned (an eigenvalue of
+/// `A` close to `gamma`).
+const GAMMA_FACTORS: [f64; 4] = [1.0, E, 1.0 / E, E * E];
+
+/// Shift of the Cayley transform.
+///
+/// The doubling error after `k` steps is about `rho^(2^(k+1))` with
+/// `rho = max_i |lambda_i - gamma| / |lambda_i + gamma|` over the closed-loop eigenvalues
+/// `lambda_i`, so `gamma` is best near their geometric mean. Those are unknown before the solve;
+/// `||A||_F` estimates the open-loop scale and `sqrt(||G||_F ||Q||_F)` the scale of the fastest
+/// mode the weights create (exact for the scalar CARE and for the double integrator's fast
+/// mode), and `gamma` is their geometric mean. A factor of 4 off costs about 2 steps.
+fn initial_gamma<T: Real, const N: usize>(
+    a: &SMatrix<T, N, N>,
+    g: &SMatrix<T, N, N>,
+    q: &SMatrix<T, N, N>,
+) -> T {
+    let na = a.norm();
+    let coupling = (g.norm() * q.norm()).sqrt();
+    let zero = T::zero();
+    let gamma = if na > zero && coupling > zero {
+        (na * coupling).sqrt()
+    } else if na > zero {
+        na
+    } else if coupling > zero {
+        coupling
+    } else {
+        T::one()
+    };
+    if gamma.is_finite() && gamma > zero {
+        gamma
+    } else {
+        T::one()
+    }
+}
+
+/// `(A - gamma I)^-1` for a shift that keeps `A - gamma I` well-conditioned: the first of
+/// `GAMMA_FACTORS * gamma_0` with Frobenius condition number below `EPS^-1/2`, else the best.
+fn shifted_inverse<T: Real, const N: usize>(
+    a: &SMatrix<T, N, N>,
+    gamma0: T,
+) -> Option<(T, SMatrix<T, N, N>)> {
+    let cond_ok = T::one() / T::EPS.sqrt();
+    let mut best: Option<(T, T, SMatrix<T, N, N>)> = None;
+    for f in GAMMA_FACTORS {
+        let gamma = gamma0 * T::c(f);
+        let a_g = a - SMatrix::<T, N, N>::identity() * gamma;
+        let Some(inv) = inverse(&a_g) else { continue };
+        let cond = a_g.norm() * inv.norm();
+        if !cond.is_finite() {
+            continue;
+        }
+        if cond <= cond_ok {
+            return Some((gamma, inv));
+        }
+        if best.as_ref().is_none_or(|(c, _, _)| cond < *c) {
+            best = Some((cond, gamma, inv));
+        }
+    }
+    best.map(|(_, gamma, inv)| (gamma, inv))
+}
+
+/// Result of a converged doubling run.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SdaSolution<T, const N: usize> {
+    /// The limit of `H_k`: the stabilizing solution if one exists (symmetrized).
+    pub(crate) x: SMatrix<T, N, N>,
+    /// The shift `gamma` that was used.
+    pub(crate) gamma: T,
+    /// Doubling steps taken (read by the tests).
+    #[allow(dead_code)]
+    pub(crate) iterations: usize,
+}
+
+/// Relative change of `H_k` below which the doubling stops: `EPS^(3/4)`.
+///
+/// Convergence is quadratic: the step that changes `H` by `delta ||H||` leaves an error of
+/// about `delta^2 ||H||`, so stopping at `delta <= EPS^(3/4)` leaves about `EPS^(3/2)`, with
+/// a margin of `EPS^(-1/2)` for the constants of non-normal (Jordan-block) cases, and saves the
+/// last step, whose change would be pure round-off. The post-check on the residual (and a
+/// Newton step if needed) covers the rest.
+fn stop_tol<T: Real>() -> T {
+    let e = T::EPS.sqrt();
+    e * e.sqrt()
+}
+
+/// Runs the SDA on `A^T X + X A - X G X + Q = 0` with `G`, `Q` symmetric PSD.
+///
+/// Errors with [`RiccatiError::NoConvergence`] if no usable shift exists, an iterate becomes
+/// non-finite, or [`max_iter`] steps pass without convergence.
+pub(crate) fn sda<T: Real, const N: usize>(
+    a: &SMatrix<T, N, N>,
+    g: &SMatrix<T, N, N>,
+    q: &SMatrix<T, N, N>,
+) -> Result<SdaSolution<T, N>, RiccatiError> {
+    let id = SMatrix::<T, N, N>::identity();
+    let (gamma, a_inv) =
+        shifted_inverse(a, initial_gamma(a, g, q)).ok_or(RiccatiError::NoConvergence)?;
+    let two_gamma = gamma + gamma;
+
+    // Initial SSF-I pencil from the Cayley transform (see the module doc):
+    // Ghat = A_g^-1 G A_g^-T, W = I + Ghat Q,
+    // E_0 = I + 2 gamma W^-1 A_g^-1, G_0 = 2 gamma W^-1 Ghat, H_0 = 2 gamma A_g^-T Q W^-1 A_g^-1.
+    let g_hat = symmetrize(&(a_inv * g * a_inv.transpose()));
+    let w = id + g_hat * q;
+    let (y1, y2) = solve2(&w, &a_inv, &g_hat).ok_or(RiccatiError::NoConvergence)?;
+    let mut e = id + y1 * two_gamma;
+    let mut gk = symmetrize(&(y2 * two_gamma));
+    let mut hk = symmetrize(&(a_inv.transpose() * q * y1 * two_gamma));
+    if !(all_finite(&e) && all_finite(&gk) && all_finite(&hk)) {
+        return Err(RiccatiError::NoConvergence);
+    }
+
+    let tol = stop_tol::<T>();
+    for k in 0..max_iter::<T>() {
+        // E_{k+1} = E_k (I + G_k H_k)^-1 E_k
+        // G_{k+1} = G_k + E_k (I + G_k H_k)^-1 G_k E_k^T
+        // H_{k+1} = H_k + E_k^T H_k (I + G_k H_k)^-1 E_k = H_k + [(I + G_k H_k)^-1 E_k]^T H_k E_k
+        let w = id + gk * hk;
+        let (y1, y2) = solve2(&w, &e, &(gk * e.transpose())).ok_or(RiccatiError::NoConvergence)?;
+        let dh = symmetrize(&(y1.transpose() * (hk * e)));
+        gk = symmetrize(&(gk + e * y2));
+        e *= y1;
+        hk += dh;
+        // A non-finite E or G shows up in H (and W) one step later.
+        let dn = dh.norm();
+        let hn = hk.norm();
+        if !(dn.is_finite() && hn.is_finite()) {
+            return Err(RiccatiError::NoConvergence);
+        }
+        if dn <= tol * hn {
+            return Ok(SdaSolution {
+                x: hk,
+                gamma,
+                iterations: k + 1,
+            });
+        }
+    }
+    Err(RiccatiError::NoConvergence)
+}
