@@ -30,16 +30,19 @@ const GAMMA_FACTORS: [f64; 4] = [1.0, E, 1.0 / E, E * E];
 /// The doubling error after `k` steps is about `rho^(2^(k+1))` with
 /// `rho = max_i |lambda_i - gamma| / |lambda_i + gamma|` over the closed-loop eigenvalues
 /// `lambda_i`, so `gamma` is best near their geometric mean. Those are unknown before the solve;
-/// `||A||_F` estimates the open-loop scale and `sqrt(||G||_F ||Q||_F)` the scale of the fastest
-/// mode the weights create (exact for the scalar CARE and for the double integrator's fast
-/// mode), and `gamma` is their geometric mean. A factor of 4 off costs about 2 steps.
+/// `||A||_F / sqrt(N)` (the RMS singular value) estimates the open-loop scale and
+/// `sqrt(||G||_F ||Q||_F) / sqrt(N)` the scale of the fastest mode the weights create (exact
+/// for the scalar CARE; for the double integrator with `Q = I` it is the fast mode
+/// `(1 / gamma_R)^(1/2)` scaled by `2^-1/4`), and `gamma` is their geometric mean. A factor
+/// of 4 off costs about 2 steps.
 fn initial_gamma<T: Real, const N: usize>(
     a: &SMatrix<T, N, N>,
     g: &SMatrix<T, N, N>,
     q: &SMatrix<T, N, N>,
 ) -> T {
-    let na = a.norm();
-    let coupling = (g.norm() * q.norm()).sqrt();
+    let root_n = T::c(N as f64).sqrt();
+    let na = a.norm() / root_n;
+    let coupling = (g.norm() * q.norm()).sqrt() / root_n;
     let zero = T::zero();
     let gamma = if na > zero && coupling > zero {
         (na * coupling).sqrt()
@@ -95,16 +98,16 @@ pub(crate) struct SdaSolution<T, const N: usize> {
     pub(crate) iterations: usize,
 }
 
-/// Relative change of `H_k` below which the doubling stops: `EPS^(3/4)`.
+/// Relative change of `H_k` below which the doubling stops: `sqrt(EPS)`.
 ///
-/// Convergence is quadratic: the step that changes `H` by `delta ||H||` leaves an error of
-/// about `delta^2 ||H||`, so stopping at `delta <= EPS^(3/4)` leaves about `EPS^(3/2)`, with
-/// a margin of `EPS^(-1/2)` for the constants of non-normal (Jordan-block) cases, and saves the
-/// last step, whose change would be pure round-off. The post-check on the residual (and a
-/// Newton step if needed) covers the rest.
+/// Convergence is quadratic: `||H_k - P|| ~ c rho^(2^(k+1))` with `c >= ||P||` (the error of
+/// `H_0` is of the size of `P`), so the step that changes `H` by `delta ||H||` leaves an error
+/// of about `(delta ||H||)^2 / c <= delta^2 ||H||`. Stopping at `delta <= sqrt(EPS)` leaves
+/// at most about `EPS`: the step that would follow only adds round-off. (For Jordan blocks the
+/// constant grows like `2^k`, a few bits.) The residual post-check, with a Newton step if
+/// needed, covers what this estimate misses.
 fn stop_tol<T: Real>() -> T {
-    let e = T::EPS.sqrt();
-    e * e.sqrt()
+    T::EPS.sqrt()
 }
 
 /// Runs the SDA on `A^T X + X A - X G X + Q = 0` with `G`, `Q` symmetric PSD.
