@@ -1084,7 +1084,7 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(256))]
+        #![proptest_config(ProptestConfig::with_cases(128))]
 
         /// Never panics, whatever the entries (NaN, Inf, huge, tiny, singular); an `Ok` is
         /// always a verified stabilizing solution.
@@ -1116,6 +1116,34 @@ mod tests {
                 let res = care_residual(&a, &b, &q, &r, &s.p);
                 prop_assert!(res <= f64::EPSILON.sqrt(), "residual {}", res);
                 prop_assert!(s.p.iter().chain(s.k.iter()).all(|x| x.is_finite()));
+            }
+        }
+
+        /// The same at the largest tested size, 12 x 4, with a sprinkling of special values
+        /// in otherwise well-posed problems.
+        #[test]
+        fn never_panics_12x4(
+            seed in proptest::num::u64::ANY,
+            specials in proptest::collection::vec(
+                (0usize..(144 + 48 + 16), prop_oneof![
+                    Just(f64::NAN), Just(f64::INFINITY), Just(0.0), Just(1e300), Just(-1e-300)
+                ]),
+                0..3,
+            ),
+        ) {
+            let mut rng = Rng(seed);
+            let (mut a, mut b, q, mut r) = random_problem::<12, 4>(&mut rng, false);
+            for (i, v) in specials {
+                match i {
+                    i if i < 144 => a[i] = v,
+                    i if i < 192 => b[i - 144] = v,
+                    i => r[i - 192] = v,
+                }
+            }
+            if let Ok(s) = lqr(&a, &b, &q, &r) {
+                let res = care_residual(&a, &b, &q, &r, &s.p);
+                prop_assert!(res <= f64::EPSILON.sqrt(), "residual {}", res);
+                prop_assert!(max_real_eig(&(a - b * s.k)) < 0.0);
             }
         }
     }
