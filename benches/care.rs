@@ -29,7 +29,14 @@ fn benches(c: &mut Criterion) {
     let bz = SMatrix::<f64, 2, 1>::new(0.0, 1.0);
     let rz = SMatrix::<f64, 1, 1>::new(0.03);
     c.bench_function("care 2x2 f64", |b| {
-        b.iter(|| solve_care(black_box(&az), black_box(&bz), black_box(&Matrix2::identity()), black_box(&rz)))
+        b.iter(|| {
+            solve_care(
+                black_box(&az),
+                black_box(&bz),
+                black_box(&Matrix2::identity()),
+                black_box(&rz),
+            )
+        })
     });
     let mut ap = Matrix4::zeros();
     ap[(0, 2)] = 1.0;
@@ -39,13 +46,27 @@ fn benches(c: &mut Criterion) {
     bp[(3, 1)] = 1.0;
     let rp = Matrix2::identity() * 0.001;
     c.bench_function("care 4x4 f64", |b| {
-        b.iter(|| solve_care(black_box(&ap), black_box(&bp), black_box(&Matrix4::identity()), black_box(&rp)))
+        b.iter(|| {
+            solve_care(
+                black_box(&ap),
+                black_box(&bp),
+                black_box(&Matrix4::identity()),
+                black_box(&rp),
+            )
+        })
     });
     let (a12, b12) = hover_12x4();
     let q12 = SMatrix::<f64, 12, 12>::identity();
     let r4 = SMatrix::<f64, 4, 4>::identity();
     c.bench_function("care 12x4 f64", |b| {
-        b.iter(|| solve_care(black_box(&a12), black_box(&b12), black_box(&q12), black_box(&r4)))
+        b.iter(|| {
+            solve_care(
+                black_box(&a12),
+                black_box(&b12),
+                black_box(&q12),
+                black_box(&r4),
+            )
+        })
     });
     c.bench_function("care 2x2 closed form f64", |b| {
         b.iter(|| double_integrator_care(black_box(1.0), black_box(1.0), black_box(0.03)))

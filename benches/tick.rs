@@ -11,7 +11,10 @@ fn inputs<T: Real>() -> (State<T>, Reference<T>) {
     state.velocity = Vector3::new(T::c(0.3), T::c(0.1), T::c(-0.05));
     state.attitude = Vector3::new(T::c(0.05), T::c(-0.08), T::c(0.02));
     state.attitude_rate = Vector3::new(T::c(0.1), T::c(0.0), T::c(-0.02));
-    (state, Reference::setpoint(Vector3::new(T::one(), T::one(), T::one())))
+    (
+        state,
+        Reference::setpoint(Vector3::new(T::one(), T::one(), T::one())),
+    )
 }
 
 fn bench_cascade<T: Real>(c: &mut Criterion, name: &str) {
@@ -26,7 +29,9 @@ fn bench_cascade<T: Real>(c: &mut Criterion, name: &str) {
 fn bench_law<T: Real>(c: &mut Criterion, name: &str) {
     let law = InverseOptimal::<T>::paper().expect("paper design");
     let (state, reference) = inputs::<T>();
-    c.bench_function(name, |b| b.iter(|| law.update(black_box(&state), black_box(&reference))));
+    c.bench_function(name, |b| {
+        b.iter(|| law.update(black_box(&state), black_box(&reference)))
+    });
 }
 
 fn benches(c: &mut Criterion) {

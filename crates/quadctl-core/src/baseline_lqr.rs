@@ -62,9 +62,16 @@ impl<T: Real> LqrPosition<T> {
                 Q[(a, b)] = design.q_z[(i, j)];
             }
         }
-        let R = Matrix3::from_diagonal(&nalgebra::Vector3::new(design.gamma_p, design.gamma_p, design.gamma_z));
+        let R = Matrix3::from_diagonal(&nalgebra::Vector3::new(
+            design.gamma_p,
+            design.gamma_p,
+            design.gamma_z,
+        ));
         let k = lqr(&A, &B, &Q, &R)
-            .map_err(|error| DesignError::Riccati { equation: "LQR hover (6x3)", error })?
+            .map_err(|error| DesignError::Riccati {
+                equation: "LQR hover (6x3)",
+                error,
+            })?
             .k;
         Ok(Self { gains, k })
     }
@@ -83,7 +90,14 @@ impl<T: Real> LqrPosition<T> {
 impl<T: Real> PositionLaw<T> for LqrPosition<T> {
     fn update(&self, state: &State<T>, reference: &Reference<T>) -> PositionOutput<T> {
         let err = ErrorState::new(state, reference);
-        let x = Vector6::new(err.chi_p[0], err.chi_p[1], err.chi_z[0], err.chi_p[2], err.chi_p[3], err.chi_z[1]);
+        let x = Vector6::new(
+            err.chi_p[0],
+            err.chi_p[1],
+            err.chi_z[0],
+            err.chi_p[2],
+            err.chi_p[3],
+            err.chi_z[1],
+        );
         let accel = -(self.k * x) + feedforward(&self.gains, reference);
         hover_output(&self.gains, &err, state, accel)
     }

@@ -38,7 +38,12 @@ impl<T: Real> PdGains<T> {
     /// vertical 2.5 rad/s (`k_p = 6.25, k_d = 5`). For comparison the inverse optimal law at
     /// hover is `k_p = 31.6, k_d = 32.6` horizontally and `5.77, 6.71` vertically (heavily damped).
     pub fn paper() -> Self {
-        Self { kp_xy: T::c(16.0), kd_xy: T::c(8.0), kp_z: T::c(6.25), kd_z: T::c(5.0) }
+        Self {
+            kp_xy: T::c(16.0),
+            kd_xy: T::c(8.0),
+            kp_z: T::c(6.25),
+            kd_z: T::c(5.0),
+        }
     }
 
     /// Checks every gain's range.
@@ -62,7 +67,10 @@ impl<T: Real> PdPosition<T> {
     /// diagnostics; `pd` the gains.
     pub fn new(design: &Design<T>, pd: PdGains<T>) -> Result<Self, DesignError> {
         pd.validate()?;
-        Ok(Self { gains: design.build()?, pd })
+        Ok(Self {
+            gains: design.build()?,
+            pd,
+        })
     }
 
     /// The PD gains.

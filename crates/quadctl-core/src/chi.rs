@@ -24,13 +24,19 @@ impl<T: Real> ErrorState<T> {
     pub fn new(state: &State<T>, reference: &Reference<T>) -> Self {
         let e = state.position - reference.position;
         let ev = state.velocity - reference.velocity;
-        Self { chi_z: Vector2::new(e.z, ev.z), chi_p: Vector4::new(e.x, e.y, ev.x, ev.y) }
+        Self {
+            chi_z: Vector2::new(e.z, ev.z),
+            chi_p: Vector4::new(e.x, e.y, ev.x, ev.y),
+        }
     }
 
     /// `(V_z, V_p) = (chi_z^T P_z chi_z, chi_p^T P_p chi_p)`, the Lyapunov functions of
     /// Theorems 1 and 2.
     #[inline]
     pub fn lyapunov(&self, gains: &Gains<T>) -> (T, T) {
-        (self.chi_z.dot(&(gains.p_z * self.chi_z)), self.chi_p.dot(&(gains.p_p * self.chi_p)))
+        (
+            self.chi_z.dot(&(gains.p_z * self.chi_z)),
+            self.chi_p.dot(&(gains.p_p * self.chi_p)),
+        )
     }
 }

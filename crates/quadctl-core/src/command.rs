@@ -79,7 +79,10 @@ pub struct Wrench<T> {
 impl<T: Real> Wrench<T> {
     /// Zero thrust and torque.
     pub fn zero() -> Self {
-        Self { thrust: T::zero(), torque: Vector3::zeros() }
+        Self {
+            thrust: T::zero(),
+            torque: Vector3::zeros(),
+        }
     }
 }
 

@@ -38,7 +38,11 @@ pub struct Controller<T, L = PositionController<T>> {
 impl<T: Real> Controller<T, PositionController<T>> {
     /// The paper's cascade: inverse optimal law (Table 1, `Q = I`), Table 1 PID.
     pub fn paper() -> Result<Self, DesignError> {
-        Self::with_law(LawKind::InverseOptimal, &Design::paper(), AttitudePidConfig::paper())
+        Self::with_law(
+            LawKind::InverseOptimal,
+            &Design::paper(),
+            AttitudePidConfig::paper(),
+        )
     }
 
     /// A cascade with the chosen position law designed from `design`.
@@ -56,7 +60,12 @@ impl<T: Real, L: PositionLaw<T>> Controller<T, L> {
     pub fn new(law: L, attitude: AttitudePidConfig<T>) -> Result<Self, DesignError> {
         attitude.validate()?;
         let mixer = Mixer::new(law.vehicle());
-        Ok(Self { law, pid: AttitudePid::new(attitude), mixer, saturated: false })
+        Ok(Self {
+            law,
+            pid: AttitudePid::new(attitude),
+            mixer,
+            saturated: false,
+        })
     }
 
     /// The position law.
@@ -91,11 +100,20 @@ impl<T: Real, L: PositionLaw<T>> Controller<T, L> {
         let roll_ref = clamp_tilt(out.roll_ref, limits.max_tilt, &mut flags);
         let pitch_ref = clamp_tilt(out.pitch_ref, limits.max_tilt, &mut flags);
         let attitude_ref = Vector3::new(roll_ref, pitch_ref, reference.yaw);
-        let pid = self.pid.update(&attitude_ref, &state.attitude, &state.attitude_rate, dt, self.saturated);
+        let pid = self.pid.update(
+            &attitude_ref,
+            &state.attitude,
+            &state.attitude_rate,
+            dt,
+            self.saturated,
+        );
         if pid.integrator_clamped {
             flags.insert(Flags::INTEGRATOR_CLAMPED);
         }
-        let wrench = Wrench { thrust: out.thrust, torque: pid.torque };
+        let wrench = Wrench {
+            thrust: out.thrust,
+            torque: pid.torque,
+        };
         self.finish(wrench, out, attitude_ref, pid.error, flags)
     }
 
@@ -129,7 +147,10 @@ impl<T: Real, L: PositionLaw<T>> Controller<T, L> {
     fn safe_command(&mut self, flags: Flags) -> Command<T> {
         let limits = self.law.limits();
         let vehicle = self.law.vehicle();
-        let thrust = vehicle.hover_thrust().max(limits.min_thrust).min(limits.max_thrust);
+        let thrust = vehicle
+            .hover_thrust()
+            .max(limits.min_thrust)
+            .min(limits.max_thrust);
         let position = PositionOutput {
             thrust,
             roll_ref: T::zero(),
@@ -144,7 +165,10 @@ impl<T: Real, L: PositionLaw<T>> Controller<T, L> {
             gamma_pos: T::zero(),
             flags,
         };
-        let wrench = Wrench { thrust, torque: Vector3::zeros() };
+        let wrench = Wrench {
+            thrust,
+            torque: Vector3::zeros(),
+        };
         let saturated = self.saturated;
         let cmd = self.finish(wrench, position, Vector3::zeros(), Vector3::zeros(), flags);
         self.saturated = saturated;
@@ -169,7 +193,9 @@ mod tests {
     #[test]
     fn hover_at_the_setpoint_gives_m_g_and_zero_torque() {
         for kind in LawKind::ALL {
-            let mut ctl = Controller::<f64>::with_law(kind, &Design::paper(), AttitudePidConfig::paper()).unwrap();
+            let mut ctl =
+                Controller::<f64>::with_law(kind, &Design::paper(), AttitudePidConfig::paper())
+                    .unwrap();
             let p = nalgebra::Vector3::new(1.0, 1.0, 1.0);
             for _ in 0..10 {
                 let cmd = ctl.step(&State::at_rest(p), &Reference::setpoint(p), 1e-3);
@@ -216,8 +242,16 @@ mod tests {
     fn laws_swap_with_one_line() {
         let p = nalgebra::Vector3::new(0.5, 0.0, 0.0);
         let state = State::at_rest(nalgebra::Vector3::zeros());
-        let mut ioc = Controller::new(InverseOptimal::<f64>::paper().unwrap(), AttitudePidConfig::paper()).unwrap();
-        let mut lqr = Controller::new(LqrPosition::<f64>::paper().unwrap(), AttitudePidConfig::paper()).unwrap();
+        let mut ioc = Controller::new(
+            InverseOptimal::<f64>::paper().unwrap(),
+            AttitudePidConfig::paper(),
+        )
+        .unwrap();
+        let mut lqr = Controller::new(
+            LqrPosition::<f64>::paper().unwrap(),
+            AttitudePidConfig::paper(),
+        )
+        .unwrap();
         let a = ioc.step(&state, &Reference::setpoint(p), 1e-3);
         let b = lqr.step(&state, &Reference::setpoint(p), 1e-3);
         // Both pitch forward (negative x error), by different amounts (exact vs small-angle inversion).
@@ -237,7 +271,10 @@ mod tests {
         let cols = [0usize, 1, 3, 4];
         for row in 0..2 {
             for (j, &c) in cols.iter().enumerate() {
-                assert!((k[(row, c)] - kp[(row, j)]).abs() < 1e-9 * kp.amax(), "K={k}");
+                assert!(
+                    (k[(row, c)] - kp[(row, j)]).abs() < 1e-9 * kp.amax(),
+                    "K={k}"
+                );
             }
         }
         assert!((k[(2, 2)] - kz[0]).abs() < 1e-9 * kz.amax());
@@ -248,13 +285,18 @@ mod tests {
     fn tilt_limit_holds() {
         let mut design = Design::<f64>::paper();
         design.limits.max_tilt = 0.2;
-        let mut ctl = Controller::with_law(LawKind::InverseOptimal, &design, AttitudePidConfig::paper()).unwrap();
+        let mut ctl =
+            Controller::with_law(LawKind::InverseOptimal, &design, AttitudePidConfig::paper())
+                .unwrap();
         let cmd = ctl.step(
             &State::at_rest(nalgebra::Vector3::zeros()),
             &Reference::setpoint(nalgebra::Vector3::new(10.0, -10.0, 0.0)),
             1e-3,
         );
         assert!(cmd.diagnostics.flags.contains(Flags::TILT_LIMIT));
-        assert!(cmd.diagnostics.attitude_ref.x.abs() <= 0.2 && cmd.diagnostics.attitude_ref.y.abs() <= 0.2);
+        assert!(
+            cmd.diagnostics.attitude_ref.x.abs() <= 0.2
+                && cmd.diagnostics.attitude_ref.y.abs() <= 0.2
+        );
     }
 }

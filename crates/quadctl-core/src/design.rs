@@ -71,8 +71,11 @@ impl<T: Real> Design<T> {
         );
         let B_z0 = Vector2::new(T::zero(), T::one());
         let R_z = SMatrix::<T, 1, 1>::new(self.gamma_z);
-        let p_z = solve_care(&A_z, &B_z0, &self.q_z, &R_z)
-            .map_err(|error| DesignError::Riccati { equation: "P_z (20)", error })?;
+        let p_z =
+            solve_care(&A_z, &B_z0, &self.q_z, &R_z).map_err(|error| DesignError::Riccati {
+                equation: "P_z (20)",
+                error,
+            })?;
 
         let mut A_p = Matrix4::zeros();
         A_p[(0, 2)] = T::one();
@@ -81,8 +84,11 @@ impl<T: Real> Design<T> {
         B_p0[(2, 0)] = T::one();
         B_p0[(3, 1)] = T::one();
         let R_p = Matrix2::identity() * self.gamma_p;
-        let p_p = solve_care(&A_p, &B_p0, &self.q_p, &R_p)
-            .map_err(|error| DesignError::Riccati { equation: "P_p (after 41)", error })?;
+        let p_p =
+            solve_care(&A_p, &B_p0, &self.q_p, &R_p).map_err(|error| DesignError::Riccati {
+                equation: "P_p (after 41)",
+                error,
+            })?;
 
         // Per-tick constants: k_z = B_z0^T P_z / gamma_z and k_p = B_p0^T P_p / gamma_p, so the
         // tick needs no division by the weights (see crate::ioc).
@@ -115,7 +121,10 @@ fn check_weight<T: Real, const N: usize>(
     name: &'static str,
     w: &SMatrix<T, N, N>,
 ) -> Result<(), DesignError> {
-    let err = DesignError::InvalidWeight { name, valid: "finite, symmetric and positive definite" };
+    let err = DesignError::InvalidWeight {
+        name,
+        valid: "finite, symmetric and positive definite",
+    };
     if w.iter().any(|x| !x.is_finite()) {
         return Err(err);
     }
@@ -241,22 +250,49 @@ mod tests {
         }
         let mut d = Design::<f64>::paper();
         d.gamma_z = 0.0;
-        assert!(matches!(d.build(), Err(DesignError::InvalidParameter { name: "gamma_z", .. })));
+        assert!(matches!(
+            d.build(),
+            Err(DesignError::InvalidParameter {
+                name: "gamma_z",
+                ..
+            })
+        ));
         let mut d = Design::<f64>::paper();
         d.gamma_p = f64::NAN;
-        assert!(matches!(d.build(), Err(DesignError::InvalidParameter { name: "gamma_p", .. })));
+        assert!(matches!(
+            d.build(),
+            Err(DesignError::InvalidParameter {
+                name: "gamma_p",
+                ..
+            })
+        ));
         let mut d = Design::<f64>::paper();
         d.q_z[(0, 0)] = f64::INFINITY;
-        assert!(matches!(d.build(), Err(DesignError::InvalidWeight { name: "q_z", .. })));
+        assert!(matches!(
+            d.build(),
+            Err(DesignError::InvalidWeight { name: "q_z", .. })
+        ));
         let mut d = Design::<f64>::paper();
         d.q_p[(1, 1)] = -1.0;
-        assert!(matches!(d.build(), Err(DesignError::InvalidWeight { name: "q_p", .. })));
+        assert!(matches!(
+            d.build(),
+            Err(DesignError::InvalidWeight { name: "q_p", .. })
+        ));
         let mut d = Design::<f64>::paper();
         d.q_p[(0, 1)] = 0.5; // not symmetric
-        assert!(matches!(d.build(), Err(DesignError::InvalidWeight { name: "q_p", .. })));
+        assert!(matches!(
+            d.build(),
+            Err(DesignError::InvalidWeight { name: "q_p", .. })
+        ));
         let mut d = Design::<f64>::paper();
         d.limits.max_tilt = 2.0;
-        assert!(matches!(d.build(), Err(DesignError::InvalidParameter { name: "limits.max_tilt", .. })));
+        assert!(matches!(
+            d.build(),
+            Err(DesignError::InvalidParameter {
+                name: "limits.max_tilt",
+                ..
+            })
+        ));
     }
 
     #[test]

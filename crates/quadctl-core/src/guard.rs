@@ -11,7 +11,12 @@ use nalgebra::Vector3;
 /// magnitude beyond [`Limits`] (`max_position`, `max_velocity` (also bounds the reference
 /// acceleration), `max_angle`, `max_rate`), [`Flags::BAD_DT`] for `dt` not in `(0, max_dt]`.
 /// Bounding magnitudes, not only finiteness, keeps every product of the laws finite in `f32`.
-pub fn screen<T: Real>(state: &State<T>, reference: &Reference<T>, dt: T, limits: &Limits<T>) -> Flags {
+pub fn screen<T: Real>(
+    state: &State<T>,
+    reference: &Reference<T>,
+    dt: T,
+    limits: &Limits<T>,
+) -> Flags {
     let mut flags = Flags::NONE;
     let mut check = |v: &Vector3<T>, bound: T| {
         for &x in v.iter() {
@@ -28,7 +33,10 @@ pub fn screen<T: Real>(state: &State<T>, reference: &Reference<T>, dt: T, limits
     check(&reference.velocity, limits.max_velocity);
     check(&reference.acceleration, limits.max_velocity);
     check(&state.attitude, limits.max_angle);
-    check(&Vector3::new(reference.yaw, T::zero(), T::zero()), limits.max_angle);
+    check(
+        &Vector3::new(reference.yaw, T::zero(), T::zero()),
+        limits.max_angle,
+    );
     check(&state.attitude_rate, limits.max_rate);
     if !(dt > T::zero() && dt <= limits.max_dt) {
         flags.insert(Flags::BAD_DT);

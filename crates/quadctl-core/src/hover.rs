@@ -35,9 +35,21 @@ pub(crate) fn hover_output<T: Real>(
     let (sin_psi, cos_psi) = state.attitude.z.sin_cos();
     let inv_g = T::one() / vehicle.gravity;
     let max = gains.limits.max_tilt;
-    let pitch_ref = clamp_tilt((cos_psi * accel.x + sin_psi * accel.y) * inv_g, max, &mut flags);
-    let roll_ref = clamp_tilt((sin_psi * accel.x - cos_psi * accel.y) * inv_g, max, &mut flags);
-    let thrust = clamp_thrust(vehicle.mass * (vehicle.gravity + accel.z), &gains.limits, &mut flags);
+    let pitch_ref = clamp_tilt(
+        (cos_psi * accel.x + sin_psi * accel.y) * inv_g,
+        max,
+        &mut flags,
+    );
+    let roll_ref = clamp_tilt(
+        (sin_psi * accel.x - cos_psi * accel.y) * inv_g,
+        max,
+        &mut flags,
+    );
+    let thrust = clamp_thrust(
+        vehicle.mass * (vehicle.gravity + accel.z),
+        &gains.limits,
+        &mut flags,
+    );
     // |angles| <= max_tilt < pi/2, so tan and sec are finite.
     let u_p = Vector2::new(pitch_ref.tan(), roll_ref.tan() / pitch_ref.cos());
     let c = vehicle.mass.recip();
@@ -60,5 +72,9 @@ pub(crate) fn hover_output<T: Real>(
 /// The reference acceleration to feed forward, or zero when the design has it off.
 #[inline]
 pub(crate) fn feedforward<T: Real>(gains: &Gains<T>, reference: &Reference<T>) -> Vector3<T> {
-    if gains.acceleration_feedforward { reference.acceleration } else { Vector3::zeros() }
+    if gains.acceleration_feedforward {
+        reference.acceleration
+    } else {
+        Vector3::zeros()
+    }
 }

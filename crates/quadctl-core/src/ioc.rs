@@ -4,11 +4,11 @@
 use crate::chi::ErrorState;
 use crate::command::{Flags, PositionOutput};
 use crate::design::Gains;
+use crate::limits::Limits;
 use crate::position::PositionLaw;
 use crate::real::Real;
 use crate::state::{Reference, State};
 use crate::vehicle::Vehicle;
-use crate::limits::Limits;
 use nalgebra::Vector2;
 
 /// The inverse optimal position controller (Theorems 1 and 2).
@@ -43,7 +43,12 @@ impl<T: Real> InverseOptimal<T> {
 ///                 [sin psi  -cos psi]
 /// ```
 #[inline]
-pub fn t2_inverse_apply<T: Real>(u1_tilde: T, sin_psi: T, cos_psi: T, a: &Vector2<T>) -> Vector2<T> {
+pub fn t2_inverse_apply<T: Real>(
+    u1_tilde: T,
+    sin_psi: T,
+    cos_psi: T,
+    a: &Vector2<T>,
+) -> Vector2<T> {
     let inv = T::one() / u1_tilde;
     Vector2::new(
         (cos_psi * a.x + sin_psi * a.y) * inv,
@@ -79,7 +84,11 @@ pub fn reference_angles<T: Real>(u_p: &Vector2<T>) -> (T, T) {
 
 /// `cos(phi) cos(theta)`, raw and clamped below by the Assumption 2 guard (flagged when it acted).
 #[inline]
-pub(crate) fn guarded_tilt_cosine<T: Real>(state: &State<T>, limits: &Limits<T>, flags: &mut Flags) -> (T, T) {
+pub(crate) fn guarded_tilt_cosine<T: Real>(
+    state: &State<T>,
+    limits: &Limits<T>,
+    flags: &mut Flags,
+) -> (T, T) {
     let c = state.attitude.x.cos() * state.attitude.y.cos();
     if c < limits.min_tilt_cosine {
         flags.insert(Flags::TILT_GUARD);
@@ -154,7 +163,11 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
             gravity += reference.acceleration.z;
         }
         let u1_law = v1 + gravity * vehicle.mass / c;
-        let u1 = if raw_c <= T::zero() { g.limits.min_thrust } else { clamp_thrust(u1_law, &g.limits, &mut flags) };
+        let u1 = if raw_c <= T::zero() {
+            g.limits.min_thrust
+        } else {
+            clamp_thrust(u1_law, &g.limits, &mut flags)
+        };
 
         // Position (30)-(41).
         let mut u1_tilde = t1 * u1;
@@ -210,9 +223,16 @@ mod tests {
         for &psi in &[0.0, 0.3, -1.2, 2.9, core::f64::consts::PI] {
             for &u1t in &[0.98, 9.806, 25.0] {
                 let (s, c) = f64::sin_cos(psi);
-                for a in [Vector2::new(1.0, 0.0), Vector2::new(0.0, 1.0), Vector2::new(-3.0, 7.5)] {
+                for a in [
+                    Vector2::new(1.0, 0.0),
+                    Vector2::new(0.0, 1.0),
+                    Vector2::new(-3.0, 7.5),
+                ] {
                     let back = t2_apply(u1t, s, c, &t2_inverse_apply(u1t, s, c, &a));
-                    assert!((back - a).amax() < TOL_F64 * 10.0, "psi={psi} u1~={u1t}: {back} != {a}");
+                    assert!(
+                        (back - a).amax() < TOL_F64 * 10.0,
+                        "psi={psi} u1~={u1t}: {back} != {a}"
+                    );
                     let fwd = t2_inverse_apply(u1t, s, c, &t2_apply(u1t, s, c, &a));
                     assert!((fwd - a).amax() < TOL_F64 * 10.0);
                 }
@@ -241,7 +261,11 @@ mod tests {
     fn reference_angles_round_trip_through_33() {
         let m = 1.3;
         for &psi in &[0.0, 0.4, -1.0, 3.0] {
-            for a in [Vector2::new(2.0, -1.0), Vector2::new(-15.0, 8.0), Vector2::new(0.0, 0.0)] {
+            for a in [
+                Vector2::new(2.0, -1.0),
+                Vector2::new(-15.0, 8.0),
+                Vector2::new(0.0, 0.0),
+            ] {
                 let u1_tilde = 11.0; // vertical specific force, (30)
                 let (s, c) = f64::sin_cos(psi);
                 let u_p = t2_inverse_apply(u1_tilde, s, c, &a);
@@ -306,7 +330,12 @@ mod tests {
         let gamma = 0.001 * u1_tilde * u1_tilde;
         let chi = nalgebra::Vector4::new(0.3, -0.4, 0.1, 0.2);
         let u_p = -(b_p.transpose() * g.p_p * chi) / gamma;
-        assert!((out.u_p - u_p).amax() < 1e-9 * u_p.amax(), "{} vs {}", out.u_p, u_p);
+        assert!(
+            (out.u_p - u_p).amax() < 1e-9 * u_p.amax(),
+            "{} vs {}",
+            out.u_p,
+            u_p
+        );
     }
 
     #[test]
@@ -320,7 +349,10 @@ mod tests {
         // Far above the target with zero thrust demand: u1~ floors.
         let high = State::at_rest(Vector3::new(0.0, 0.0, 500.0));
         let out = law.update(&high, &Reference::setpoint(Vector3::new(1.0, 0.0, 0.0)));
-        assert!(out.flags.contains(Flags::THRUST_GUARD | Flags::THRUST_LIMIT));
+        assert!(
+            out.flags
+                .contains(Flags::THRUST_GUARD | Flags::THRUST_LIMIT)
+        );
         assert_eq!(out.thrust, 0.0);
         assert!(out.roll_ref.is_finite() && out.pitch_ref.is_finite());
         // Upside down: thrust cut.
@@ -334,7 +366,9 @@ mod tests {
         let mut reference = Reference::setpoint(Vector3::zeros());
         reference.acceleration = Vector3::new(1.0, -2.0, 0.5);
         let state = State::at_rest(Vector3::zeros());
-        let off = InverseOptimal::<f64>::paper().unwrap().update(&state, &reference);
+        let off = InverseOptimal::<f64>::paper()
+            .unwrap()
+            .update(&state, &reference);
         assert!((off.thrust - 9.806).abs() < TOL_F64);
         let mut design = Design::paper();
         design.acceleration_feedforward = true;

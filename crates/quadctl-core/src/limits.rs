@@ -58,9 +58,27 @@ impl<T: Real> Limits<T> {
     /// Checks every field's range; the error names the field and its range.
     pub fn validate(&self) -> Result<(), DesignError> {
         let half_pi = core::f64::consts::FRAC_PI_2;
-        DesignError::within("limits.max_tilt", self.max_tilt.to_f64(), f64::MIN_POSITIVE, half_pi - 1e-6, "in (0, pi/2) [rad]")?;
-        DesignError::within("limits.min_tilt_cosine", self.min_tilt_cosine.to_f64(), 1e-6, 1.0 - 1e-6, "in (0, 1)")?;
-        DesignError::within("limits.min_thrust", self.min_thrust.to_f64(), 0.0, f64::MAX, "finite and >= 0 [N]")?;
+        DesignError::within(
+            "limits.max_tilt",
+            self.max_tilt.to_f64(),
+            f64::MIN_POSITIVE,
+            half_pi - 1e-6,
+            "in (0, pi/2) [rad]",
+        )?;
+        DesignError::within(
+            "limits.min_tilt_cosine",
+            self.min_tilt_cosine.to_f64(),
+            1e-6,
+            1.0 - 1e-6,
+            "in (0, 1)",
+        )?;
+        DesignError::within(
+            "limits.min_thrust",
+            self.min_thrust.to_f64(),
+            0.0,
+            f64::MAX,
+            "finite and >= 0 [N]",
+        )?;
         let min = self.min_thrust.to_f64();
         if !(self.max_thrust.to_f64() > min && self.max_thrust.to_f64().is_finite()) {
             return Err(DesignError::InvalidParameter {
@@ -69,12 +87,32 @@ impl<T: Real> Limits<T> {
                 valid: "finite and > limits.min_thrust [N]",
             });
         }
-        DesignError::positive("limits.min_vertical_accel", self.min_vertical_accel.to_f64(), "finite and > 0 [m/s^2]")?;
+        DesignError::positive(
+            "limits.min_vertical_accel",
+            self.min_vertical_accel.to_f64(),
+            "finite and > 0 [m/s^2]",
+        )?;
         DesignError::positive("limits.max_dt", self.max_dt.to_f64(), "finite and > 0 [s]")?;
-        DesignError::positive("limits.max_position", self.max_position.to_f64(), "finite and > 0 [m]")?;
-        DesignError::positive("limits.max_velocity", self.max_velocity.to_f64(), "finite and > 0 [m/s]")?;
-        DesignError::positive("limits.max_angle", self.max_angle.to_f64(), "finite and > 0 [rad]")?;
-        DesignError::positive("limits.max_rate", self.max_rate.to_f64(), "finite and > 0 [rad/s]")
+        DesignError::positive(
+            "limits.max_position",
+            self.max_position.to_f64(),
+            "finite and > 0 [m]",
+        )?;
+        DesignError::positive(
+            "limits.max_velocity",
+            self.max_velocity.to_f64(),
+            "finite and > 0 [m/s]",
+        )?;
+        DesignError::positive(
+            "limits.max_angle",
+            self.max_angle.to_f64(),
+            "finite and > 0 [rad]",
+        )?;
+        DesignError::positive(
+            "limits.max_rate",
+            self.max_rate.to_f64(),
+            "finite and > 0 [rad/s]",
+        )
     }
 }
 

@@ -74,7 +74,10 @@ impl<T: Real> PositionController<T> {
         Ok(match kind {
             LawKind::InverseOptimal => Self::InverseOptimal(InverseOptimal::new(design.build()?)),
             LawKind::Lqr => Self::Lqr(LqrPosition::new(design)?),
-            LawKind::Pd => Self::Pd(PdPosition::new(design, crate::baseline_pd::PdGains::paper())?),
+            LawKind::Pd => Self::Pd(PdPosition::new(
+                design,
+                crate::baseline_pd::PdGains::paper(),
+            )?),
         })
     }
 

@@ -14,16 +14,24 @@ pub trait Real: RealField + Copy {
 
 impl Real for f32 {
     #[inline(always)]
-    fn c(x: f64) -> Self { x as f32 }
+    fn c(x: f64) -> Self {
+        x as f32
+    }
     #[inline(always)]
-    fn to_f64(self) -> f64 { self as f64 }
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
     const EPS: Self = f32::EPSILON;
 }
 
 impl Real for f64 {
     #[inline(always)]
-    fn c(x: f64) -> Self { x }
+    fn c(x: f64) -> Self {
+        x
+    }
     #[inline(always)]
-    fn to_f64(self) -> f64 { self }
+    fn to_f64(self) -> f64 {
+        self
+    }
     const EPS: Self = f64::EPSILON;
 }

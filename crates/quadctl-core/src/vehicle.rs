@@ -58,8 +58,16 @@ impl<T: Real> Vehicle<T> {
     /// Checks every field's range; the error names the field and its range.
     pub fn validate(&self) -> Result<(), DesignError> {
         DesignError::positive("vehicle.mass", self.mass.to_f64(), "finite and > 0 [kg]")?;
-        DesignError::positive("vehicle.gravity", self.gravity.to_f64(), "finite and > 0 [m/s^2]")?;
-        let names = ["vehicle.inertia[0] (Ixx)", "vehicle.inertia[1] (Iyy)", "vehicle.inertia[2] (Izz)"];
+        DesignError::positive(
+            "vehicle.gravity",
+            self.gravity.to_f64(),
+            "finite and > 0 [m/s^2]",
+        )?;
+        let names = [
+            "vehicle.inertia[0] (Ixx)",
+            "vehicle.inertia[1] (Iyy)",
+            "vehicle.inertia[2] (Izz)",
+        ];
         for (i, name) in names.into_iter().enumerate() {
             DesignError::positive(name, self.inertia[i].to_f64(), "finite and > 0 [kg m^2]")?;
         }
@@ -70,7 +78,11 @@ impl<T: Real> Vehicle<T> {
             f64::MAX,
             "finite and >= 0 [kg m^2]",
         )?;
-        DesignError::positive("vehicle.arm_length", self.arm_length.to_f64(), "finite and > 0 [m]")?;
+        DesignError::positive(
+            "vehicle.arm_length",
+            self.arm_length.to_f64(),
+            "finite and > 0 [m]",
+        )?;
         DesignError::positive(
             "vehicle.thrust_factor",
             self.thrust_factor.to_f64(),

@@ -7,9 +7,11 @@ use quadctl_core::{Controller, Design, LawKind, Reference, State, pid::AttitudeP
 fn one_hundred_thousand_ticks_allocate_nothing() {
     for kind in LawKind::ALL {
         let mut ctl =
-            Controller::<f64>::with_law(kind, &Design::paper(), AttitudePidConfig::paper()).unwrap();
+            Controller::<f64>::with_law(kind, &Design::paper(), AttitudePidConfig::paper())
+                .unwrap();
         let mut ctl32 =
-            Controller::<f32>::with_law(kind, &Design::paper(), AttitudePidConfig::paper()).unwrap();
+            Controller::<f32>::with_law(kind, &Design::paper(), AttitudePidConfig::paper())
+                .unwrap();
         let reference = Reference::setpoint(Vector3::new(1.0, 1.0, 1.0));
         let reference32 = Reference::setpoint(Vector3::new(1.0f32, 1.0, 1.0));
         let mut sum = 0.0;
@@ -26,7 +28,11 @@ fn one_hundred_thousand_ticks_allocate_nothing() {
             }
         });
         assert!(sum.is_finite());
-        assert_eq!(info.count_total, 0, "{kind:?}: {} allocations", info.count_total);
+        assert_eq!(
+            info.count_total, 0,
+            "{kind:?}: {} allocations",
+            info.count_total
+        );
     }
 }
 

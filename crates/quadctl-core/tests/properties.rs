@@ -3,7 +3,9 @@
 
 use nalgebra::Vector3;
 use proptest::prelude::*;
-use quadctl_core::{Command, Controller, Design, Flags, LawKind, Real, Reference, State, pid::AttitudePidConfig};
+use quadctl_core::{
+    Command, Controller, Design, Flags, LawKind, Real, Reference, State, pid::AttitudePidConfig,
+};
 
 /// Any f64 at all, weighted towards the troublesome ones.
 fn any_value() -> impl Strategy<Value = f64> {
@@ -24,20 +26,24 @@ fn vec3() -> impl Strategy<Value = Vector3<f64>> {
 }
 
 fn state() -> impl Strategy<Value = State<f64>> {
-    (vec3(), vec3(), vec3(), vec3()).prop_map(|(position, velocity, attitude, attitude_rate)| State {
-        position,
-        velocity,
-        attitude,
-        attitude_rate,
+    (vec3(), vec3(), vec3(), vec3()).prop_map(|(position, velocity, attitude, attitude_rate)| {
+        State {
+            position,
+            velocity,
+            attitude,
+            attitude_rate,
+        }
     })
 }
 
 fn reference() -> impl Strategy<Value = Reference<f64>> {
-    (vec3(), vec3(), vec3(), any_value()).prop_map(|(position, velocity, acceleration, yaw)| Reference {
-        position,
-        velocity,
-        acceleration,
-        yaw,
+    (vec3(), vec3(), vec3(), any_value()).prop_map(|(position, velocity, acceleration, yaw)| {
+        Reference {
+            position,
+            velocity,
+            acceleration,
+            yaw,
+        }
     })
 }
 
@@ -61,10 +67,23 @@ fn check<T: Real>(cmd: &Command<T>, design: &Design<f64>) -> Result<(), TestCase
         && d.achieved.torque.iter().all(|x| x.is_finite())
         && d.residual.thrust.is_finite()
         && d.residual.torque.iter().all(|x| x.is_finite())
-        && [p.thrust, p.roll_ref, p.pitch_ref, p.lyapunov_z, p.lyapunov_p, p.v1, p.gamma_alt, p.gamma_pos]
+        && [
+            p.thrust,
+            p.roll_ref,
+            p.pitch_ref,
+            p.lyapunov_z,
+            p.lyapunov_p,
+            p.v1,
+            p.gamma_alt,
+            p.gamma_pos,
+        ]
+        .iter()
+        .all(|x| x.is_finite())
+        && p.chi_z
             .iter()
-            .all(|x| x.is_finite())
-        && p.chi_z.iter().chain(p.chi_p.iter()).chain(p.u_p.iter()).all(|x| x.is_finite());
+            .chain(p.chi_p.iter())
+            .chain(p.u_p.iter())
+            .all(|x| x.is_finite());
     prop_assert!(finite, "non-finite output: {:?}", cmd);
     let l = &design.limits;
     let u1 = cmd.wrench.thrust.to_f64();
@@ -72,20 +91,49 @@ fn check<T: Real>(cmd: &Command<T>, design: &Design<f64>) -> Result<(), TestCase
     let tilt = d.attitude_ref.x.abs().max(d.attitude_ref.y.abs()).to_f64();
     prop_assert!(tilt <= l.max_tilt * (1.0 + 1e-6), "tilt {tilt}");
     let wmax = (design.vehicle.max_rotor_speed * design.vehicle.max_rotor_speed) * (1.0 + 1e-6);
-    prop_assert!(cmd.rotor_speed_sq.iter().all(|w| w.to_f64() >= 0.0 && w.to_f64() <= wmax));
+    prop_assert!(
+        cmd.rotor_speed_sq
+            .iter()
+            .all(|w| w.to_f64() >= 0.0 && w.to_f64() <= wmax)
+    );
     Ok(())
 }
 
-fn run<T: Real>(kind: LawKind, s: &State<f64>, r: &Reference<f64>, dt: f64, ticks: usize) -> Result<(), TestCaseError> {
+fn run<T: Real>(
+    kind: LawKind,
+    s: &State<f64>,
+    r: &Reference<f64>,
+    dt: f64,
+    ticks: usize,
+) -> Result<(), TestCaseError> {
     let design = Design::<f64>::paper();
-    let mut ctl = Controller::<T>::with_law(kind, &Design::paper(), AttitudePidConfig::paper()).unwrap();
-    let state = State { position: cast(&s.position), velocity: cast(&s.velocity), attitude: cast(&s.attitude), attitude_rate: cast(&s.attitude_rate) };
-    let reference = Reference { position: cast(&r.position), velocity: cast(&r.velocity), acceleration: cast(&r.acceleration), yaw: T::c(r.yaw) };
+    let mut ctl =
+        Controller::<T>::with_law(kind, &Design::paper(), AttitudePidConfig::paper()).unwrap();
+    let state = State {
+        position: cast(&s.position),
+        velocity: cast(&s.velocity),
+        attitude: cast(&s.attitude),
+        attitude_rate: cast(&s.attitude_rate),
+    };
+    let reference = Reference {
+        position: cast(&r.position),
+        velocity: cast(&r.velocity),
+        acceleration: cast(&r.acceleration),
+        yaw: T::c(r.yaw),
+    };
     for _ in 0..ticks {
         let cmd = ctl.step(&state, &reference, T::c(dt));
         check(&cmd, &design)?;
-        let screened = quadctl_core::guard::screen(&state, &reference, T::c(dt), &quadctl_core::Limits::paper());
-        prop_assert_eq!(!screened.is_empty(), cmd.diagnostics.flags.contains(Flags::SAFE_COMMAND));
+        let screened = quadctl_core::guard::screen(
+            &state,
+            &reference,
+            T::c(dt),
+            &quadctl_core::Limits::paper(),
+        );
+        prop_assert_eq!(
+            !screened.is_empty(),
+            cmd.diagnostics.flags.contains(Flags::SAFE_COMMAND)
+        );
     }
     Ok(())
 }
@@ -116,7 +164,9 @@ proptest! {
 #[test]
 fn safe_command_leaves_the_pid_state_alone() {
     let design = Design::<f64>::paper();
-    let mut a = Controller::<f64>::with_law(LawKind::InverseOptimal, &design, AttitudePidConfig::paper()).unwrap();
+    let mut a =
+        Controller::<f64>::with_law(LawKind::InverseOptimal, &design, AttitudePidConfig::paper())
+            .unwrap();
     let mut b = a;
     let s = State::at_rest(Vector3::new(0.1, 0.2, 0.3));
     let r = Reference::setpoint(Vector3::new(1.0, 1.0, 1.0));
@@ -124,7 +174,12 @@ fn safe_command_leaves_the_pid_state_alone() {
     b.step(&s, &r, 1e-3);
     let mut bad = s;
     bad.attitude.x = f64::NAN;
-    assert!(b.step(&bad, &r, 1e-3).diagnostics.flags.contains(Flags::SAFE_COMMAND));
+    assert!(
+        b.step(&bad, &r, 1e-3)
+            .diagnostics
+            .flags
+            .contains(Flags::SAFE_COMMAND)
+    );
     let ca = a.step(&s, &r, 1e-3);
     let cb = b.step(&s, &r, 1e-3);
     assert_eq!(ca.wrench, cb.wrench);
