@@ -18,7 +18,11 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "quadctl", version, about = "Inverse optimal position control of a quadrotor: the paper's simulations")]
+#[command(
+    name = "quadctl",
+    version,
+    about = "Inverse optimal position control of a quadrotor: the paper's simulations"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -140,7 +144,9 @@ struct MonteCarloArgs {
 fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
     let parts: Vec<&str> = s.split(',').collect();
     let [x, y, z] = parts.as_slice() else {
-        return Err(format!("expected three comma-separated numbers \"x,y,z\", got {s:?}"));
+        return Err(format!(
+            "expected three comma-separated numbers \"x,y,z\", got {s:?}"
+        ));
     };
     let num = |p: &str| p.trim().parse::<f64>().map_err(|e| format!("{p:?}: {e}"));
     Ok([num(x)?, num(y)?, num(z)?])
@@ -182,7 +188,11 @@ impl RunArgs {
 }
 
 /// Runs `config` with a progress bar, optionally into an MCAP file.
-fn run(label: &str, config: &SimConfig, mcap: Option<&Path>) -> Result<SimResult, Box<dyn std::error::Error>> {
+fn run(
+    label: &str,
+    config: &SimConfig,
+    mcap: Option<&Path>,
+) -> Result<SimResult, Box<dyn std::error::Error>> {
     config.validate()?;
     let mut progress = Progress::new(label, config.ticks() as u64 + 1);
     let result = match mcap {
@@ -200,7 +210,10 @@ fn reproduce(out: &Path) -> Result<(), Box<dyn std::error::Error>> {
     std::fs::create_dir_all(out).map_err(|e| format!("--out {}: {e}", out.display()))?;
     let mut results = Vec::new();
     let step = SimConfig::paper(Scenario::Step, LawKind::InverseOptimal);
-    results.push(("step ioc".to_owned(), run("step ioc", &step, Some(&out.join("step-ioc.mcap")))?));
+    results.push((
+        "step ioc".to_owned(),
+        run("step ioc", &step, Some(&out.join("step-ioc.mcap")))?,
+    ));
     for law in LawKind::ALL {
         let config = SimConfig::paper(Scenario::Circle, law);
         let label = format!("circle {}", law.name());
@@ -212,7 +225,12 @@ fn reproduce(out: &Path) -> Result<(), Box<dyn std::error::Error>> {
     let table_path = out.join("metrics.md");
     std::fs::write(&table_path, &table).map_err(|e| format!("{}: {e}", table_path.display()))?;
     print!("{table}");
-    println!("\nWrote {} and {} MCAP files to {}", table_path.display(), results.len(), out.display());
+    println!(
+        "\nWrote {} and {} MCAP files to {}",
+        table_path.display(),
+        results.len(),
+        out.display()
+    );
     Ok(())
 }
 
@@ -221,7 +239,8 @@ fn simulate_cmd(args: &SimulateArgs) -> Result<(), Box<dyn std::error::Error>> {
     let label = format!("{} {}", config.scenario.name(), config.law.name());
     let result = run(&label, &config, args.mcap.as_deref())?;
     if let Some(path) = &args.trace {
-        let file = std::fs::File::create(path).map_err(|e| format!("--trace {}: {e}", path.display()))?;
+        let file =
+            std::fs::File::create(path).map_err(|e| format!("--trace {}: {e}", path.display()))?;
         trace_csv::write(&result.trace, file)?;
     }
     print!("{}", report::metrics_table(&[(&label, &result)]));
@@ -263,7 +282,10 @@ fn montecarlo_cmd(args: &MonteCarloArgs) -> Result<(), Box<dyn std::error::Error
         ("max tilt [rad]", summary.max_tilt),
     ] {
         match p {
-            Some(p) => println!("| {name} | {:.4} | {:.4} | {:.4} | {:.4} |", p.p5, p.p50, p.p95, p.max),
+            Some(p) => println!(
+                "| {name} | {:.4} | {:.4} | {:.4} | {:.4} |",
+                p.p5, p.p50, p.p95, p.max
+            ),
             None => println!("| {name} | - | - | - | - |"),
         }
     }

@@ -21,7 +21,9 @@ impl Progress {
                 ProgressDrawTarget::hidden()
             },
         );
-        if let Ok(style) = ProgressStyle::with_template("{prefix:>14} [{bar:40}] {percent:>3}% {elapsed}") {
+        if let Ok(style) =
+            ProgressStyle::with_template("{prefix:>14} [{bar:40}] {percent:>3}% {elapsed}")
+        {
             bar.set_style(style.progress_chars("=> "));
         }
         bar.set_prefix(label.to_owned());
@@ -32,7 +34,8 @@ impl Progress {
     pub fn spinner(label: &str) -> Self {
         let this = Self::new(label, 0);
         this.bar.set_length(0);
-        this.bar.enable_steady_tick(std::time::Duration::from_millis(200));
+        this.bar
+            .enable_steady_tick(std::time::Duration::from_millis(200));
         this
     }
 

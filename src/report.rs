@@ -19,15 +19,25 @@ pub fn metrics_table(runs: &[(&str, &SimResult)]) -> String {
     s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for (label, run) in runs {
         let m = &run.metrics;
-        let settling = m.settling_time.map_or_else(|| "-".to_owned(), |t| format!("{t:.3}"));
+        let settling = m
+            .settling_time
+            .map_or_else(|| "-".to_owned(), |t| format!("{t:.3}"));
         let overshoot = m
             .overshoot
             .iter()
             .flatten()
             .copied()
-            .fold(None, |acc: Option<f64>, o| Some(acc.map_or(o, |a| a.max(o))))
+            .fold(None, |acc: Option<f64>, o| {
+                Some(acc.map_or(o, |a| a.max(o)))
+            })
             .map_or_else(|| "-".to_owned(), |o| format!("{:.2}", 100.0 * o));
-        let ratio = |cost: f64, v0: f64| if v0 > 0.0 { format!("{:.4}", cost / v0) } else { "-".to_owned() };
+        let ratio = |cost: f64, v0: f64| {
+            if v0 > 0.0 {
+                format!("{:.4}", cost / v0)
+            } else {
+                "-".to_owned()
+            }
+        };
         let _ = writeln!(
             s,
             "| {label} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.2e} | {settling} | {overshoot} | {:.1} | {:.3} | {:.4} | {} | {} |",
