@@ -188,3 +188,38 @@ def test_simulate_equals_the_rust_cli_bit_for_bit(scenario: str, law: str, tmp_p
     ours = tmp_path / "python.mcap"
     r.to_mcap(ours)
     assert ours.read_bytes() == path.read_bytes()
+
+
+GIL_PROBE = r"""
+import os, sys, threading, quadctl
+fifo = sys.argv[1]
+out = {}
+def worker():
+    try:
+        out["result"] = quadctl.simulate("step", duration=0.05, mcap=fifo)
+    except quadctl.QuadctlError as e:
+        out["error"] = e
+t = threading.Thread(target=worker)
+t.start()
+# The worker is now inside Rust, blocked in open() of the FIFO until a reader comes. This thread
+# can run the next line only if the worker released the GIL; otherwise the process hangs.
+fd = os.open(fifo, os.O_RDONLY)
+data = b""
+while chunk := os.read(fd, 1 << 16):
+    data += chunk
+os.close(fd)
+t.join()
+print(data[:8].hex(), type(out.get("error")).__name__)
+"""
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="needs a POSIX FIFO")
+def test_simulate_releases_the_gil(tmp_path: Path) -> None:
+    fifo = tmp_path / "log.mcap"
+    os.mkfifo(fifo)
+    proc = subprocess.run([sys.executable, "-c", GIL_PROBE, str(fifo)], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    magic, error = proc.stdout.split()
+    assert bytes.fromhex(magic) == b"\x89MCAP0\r\n"  # read by this thread while Rust was writing
+    # A FIFO cannot seek, so the MCAP writer fails after the header: the documented McapError.
+    assert error == "McapError"
