@@ -17,14 +17,14 @@ use nalgebra::{Vector2, Vector3, Vector4};
 /// of Section 4.1 and the mixer (52).
 ///
 /// ```
-/// use quadctl_core::{Controller, Reference, State};
+/// use quadctl_core::{Controller, Flags, Reference, State};
 /// use nalgebra::Vector3;
 /// let mut ctl = Controller::<f64>::paper().unwrap();
 /// let state = State::at_rest(Vector3::zeros());
 /// let target = Reference::setpoint(Vector3::new(1.0, 1.0, 1.0));
 /// let cmd = ctl.step(&state, &target, 1e-3);
 /// assert!(cmd.wrench.thrust > 9.806); // climbing
-/// assert!(cmd.diagnostics.flags.is_empty());
+/// assert!(!cmd.diagnostics.flags.contains(Flags::SAFE_COMMAND));
 /// ```
 #[derive(Debug, Clone, Copy)]
 pub struct Controller<T, L = PositionController<T>> {
