@@ -526,7 +526,7 @@ class SimConfig:
         dt: _Real = 0.001,
         control_period: _Real = 0.001,
         ideal_attitude: bool = False,
-        rotor_time_constant: _Real = 0.02,
+        rotor_time_constant: _Real = 0.005,
         drag: ArrayLike | None = None,
         wind: _WindLike | None = None,
         noise: _NoiseLike | None = None,
@@ -656,7 +656,7 @@ def simulate(
     drag: ArrayLike | None = None,
     design: Design | None = None,
     attitude: AttitudePidConfig | None = None,
-    rotor_time_constant: _Real = 0.02,
+    rotor_time_constant: _Real = 0.005,
     seed: SupportsIndex = 0,
     mcap: str | PathLike[str] | None = None,
 ) -> SimResult: ...
@@ -674,7 +674,7 @@ def compare(
     drag: ArrayLike | None = None,
     design: Design | None = None,
     attitude: AttitudePidConfig | None = None,
-    rotor_time_constant: _Real = 0.02,
+    rotor_time_constant: _Real = 0.005,
     seed: SupportsIndex = 0,
 ) -> list[SimResult]: ...
 def monte_carlo(

@@ -359,7 +359,7 @@ impl SimConfig {
     #[pyo3(signature = (scenario=None, law=None, model=None, integrator=None, duration=None, dt=None,
         control_period=None, ideal_attitude=None, rotor_time_constant=None, drag=None, wind=None,
         noise=None, mismatch=None, design=None, attitude=None, seed=None),
-        text_signature = "(scenario='step', law='ioc', model='paper', integrator='rk4', duration=None, dt=0.001, control_period=0.001, ideal_attitude=False, rotor_time_constant=0.02, drag=None, wind=None, noise=None, mismatch=None, design=None, attitude=None, seed=0)")]
+        text_signature = "(scenario='step', law='ioc', model='paper', integrator='rk4', duration=None, dt=0.001, control_period=0.001, ideal_attitude=False, rotor_time_constant=0.005, drag=None, wind=None, noise=None, mismatch=None, design=None, attitude=None, seed=0)")]
     #[allow(clippy::too_many_arguments)]
     fn new(
         scenario: Option<&Bound<'_, PyAny>>,
@@ -1173,7 +1173,7 @@ fn controller_arg<'py>(
 #[pyo3(signature = (scenario=None, controller=None, model=None, duration=None, dt=None, control_period=None,
     integrator=None, ideal_attitude=None, wind=None, noise=None, mismatch=None, drag=None, design=None,
     attitude=None, rotor_time_constant=None, seed=None, mcap=None),
-    text_signature = "(scenario='step', controller='ioc', model='paper', duration=None, dt=0.001, control_period=0.001, integrator='rk4', ideal_attitude=False, wind=None, noise=None, mismatch=None, drag=None, design=None, attitude=None, rotor_time_constant=0.02, seed=0, mcap=None)")]
+    text_signature = "(scenario='step', controller='ioc', model='paper', duration=None, dt=0.001, control_period=0.001, integrator='rk4', ideal_attitude=False, wind=None, noise=None, mismatch=None, drag=None, design=None, attitude=None, rotor_time_constant=0.005, seed=0, mcap=None)")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn simulate<'py>(
     py: Python<'py>,
@@ -1241,7 +1241,7 @@ pub(crate) fn simulate<'py>(
 #[pyo3(signature = (scenario=None, model=None, duration=None, dt=None, control_period=None, integrator=None,
     ideal_attitude=None, wind=None, noise=None, mismatch=None, drag=None, design=None, attitude=None,
     rotor_time_constant=None, seed=None),
-    text_signature = "(scenario='circle', model='paper', duration=None, dt=0.001, control_period=0.001, integrator='rk4', ideal_attitude=False, wind=None, noise=None, mismatch=None, drag=None, design=None, attitude=None, rotor_time_constant=0.02, seed=0)")]
+    text_signature = "(scenario='circle', model='paper', duration=None, dt=0.001, control_period=0.001, integrator='rk4', ideal_attitude=False, wind=None, noise=None, mismatch=None, drag=None, design=None, attitude=None, rotor_time_constant=0.005, seed=0)")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn compare<'py>(
     py: Python<'py>,
