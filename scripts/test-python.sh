@@ -42,7 +42,7 @@ step "stubtest quadctl._core"
 step "mypy --strict python/quadctl"
 "$PY" -m mypy python/quadctl
 
-step "pytest python/tests"
-"$PY" -m pytest python/tests -q -p no:cacheprovider
+step "pytest python/tests tests/mcap"
+"$PY" -m pytest python/tests tests/mcap -q -p no:cacheprovider -rs
 
 step "python tests passed in $((SECONDS - start)) s"
