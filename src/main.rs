@@ -197,7 +197,9 @@ fn run(
     let mut progress = Progress::new(label, config.ticks() as u64 + 1);
     let result = match mcap {
         Some(path) => {
-            let mut sink = Tee(McapSink::create(path)?, &mut progress);
+            let file =
+                McapSink::create(path).map_err(|e| format!("MCAP file {}: {e}", path.display()))?;
+            let mut sink = Tee(file, &mut progress);
             simulate(config, &mut sink)
         }
         None => simulate(config, &mut progress),
