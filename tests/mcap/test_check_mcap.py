@@ -126,9 +126,15 @@ def test_cli_exit_status(tmp_path, capsys):
     assert f"OK {good}" in out and f"FAIL {bad}" in out
 
 
-@pytest.mark.skipif("QUADCTL_MCAP_OUT" not in os.environ, reason="QUADCTL_MCAP_OUT not set")
-def test_the_rust_sinks_file_passes():
-    result = check_file(os.environ["QUADCTL_MCAP_OUT"], validate_every=10)
+def test_the_rust_sinks_file_passes(tmp_path):
+    # The file named by QUADCTL_MCAP_OUT when set, else one that the Rust McapSink writes through
+    # the installed package (a 1 s circle: every topic, metadata and schema).
+    path = os.environ.get("QUADCTL_MCAP_OUT")
+    if path is None:
+        quadctl = pytest.importorskip("quadctl")
+        path = tmp_path / "circle.mcap"
+        quadctl.simulate("circle", duration=1.0).to_mcap(path)
+    result = check_file(path, validate_every=10)
     topics = result["topics"]
     assert topics["/tf"] == topics["/telemetry"] > 0
     assert topics["/reference_path"] == topics["/vehicle"] == 1
