@@ -7,7 +7,7 @@ use crate::error::DesignError;
 use crate::guard::screen;
 use crate::ioc::clamp_tilt;
 use crate::mixer::Mixer;
-use crate::pid::{AttitudePid, AttitudePidConfig, wrap_angle};
+use crate::pid::{AttitudePid, AttitudePidConfig};
 use crate::position::{LawKind, PositionController, PositionLaw};
 use crate::real::Real;
 use crate::state::{Reference, State};
@@ -174,12 +174,6 @@ impl<T: Real, L: PositionLaw<T>> Controller<T, L> {
         self.saturated = saturated;
         cmd
     }
-}
-
-/// The yaw error the cascade's PID sees, wrapped to `(-pi, pi]` (re-exported for tests and sims).
-#[inline]
-pub fn yaw_error<T: Real>(yaw_ref: T, yaw: T) -> T {
-    wrap_angle(yaw_ref - yaw)
 }
 
 #[cfg(test)]

@@ -2,6 +2,7 @@
 
 use crate::error::DesignError;
 use crate::real::Real;
+use crate::vehicle::Vehicle;
 
 /// Limits the cascade enforces every tick. `Copy`; validated by [`Limits::validate`].
 ///
@@ -41,12 +42,16 @@ pub struct Limits<T> {
 impl<T: Real> Limits<T> {
     /// Defaults that do not bind on the paper's scenarios (see each field).
     pub fn paper() -> Self {
+        let vehicle = Vehicle::<T>::paper();
         Self {
             max_tilt: T::c(80f64.to_radians()),
             min_tilt_cosine: T::c(85f64.to_radians()).cos(),
             min_thrust: T::zero(),
-            max_thrust: T::c(4.0 * 3.13e-5 * 560.0 * 560.0),
-            min_vertical_accel: T::c(0.1 * 9.806),
+            max_thrust: T::c(4.0)
+                * vehicle.thrust_factor
+                * vehicle.max_rotor_speed
+                * vehicle.max_rotor_speed,
+            min_vertical_accel: T::c(0.1) * vehicle.gravity,
             max_dt: T::one(),
             max_position: T::c(1e4),
             max_velocity: T::c(1e3),
