@@ -30,7 +30,14 @@ fn bench_law<T: Real>(c: &mut Criterion, name: &str) {
     let law = InverseOptimal::<T>::paper().expect("paper design");
     let (state, reference) = inputs::<T>();
     c.bench_function(name, |b| {
-        b.iter(|| law.update(black_box(&state), black_box(&reference)))
+        let integral = nalgebra::Vector3::zeros();
+        b.iter(|| {
+            law.update(
+                black_box(&state),
+                black_box(&reference),
+                black_box(&integral),
+            )
+        })
     });
 }
 

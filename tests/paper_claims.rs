@@ -7,6 +7,7 @@
 //!
 //! Run with `--nocapture` to see the measured numbers.
 
+use quadctl_core::pid::DerivativePolicy;
 use quadctl_core::{Design, LawKind};
 use quadctl_sim::{ModelKind, NullSink, Scenario, SimConfig, SimResult, simulate};
 
@@ -36,7 +37,10 @@ fn unconstrained(dt: f64) -> SimConfig {
         ..SimConfig::paper(Scenario::Step, LawKind::InverseOptimal)
     };
     c.design.limits.max_thrust = 100.0;
-    c.design.vehicle.max_rotor_speed = 1000.0;
+    c.design.vehicle.airframe.max_rotor_speed = 1000.0;
+    // The attitude is imposed, so the PID's torque never acts; with the paper's derivative on
+    // the error it would still difference the reference attitude and flag rotor saturation.
+    c.attitude_pid.derivative = DerivativePolicy::OnMeasurement;
     c
 }
 

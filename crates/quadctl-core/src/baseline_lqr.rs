@@ -25,7 +25,7 @@ use crate::real::Real;
 use crate::riccati::lqr;
 use crate::state::{Reference, State};
 use crate::vehicle::Vehicle;
-use nalgebra::{Matrix3, SMatrix, Vector6};
+use nalgebra::{Matrix3, SMatrix, Vector3, Vector6};
 
 /// Index of `chi_p`'s entries `[e_x, e_y, ev_x, ev_y]` and `chi_z`'s `[e_z, ev_z]` in the LQR
 /// state `[e_x, e_y, e_z, ev_x, ev_y, ev_z]`.
@@ -88,8 +88,15 @@ impl<T: Real> LqrPosition<T> {
 }
 
 impl<T: Real> PositionLaw<T> for LqrPosition<T> {
-    fn update(&self, state: &State<T>, reference: &Reference<T>) -> PositionOutput<T> {
-        let err = ErrorState::new(state, reference);
+    /// The baselines have no integral action (as in the paper's comparison): `_integral` is
+    /// ignored.
+    fn update(
+        &self,
+        state: &State<T>,
+        reference: &Reference<T>,
+        _integral: &Vector3<T>,
+    ) -> PositionOutput<T> {
+        let err = ErrorState::new(state, reference, &Vector3::zeros());
         let x = Vector6::new(
             err.chi_p[0],
             err.chi_p[1],

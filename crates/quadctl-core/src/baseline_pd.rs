@@ -80,8 +80,15 @@ impl<T: Real> PdPosition<T> {
 }
 
 impl<T: Real> PositionLaw<T> for PdPosition<T> {
-    fn update(&self, state: &State<T>, reference: &Reference<T>) -> PositionOutput<T> {
-        let err = ErrorState::new(state, reference);
+    /// The baselines have no integral action (as in the paper's comparison): `_integral` is
+    /// ignored.
+    fn update(
+        &self,
+        state: &State<T>,
+        reference: &Reference<T>,
+        _integral: &Vector3<T>,
+    ) -> PositionOutput<T> {
+        let err = ErrorState::new(state, reference, &Vector3::zeros());
         let (p, z) = (&err.chi_p, &err.chi_z);
         let pd = &self.pd;
         let accel = Vector3::new(

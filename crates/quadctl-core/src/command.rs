@@ -31,6 +31,9 @@ impl Flags {
     pub const INTEGRATOR_CLAMPED: Self = Self(1 << 8);
     /// The safe command was returned instead of the law's output.
     pub const SAFE_COMMAND: Self = Self(1 << 9);
+    /// The position-error integrator (integral action) held its value because the previous
+    /// tick hit a limit, or sat at its bound (anti-windup).
+    pub const POSITION_INTEGRAL_HELD: Self = Self(1 << 10);
 
     /// True if every bit of `other` is set.
     #[inline]
@@ -111,6 +114,8 @@ pub struct PositionOutput<T> {
     pub gamma_alt: T,
     /// `u1~^2 gamma_p`, the scalar of `Gamma_p = gamma_p u1~^2 I` (41).
     pub gamma_pos: T,
+    /// `(int e_x, int e_y, int e_z)` [m s] the law used (zero without integral action).
+    pub integral: Vector3<T>,
     /// Guards that acted in the law.
     pub flags: Flags,
 }

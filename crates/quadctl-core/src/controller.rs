@@ -5,9 +5,10 @@ use crate::command::{Command, Diagnostics, Flags, PositionOutput, Wrench};
 use crate::design::Design;
 use crate::error::DesignError;
 use crate::guard::screen;
+use crate::integral::{PositionIntegrator, WINDUP_FLAGS};
 use crate::ioc::clamp_tilt;
 use crate::mixer::Mixer;
-use crate::pid::{AttitudePid, AttitudePidConfig};
+use crate::pid::{AttitudePid, AttitudePidConfig, AttitudeSpec};
 use crate::position::{LawKind, PositionController, PositionLaw};
 use crate::real::Real;
 use crate::state::{Reference, State};
@@ -31,8 +32,12 @@ pub struct Controller<T, L = PositionController<T>> {
     law: L,
     pid: AttitudePid<T>,
     mixer: Mixer<T>,
+    /// The position-error integrator (used only when the law has integral action).
+    integrator: PositionIntegrator<T>,
     /// The previous tick saturated a rotor: hold the PID integrators (anti-windup).
     saturated: bool,
+    /// The previous tick hit a limit ([`WINDUP_FLAGS`]): hold the position integrator.
+    limited: bool,
 }
 
 impl<T: Real> Controller<T, PositionController<T>> {
@@ -43,6 +48,25 @@ impl<T: Real> Controller<T, PositionController<T>> {
             &Design::paper(),
             AttitudePidConfig::paper(),
         )
+    }
+
+    /// The cascade for flying `vehicle`: [`Design::for_vehicle`] (integral action and
+    /// feed-forward on, limits from the vehicle) and
+    /// [`AttitudePidConfig::for_vehicle`] with the default [`AttitudeSpec`].
+    ///
+    /// ```
+    /// use quadctl_core::{Controller, PositionLaw, Vehicle};
+    /// let ctl = Controller::<f32>::for_vehicle(&Vehicle::hummingbird()).unwrap();
+    /// assert!(ctl.law().limits().max_thrust < 0.81 * Vehicle::<f32>::hummingbird().airframe.max_thrust());
+    /// ```
+    pub fn for_vehicle(vehicle: &crate::Vehicle<T>) -> Result<Self, DesignError> {
+        let design = Design::for_vehicle(vehicle)?;
+        let attitude = AttitudePidConfig::for_vehicle(
+            vehicle,
+            design.limits.max_thrust,
+            &AttitudeSpec::default(),
+        )?;
+        Self::with_law(LawKind::InverseOptimal, &design, attitude)
     }
 
     /// A cascade with the chosen position law designed from `design`.
@@ -64,7 +88,9 @@ impl<T: Real, L: PositionLaw<T>> Controller<T, L> {
             law,
             pid: AttitudePid::new(attitude),
             mixer,
+            integrator: PositionIntegrator::default(),
             saturated: false,
+            limited: false,
         })
     }
 
@@ -78,10 +104,18 @@ impl<T: Real, L: PositionLaw<T>> Controller<T, L> {
         &self.mixer
     }
 
-    /// Clears the PID integrators and memory.
+    /// The position-error integrals `(int e_x, int e_y, int e_z)` [m s] (zero without integral
+    /// action).
+    pub fn position_integral(&self) -> Vector3<T> {
+        self.integrator.value()
+    }
+
+    /// Clears the PID integrators, the position integrals and their memory.
     pub fn reset(&mut self) {
         self.pid.reset();
+        self.integrator.reset();
         self.saturated = false;
+        self.limited = false;
     }
 
     /// One tick: cannot fail, never allocates, never returns NaN or Inf.
@@ -95,8 +129,17 @@ impl<T: Real, L: PositionLaw<T>> Controller<T, L> {
         if !bad.is_empty() {
             return self.safe_command(bad | Flags::SAFE_COMMAND);
         }
-        let out = self.law.update(state, reference);
+        // Integral action: integrate P - P_d unless the previous tick hit a limit.
+        let mut integral_held = false;
+        if let Some(limit) = self.law.integral_limit() {
+            let error = state.position - reference.position;
+            integral_held = self.integrator.update(&error, dt, &limit, self.limited);
+        }
+        let out = self.law.update(state, reference, &self.integrator.value());
         let mut flags = out.flags;
+        if integral_held {
+            flags.insert(Flags::POSITION_INTEGRAL_HELD);
+        }
         let roll_ref = clamp_tilt(out.roll_ref, limits.max_tilt, &mut flags);
         let pitch_ref = clamp_tilt(out.pitch_ref, limits.max_tilt, &mut flags);
         let attitude_ref = Vector3::new(roll_ref, pitch_ref, reference.yaw);
@@ -130,6 +173,7 @@ impl<T: Real, L: PositionLaw<T>> Controller<T, L> {
         if mix.saturated {
             flags.insert(Flags::ROTOR_SATURATED);
         }
+        self.limited = flags.intersects(WINDUP_FLAGS);
         Command {
             wrench,
             rotor_speed_sq: mix.rotor_speed_sq,
@@ -163,15 +207,17 @@ impl<T: Real, L: PositionLaw<T>> Controller<T, L> {
             u_p: Vector2::zeros(),
             gamma_alt: T::zero(),
             gamma_pos: T::zero(),
+            integral: self.integrator.value(),
             flags,
         };
         let wrench = Wrench {
             thrust,
             torque: Vector3::zeros(),
         };
-        let saturated = self.saturated;
+        let (saturated, limited) = (self.saturated, self.limited);
         let cmd = self.finish(wrench, position, Vector3::zeros(), Vector3::zeros(), flags);
         self.saturated = saturated;
+        self.limited = limited;
         cmd
     }
 }
@@ -259,7 +305,10 @@ mod tests {
     fn lqr_gain_equals_the_inverse_optimal_gain_at_hover() {
         let lqr = LqrPosition::<f64>::paper().unwrap();
         let ioc = InverseOptimal::<f64>::paper().unwrap();
-        let (kp, kz) = (ioc.gains().k_p, ioc.gains().k_z);
+        let (kp, kz) = (
+            ioc.gains().k_p.fixed_columns::<4>(2).into_owned(),
+            ioc.gains().k_z.fixed_columns::<2>(1).into_owned(),
+        );
         let k = lqr.gain();
         // rows x, y of K over [e_x, e_y, e_z, ev_x, ev_y, ev_z]
         let cols = [0usize, 1, 3, 4];

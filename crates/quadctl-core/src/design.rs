@@ -3,10 +3,88 @@
 
 use crate::error::DesignError;
 use crate::limits::Limits;
+
+/// The smallest tilt limit a vehicle-derived design accepts [rad] (15 deg): with less, the
+/// vehicle cannot accelerate sideways at more than about `0.27 g`.
+pub const MIN_DERIVED_TILT: f64 = 0.2617993877991494;
 use crate::real::Real;
 use crate::riccati::solve_care;
 use crate::vehicle::Vehicle;
-use nalgebra::{Matrix2, Matrix2x4, Matrix4, RowVector2, SMatrix, Vector2};
+use nalgebra::{Matrix2, Matrix3, Matrix4, RowVector3, SMatrix, Vector2, Vector3};
+
+/// 6x6 matrix over the augmented horizontal state `[int e_x, int e_y, e_x, e_y, de_x, de_y]`.
+pub type Matrix6<T> = SMatrix<T, 6, 6>;
+/// 2x6 gain on the augmented horizontal state.
+pub type Matrix2x6<T> = SMatrix<T, 2, 6>;
+
+/// Integral action on the position errors, inside the paper's design (an extension; off in
+/// [`Design::paper`], on in [`Design::for_vehicle`]).
+///
+/// The error states gain the integrals of the position errors,
+///
+/// ```text
+/// chi_z = [int e_z, e_z, de_z]                       (14) augmented, 3 states
+/// chi_p = [int e_x, int e_y, e_x, e_y, de_x, de_y]   (36) augmented, 6 states
+/// ```
+///
+/// whose dynamics keep the paper's form `chi' = A chi + B(t) u` with the same time-varying
+/// input matrices `B_z(t) = B_z0 T1`, `B_p(t) = B_p0 T2` (`A` is now a chain of three
+/// integrators), so (17)-(19) and (39)-(41) apply unchanged with the augmented CAREs (20) and
+/// after (41), and the weights `Q = blockdiag(q_int I, Q)`. See [`crate::ioc`] for which
+/// statements of Theorems 1 and 2 carry over.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IntegralAction<T> {
+    /// Whether the integrals are part of the design.
+    pub enabled: bool,
+    /// Weight `q_zi` on `(int e_z)^2` in the augmented `Q_z` [1/s^2 relative to `Q_z`'s
+    /// `m^-2`], finite and > 0. Default 1.
+    pub q_z: T,
+    /// Weight `q_pi` on `(int e_x)^2 + (int e_y)^2` in the augmented `Q_p`, finite and > 0.
+    /// Default 1.
+    pub q_p: T,
+    /// Largest vertical acceleration the integral term may command [m/s^2], finite and > 0: it
+    /// bounds `|int e_z|` (anti-windup). Default `0.5 g`, enough for a 50 % mass error.
+    pub max_accel_z: T,
+    /// Largest horizontal acceleration the integral terms may command, per axis [m/s^2],
+    /// finite and > 0. Default `0.3 g`.
+    pub max_accel_p: T,
+}
+
+impl<T: Real> IntegralAction<T> {
+    /// No integral action (the paper's law).
+    pub fn off() -> Self {
+        Self {
+            enabled: false,
+            ..Self::on(T::c(9.806))
+        }
+    }
+
+    /// Integral action with the default weights and bounds for gravity `g` [m/s^2].
+    pub fn on(gravity: T) -> Self {
+        Self {
+            enabled: true,
+            q_z: T::one(),
+            q_p: T::one(),
+            max_accel_z: T::c(0.5) * gravity,
+            max_accel_p: T::c(0.3) * gravity,
+        }
+    }
+
+    fn validate(&self) -> Result<(), DesignError> {
+        DesignError::positive("integral.q_z", self.q_z.to_f64(), "finite and > 0")?;
+        DesignError::positive("integral.q_p", self.q_p.to_f64(), "finite and > 0")?;
+        DesignError::positive(
+            "integral.max_accel_z",
+            self.max_accel_z.to_f64(),
+            "finite and > 0 [m/s^2]",
+        )?;
+        DesignError::positive(
+            "integral.max_accel_p",
+            self.max_accel_p.to_f64(),
+            "finite and > 0 [m/s^2]",
+        )
+    }
+}
 
 /// Everything the inverse optimal position controller is designed from.
 ///
@@ -29,9 +107,12 @@ pub struct Design<T> {
     pub gamma_p: T,
     /// Limits and guards enforced each tick.
     pub limits: Limits<T>,
-    /// Acceleration feed-forward of the reference (an extension the paper does not have; off by
-    /// default so that the paper is reproduced). See [`crate::ioc`].
+    /// Acceleration feed-forward of the reference (an extension the paper does not have; off in
+    /// [`Design::paper`] so that the paper is reproduced, on in [`Design::for_vehicle`]). See
+    /// [`crate::ioc`].
     pub acceleration_feedforward: bool,
+    /// Integral action (extension; off in [`Design::paper`], on in [`Design::for_vehicle`]).
+    pub integral: IntegralAction<T>,
 }
 
 impl<T: Real> Design<T> {
@@ -45,7 +126,53 @@ impl<T: Real> Design<T> {
             gamma_p: T::c(0.001),
             limits: Limits::paper(),
             acceleration_feedforward: false,
+            integral: IntegralAction::off(),
         }
+    }
+
+    /// A design derived from `vehicle`, for flying it rather than reproducing the paper:
+    ///
+    /// - the paper's weights (Table 1, `Q = I`): they act on accelerations (the design is
+    ///   normalised by mass through `T1` (13) and by `u1~` through (41)), so they transfer between
+    ///   vehicles unchanged;
+    /// - limits from the vehicle ([`Limits::for_vehicle`]): thrust with headroom below the rotors'
+    ///   capacity, the tilt at which that thrust still holds altitude (at most 60 deg), the `u1~`
+    ///   floor from its gravity;
+    /// - integral action on ([`IntegralAction::on`]) and acceleration feed-forward on.
+    ///
+    /// The attitude loop comes from [`crate::pid::AttitudePidConfig::for_vehicle`];
+    /// [`crate::Controller::for_vehicle`] builds both.
+    ///
+    /// Errors: [`DesignError::Infeasible`] when the vehicle cannot hover with headroom (hover
+    /// thrust `m g` not below [`crate::limits::THRUST_HEADROOM`] of the rotors' capacity) or
+    /// cannot tilt [`MIN_DERIVED_TILT`] while holding altitude; the vehicle's own field errors
+    /// otherwise.
+    pub fn for_vehicle(vehicle: &Vehicle<T>) -> Result<Self, DesignError> {
+        vehicle.validate()?;
+        let limits = Limits::for_vehicle(vehicle);
+        if !(vehicle.hover_thrust() < limits.max_thrust) {
+            return Err(DesignError::Infeasible {
+                quantity: "hover thrust m g [N] (against 0.8 of the rotors' full thrust)",
+                value: vehicle.hover_thrust().to_f64(),
+                bound: limits.max_thrust.to_f64(),
+                relation: "<",
+            });
+        }
+        if !(limits.max_tilt >= T::c(MIN_DERIVED_TILT)) {
+            return Err(DesignError::Infeasible {
+                quantity: "tilt that holds altitude at the thrust limit, acos(m g / max_thrust) [rad]",
+                value: limits.max_tilt.to_f64(),
+                bound: MIN_DERIVED_TILT,
+                relation: ">=",
+            });
+        }
+        Ok(Self {
+            vehicle: *vehicle,
+            limits,
+            acceleration_feedforward: true,
+            integral: IntegralAction::on(vehicle.gravity),
+            ..Self::paper()
+        })
     }
 
     /// Validates every parameter, then solves the altitude CARE (20) for `P_z` and the position
@@ -64,6 +191,66 @@ impl<T: Real> Design<T> {
         check_weight("q_z", &self.q_z)?;
         check_weight("q_p", &self.q_p)?;
 
+        let (p_z, p_p, q_z, q_p) = if self.integral.enabled {
+            self.integral.validate()?;
+            let (p_z, q_z) = self.altitude_care_with_integral()?;
+            let (p_p, q_p) = self.position_care_with_integral()?;
+            (p_z, p_p, q_z, q_p)
+        } else {
+            let (p_z, p_p) = self.paper_cares()?;
+            // Embedded with a zero integral row and column: the per-tick law and V are then
+            // exactly the paper's (the integral state stays 0).
+            let mut pz3 = Matrix3::zeros();
+            pz3.fixed_view_mut::<2, 2>(1, 1).copy_from(&p_z);
+            let mut pp6 = Matrix6::zeros();
+            pp6.fixed_view_mut::<4, 4>(2, 2).copy_from(&p_p);
+            let mut qz3 = Matrix3::zeros();
+            qz3.fixed_view_mut::<2, 2>(1, 1).copy_from(&self.q_z);
+            let mut qp6 = Matrix6::zeros();
+            qp6.fixed_view_mut::<4, 4>(2, 2).copy_from(&self.q_p);
+            (pz3, pp6, qz3, qp6)
+        };
+
+        // Per-tick constants: k_z = B_z0^T P_z / gamma_z and k_p = B_p0^T P_p / gamma_p, so the
+        // tick needs no division by the weights (see crate::ioc). B_z0, B_p0 select the last
+        // (velocity-error) block.
+        let k_z: RowVector3<T> = p_z.row(2) / self.gamma_z;
+        let k_p: Matrix2x6<T> = p_p.fixed_view::<2, 6>(4, 0) / self.gamma_p;
+        // |int e| bounds from the largest acceleration the integral terms may command.
+        let integral_limit = if self.integral.enabled {
+            let kpi = k_p[(0, 0)]
+                .abs()
+                .max(k_p[(0, 1)].abs())
+                .max(k_p[(1, 0)].abs())
+                .max(k_p[(1, 1)].abs());
+            Vector3::new(
+                self.integral.max_accel_p / kpi,
+                self.integral.max_accel_p / kpi,
+                self.integral.max_accel_z / k_z[0].abs(),
+            )
+        } else {
+            Vector3::zeros()
+        };
+        Ok(Gains {
+            gamma_z: self.gamma_z,
+            gamma_p: self.gamma_p,
+            q_z,
+            q_p,
+            p_z,
+            p_p,
+            k_z,
+            k_p,
+            integral: self.integral.enabled,
+            integral_limit,
+            acceleration_feedforward: self.acceleration_feedforward,
+            vehicle: self.vehicle,
+            limits: self.limits,
+        })
+    }
+
+    /// The paper's two CAREs: (20) for `P_z` (2x2) and the one after (41) for `P_p` (4x4).
+    #[allow(non_snake_case)]
+    fn paper_cares(&self) -> Result<(Matrix2<T>, Matrix4<T>), DesignError> {
         #[rustfmt::skip]
         let A_z = Matrix2::new(
             T::zero(), T::one(),
@@ -89,24 +276,55 @@ impl<T: Real> Design<T> {
                 equation: "P_p (after 41)",
                 error,
             })?;
+        Ok((p_z, p_p))
+    }
 
-        // Per-tick constants: k_z = B_z0^T P_z / gamma_z and k_p = B_p0^T P_p / gamma_p, so the
-        // tick needs no division by the weights (see crate::ioc).
-        let k_z = (B_z0.transpose() * p_z) / self.gamma_z;
-        let k_p = (B_p0.transpose() * p_p) / self.gamma_p;
-        Ok(Gains {
-            vehicle: self.vehicle,
-            limits: self.limits,
-            q_z: self.q_z,
-            gamma_z: self.gamma_z,
-            q_p: self.q_p,
-            gamma_p: self.gamma_p,
-            p_z,
-            p_p,
-            k_z,
-            k_p,
-            acceleration_feedforward: self.acceleration_feedforward,
-        })
+    /// The altitude CARE (20) augmented with `int e_z`: a chain of three integrators.
+    ///
+    /// ```text
+    /// A = [0 1 0; 0 0 1; 0 0 0],  B_z0 = [0; 0; 1],  Q = blockdiag(q_zi, Q_z),  R = gamma_z
+    /// ```
+    #[allow(non_snake_case)]
+    fn altitude_care_with_integral(&self) -> Result<(Matrix3<T>, Matrix3<T>), DesignError> {
+        let mut A = Matrix3::zeros();
+        A[(0, 1)] = T::one();
+        A[(1, 2)] = T::one();
+        let B = Vector3::new(T::zero(), T::zero(), T::one());
+        let mut Q = Matrix3::zeros();
+        Q[(0, 0)] = self.integral.q_z;
+        Q.fixed_view_mut::<2, 2>(1, 1).copy_from(&self.q_z);
+        let R = SMatrix::<T, 1, 1>::new(self.gamma_z);
+        let P = solve_care(&A, &B, &Q, &R).map_err(|error| DesignError::Riccati {
+            equation: "P_z (20) with integral",
+            error,
+        })?;
+        Ok((P, Q))
+    }
+
+    /// The position CARE (after (41)) augmented with `int e_x`, `int e_y`.
+    ///
+    /// ```text
+    /// A = [0 I 0; 0 0 I; 0 0 0],  B_p0 = [0; 0; I],  Q = blockdiag(q_pi I, Q_p),  R = gamma_p I
+    /// ```
+    #[allow(non_snake_case)]
+    fn position_care_with_integral(&self) -> Result<(Matrix6<T>, Matrix6<T>), DesignError> {
+        let mut A = Matrix6::zeros();
+        let mut B = SMatrix::<T, 6, 2>::zeros();
+        for i in 0..2 {
+            A[(i, i + 2)] = T::one();
+            A[(i + 2, i + 4)] = T::one();
+            B[(i + 4, i)] = T::one();
+        }
+        let mut Q = Matrix6::zeros();
+        Q[(0, 0)] = self.integral.q_p;
+        Q[(1, 1)] = self.integral.q_p;
+        Q.fixed_view_mut::<4, 4>(2, 2).copy_from(&self.q_p);
+        let R = Matrix2::identity() * self.gamma_p;
+        let P = solve_care(&A, &B, &Q, &R).map_err(|error| DesignError::Riccati {
+            equation: "P_p (after 41) with integral",
+            error,
+        })?;
+        Ok((P, Q))
     }
 }
 
@@ -139,29 +357,39 @@ fn check_weight<T: Real, const N: usize>(
 }
 
 /// The designed gains: immutable, `Copy`, ready for the per-tick laws.
+///
+/// The matrices are over the augmented error states of [`IntegralAction`]:
+/// `chi_z = [int e_z, e_z, de_z]`, `chi_p = [int e_x, int e_y, e_x, e_y, de_x, de_y]`. Without
+/// integral action their integral rows and columns are zero and the rest is exactly the paper's
+/// `P_z` (20) and `P_p`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gains<T> {
     /// The vehicle the gains were designed for.
     pub vehicle: Vehicle<T>,
     /// The limits the laws enforce.
     pub limits: Limits<T>,
-    /// `Q_z` of (20).
-    pub q_z: Matrix2<T>,
+    /// The (augmented) altitude state weight of (20), 3x3.
+    pub q_z: Matrix3<T>,
     /// `gamma_z` of (19).
     pub gamma_z: T,
-    /// `Q_p` of the position CARE.
-    pub q_p: Matrix4<T>,
+    /// The (augmented) horizontal state weight, 6x6.
+    pub q_p: Matrix6<T>,
     /// `gamma_p` of (41).
     pub gamma_p: T,
-    /// Stabilizing solution `P_z` of (20).
-    pub p_z: Matrix2<T>,
-    /// Stabilizing solution `P_p` of the position CARE.
-    pub p_p: Matrix4<T>,
+    /// Stabilizing solution `P_z` of (20) (augmented), 3x3.
+    pub p_z: Matrix3<T>,
+    /// Stabilizing solution `P_p` of the position CARE (augmented), 6x6.
+    pub p_p: Matrix6<T>,
     /// `k_z = B_z0^T P_z / gamma_z`, so that `v1 = -(k_z chi_z) / T1` ((17)-(19)).
-    pub k_z: RowVector2<T>,
+    pub k_z: RowVector3<T>,
     /// `k_p = B_p0^T P_p / gamma_p`, so that the commanded horizontal acceleration is
     /// `-k_p chi_p` and `u_p = T2^-1 (-k_p chi_p)` ((39)-(41)).
-    pub k_p: Matrix2x4<T>,
+    pub k_p: Matrix2x6<T>,
+    /// Whether the design has integral action.
+    pub integral: bool,
+    /// Bounds on `|int e_x|, |int e_y|, |int e_z|` [m s] (anti-windup); zero without integral
+    /// action.
+    pub integral_limit: Vector3<T>,
     /// Whether the reference acceleration is fed forward (extension; default off).
     pub acceleration_feedforward: bool,
 }
@@ -174,17 +402,28 @@ impl<T: Real> Gains<T> {
 
     /// Guaranteed decay rate of `V_z` (Theorem 1): `alpha_z = lambda_min(Q_z) / lambda_max(P_z)`,
     /// so that `V_z(t) <= V_z(0) exp(-alpha_z t)` under perfect attitude tracking.
+    ///
+    /// Over the active states: `[e_z, de_z]` for the paper's design, all three with integral
+    /// action.
     pub fn alpha_z(&self) -> T {
-        let q = self.q_z.symmetric_eigenvalues();
-        let p = self.p_z.symmetric_eigenvalues();
-        q.min() / p.max()
+        if self.integral {
+            self.q_z.symmetric_eigenvalues().min() / self.p_z.symmetric_eigenvalues().max()
+        } else {
+            let q = self.q_z.fixed_view::<2, 2>(1, 1).into_owned();
+            let p = self.p_z.fixed_view::<2, 2>(1, 1).into_owned();
+            q.symmetric_eigenvalues().min() / p.symmetric_eigenvalues().max()
+        }
     }
 
     /// Guaranteed decay rate of `V_p` (Theorem 2): `alpha_p = lambda_min(Q_p) / lambda_max(P_p)`.
     pub fn alpha_p(&self) -> T {
-        let q = self.q_p.symmetric_eigenvalues();
-        let p = self.p_p.symmetric_eigenvalues();
-        q.min() / p.max()
+        if self.integral {
+            self.q_p.symmetric_eigenvalues().min() / self.p_p.symmetric_eigenvalues().max()
+        } else {
+            let q = self.q_p.fixed_view::<4, 4>(2, 2).into_owned();
+            let p = self.p_p.fixed_view::<4, 4>(2, 2).into_owned();
+            q.symmetric_eigenvalues().min() / p.symmetric_eigenvalues().max()
+        }
     }
 }
 
@@ -200,24 +439,33 @@ mod tests {
     fn paper_gains_match_the_double_integrator_closed_form() {
         let g = Gains::<f64>::paper().unwrap();
         let pz = double_integrator_care(1.0, 1.0, 0.03);
-        assert!((g.p_z - pz).norm() <= CLOSED_FORM_TOL * pz.norm());
+        // Without integral action the integral row and column are exactly zero.
+        assert_eq!(g.p_z.row(0).amax(), 0.0);
+        assert_eq!(g.p_p.rows(0, 2).amax(), 0.0);
+        assert_eq!((g.k_z[0], g.k_p.columns(0, 2).amax()), (0.0, 0.0));
+        let (k_z, p_p) = (
+            g.k_z.fixed_columns::<2>(1).into_owned(),
+            g.p_p.fixed_view::<4, 4>(2, 2),
+        );
+        let p_z = g.p_z.fixed_view::<2, 2>(1, 1);
+        assert!((p_z - pz).norm() <= CLOSED_FORM_TOL * pz.norm());
         // Q_p = I decouples x and y: P_p is the 2x2 closed form on [e_x, ev_x] and [e_y, ev_y].
         let pp = double_integrator_care(1.0, 1.0, 0.001);
         for axis in 0..2 {
             let idx = [axis, axis + 2];
             for (i, &a) in idx.iter().enumerate() {
                 for (j, &b) in idx.iter().enumerate() {
-                    assert!((g.p_p[(a, b)] - pp[(i, j)]).abs() <= CLOSED_FORM_TOL * pp.norm());
+                    assert!((p_p[(a, b)] - pp[(i, j)]).abs() <= CLOSED_FORM_TOL * pp.norm());
                 }
             }
         }
-        assert!(g.p_p[(0, 1)].abs() < 1e-15 && g.p_p[(0, 3)].abs() < 1e-15);
+        assert!(p_p[(0, 1)].abs() < 1e-15 && p_p[(0, 3)].abs() < 1e-15);
         // Hand values: P12 = sqrt(gamma), P22 = sqrt(gamma (1 + 2 sqrt(gamma))), P11 = P12 P22 / gamma.
         let s = 0.03f64.sqrt();
         let p22 = (0.03 * (1.0 + 2.0 * s)).sqrt();
-        assert!((g.p_z[(0, 1)] - s).abs() < 1e-14);
-        assert!((g.p_z[(1, 1)] - p22).abs() < 1e-14);
-        assert!((g.k_z[0] - s / 0.03).abs() < 1e-12 && (g.k_z[1] - p22 / 0.03).abs() < 1e-12);
+        assert!((p_z[(0, 1)] - s).abs() < 1e-14);
+        assert!((p_z[(1, 1)] - p22).abs() < 1e-14);
+        assert!((k_z[0] - s / 0.03).abs() < 1e-12 && (k_z[1] - p22 / 0.03).abs() < 1e-12);
     }
 
     #[test]
@@ -232,7 +480,7 @@ mod tests {
     #[test]
     fn decay_rates_are_positive_and_consistent() {
         let g = Gains::<f64>::paper().unwrap();
-        let pz_max = g.p_z.symmetric_eigenvalues().max();
+        let pz_max = g.p_z.fixed_view::<2, 2>(1, 1).symmetric_eigenvalues().max();
         assert!((g.alpha_z() - 1.0 / pz_max).abs() < 1e-12);
         assert!(g.alpha_z() > 0.0 && g.alpha_p() > 0.0);
     }

@@ -64,6 +64,17 @@ pub enum DesignError {
         /// What it must be, e.g. `"finite, symmetric and positive definite"`.
         valid: &'static str,
     },
+    /// The vehicle cannot fly the design: a derived quantity misses its bound.
+    Infeasible {
+        /// The quantity, with its definition and unit, e.g. `"hover thrust m g [N]"`.
+        quantity: &'static str,
+        /// Its value for this vehicle.
+        value: f64,
+        /// The bound it must meet.
+        bound: f64,
+        /// How it must compare with the bound: `"<"`, `"<="` or `">="`.
+        relation: &'static str,
+    },
     /// A Riccati equation of the design has no stabilizing solution.
     Riccati {
         /// Which equation, e.g. `"P_z (20)"`.
@@ -80,6 +91,15 @@ impl fmt::Display for DesignError {
                 write!(f, "{name} = {value}: must be {valid}")
             }
             Self::InvalidWeight { name, valid } => write!(f, "{name} must be {valid}"),
+            Self::Infeasible {
+                quantity,
+                value,
+                bound,
+                relation,
+            } => write!(
+                f,
+                "the vehicle cannot fly this design: {quantity} = {value}, must be {relation} {bound}"
+            ),
             Self::Riccati { equation, error } => write!(f, "Riccati equation {equation}: {error}"),
         }
     }

@@ -65,6 +65,7 @@ pub(crate) fn hover_output<T: Real>(
         u_p,
         gamma_alt: c * c * gains.gamma_z,
         gamma_pos: gains.gamma_p * vehicle.gravity * vehicle.gravity,
+        integral: Vector3::zeros(),
         flags,
     }
 }

@@ -9,7 +9,7 @@ use crate::position::PositionLaw;
 use crate::real::Real;
 use crate::state::{Reference, State};
 use crate::vehicle::Vehicle;
-use nalgebra::Vector2;
+use nalgebra::{Vector2, Vector3};
 
 /// The inverse optimal position controller (Theorems 1 and 2).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -147,17 +147,22 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
     /// Guards: `cos(phi) cos(theta)` is kept >= `limits.min_tilt_cosine` (Assumption 2, `T1`
     /// invertible); past 90 deg of tilt the thrust is cut to `min_thrust`; `u1` is clamped to the
     /// thrust range; `u1~` is kept >= `limits.min_vertical_accel` (`T2` invertible).
-    fn update(&self, state: &State<T>, reference: &Reference<T>) -> PositionOutput<T> {
+    fn update(
+        &self,
+        state: &State<T>,
+        reference: &Reference<T>,
+        integral: &Vector3<T>,
+    ) -> PositionOutput<T> {
         let g = &self.gains;
         let vehicle = &g.vehicle;
         let mut flags = Flags::NONE;
-        let err = ErrorState::new(state, reference);
+        let err = ErrorState::new(state, reference, integral);
         let (lyapunov_z, lyapunov_p) = err.lyapunov(g);
 
         // Altitude (11)-(21).
         let (raw_c, c) = guarded_tilt_cosine(state, &g.limits, &mut flags);
         let t1 = c / vehicle.mass;
-        let v1 = -(g.k_z * err.chi_z)[0] / t1;
+        let v1 = -(g.k_z * err.chi_z_augmented())[0] / t1;
         let mut gravity = vehicle.gravity;
         if g.acceleration_feedforward {
             gravity += reference.acceleration.z;
@@ -175,7 +180,7 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
             flags.insert(Flags::THRUST_GUARD);
             u1_tilde = g.limits.min_vertical_accel;
         }
-        let mut accel = -(g.k_p * err.chi_p);
+        let mut accel = -(g.k_p * err.chi_p_augmented());
         if g.acceleration_feedforward {
             accel.x += reference.acceleration.x;
             accel.y += reference.acceleration.y;
@@ -196,12 +201,17 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
             u_p,
             gamma_alt: t1 * t1 * g.gamma_z,
             gamma_pos: g.gamma_p * u1_tilde * u1_tilde,
+            integral: err.integral,
             flags,
         }
     }
 
     fn vehicle(&self) -> &Vehicle<T> {
         &self.gains.vehicle
+    }
+
+    fn integral_limit(&self) -> Option<Vector3<T>> {
+        self.gains.integral.then_some(self.gains.integral_limit)
     }
 
     fn limits(&self) -> &Limits<T> {
@@ -285,7 +295,11 @@ mod tests {
     fn hover_at_setpoint_is_m_g() {
         let law = InverseOptimal::<f64>::paper().unwrap();
         let target = Vector3::new(1.0, -2.0, 3.0);
-        let out = law.update(&State::at_rest(target), &Reference::setpoint(target));
+        let out = law.update(
+            &State::at_rest(target),
+            &Reference::setpoint(target),
+            &Vector3::zeros(),
+        );
         assert!((out.thrust - 9.806).abs() < TOL_F64);
         assert_eq!((out.roll_ref, out.pitch_ref), (0.0, 0.0));
         assert_eq!((out.lyapunov_z, out.lyapunov_p), (0.0, 0.0));
@@ -301,13 +315,18 @@ mod tests {
         let mut state = State::at_rest(Vector3::new(0.0, 0.0, 0.2));
         state.velocity.z = -0.1;
         state.attitude = Vector3::new(0.1, -0.2, 0.3);
-        let out = law.update(&state, &Reference::setpoint(Vector3::new(0.0, 0.0, 1.0)));
+        let out = law.update(
+            &state,
+            &Reference::setpoint(Vector3::new(0.0, 0.0, 1.0)),
+            &Vector3::zeros(),
+        );
         let (phi, theta) = (0.1f64, -0.2f64);
         let t1 = phi.cos() * theta.cos() / 1.0;
         let gamma_alt = t1 * t1 * 0.03;
         let chi = Vector2::new(-0.8, -0.1);
         let b_z = Vector2::new(0.0, t1);
-        let v1 = -(b_z.transpose() * g.p_z * chi)[0] / gamma_alt;
+        let p_z = g.p_z.fixed_view::<2, 2>(1, 1);
+        let v1 = -(b_z.transpose() * p_z * chi)[0] / gamma_alt;
         assert!((out.v1 - v1).abs() < TOL_F64 * 100.0);
         assert!((out.thrust - (v1 + 9.806 / (phi.cos() * theta.cos()))).abs() < TOL_F64 * 100.0);
         assert!((out.gamma_alt - gamma_alt).abs() < TOL_F64);
@@ -321,7 +340,11 @@ mod tests {
         let mut state = State::at_rest(Vector3::new(0.3, -0.4, 1.0));
         state.velocity = Vector3::new(0.1, 0.2, 0.0);
         state.attitude = Vector3::new(0.05, 0.1, 0.7);
-        let out = law.update(&state, &Reference::setpoint(Vector3::new(0.0, 0.0, 1.0)));
+        let out = law.update(
+            &state,
+            &Reference::setpoint(Vector3::new(0.0, 0.0, 1.0)),
+            &Vector3::zeros(),
+        );
         let psi = 0.7f64;
         let u1_tilde = (0.05f64).cos() * (0.1f64).cos() * out.thrust;
         let t2 = nalgebra::Matrix2::new(psi.cos(), psi.sin(), psi.sin(), -psi.cos()) * u1_tilde;
@@ -329,7 +352,8 @@ mod tests {
         b_p.fixed_view_mut::<2, 2>(2, 0).copy_from(&t2);
         let gamma = 0.001 * u1_tilde * u1_tilde;
         let chi = nalgebra::Vector4::new(0.3, -0.4, 0.1, 0.2);
-        let u_p = -(b_p.transpose() * g.p_p * chi) / gamma;
+        let p_p = g.p_p.fixed_view::<4, 4>(2, 2);
+        let u_p = -(b_p.transpose() * p_p * chi) / gamma;
         assert!(
             (out.u_p - u_p).amax() < 1e-9 * u_p.amax(),
             "{} vs {}",
@@ -343,12 +367,20 @@ mod tests {
         let law = InverseOptimal::<f32>::paper().unwrap();
         let mut state = State::at_rest(Vector3::zeros());
         state.attitude = Vector3::new(1.56, 0.0, 0.0); // 89.4 deg of roll
-        let out = law.update(&state, &Reference::setpoint(Vector3::new(0.0, 0.0, 1.0)));
+        let out = law.update(
+            &state,
+            &Reference::setpoint(Vector3::new(0.0, 0.0, 1.0)),
+            &Vector3::zeros(),
+        );
         assert!(out.flags.contains(Flags::TILT_GUARD));
         assert!(out.thrust.is_finite() && out.u_p.iter().all(|x| x.is_finite()));
         // Far above the target with zero thrust demand: u1~ floors.
         let high = State::at_rest(Vector3::new(0.0, 0.0, 500.0));
-        let out = law.update(&high, &Reference::setpoint(Vector3::new(1.0, 0.0, 0.0)));
+        let out = law.update(
+            &high,
+            &Reference::setpoint(Vector3::new(1.0, 0.0, 0.0)),
+            &Vector3::zeros(),
+        );
         assert!(
             out.flags
                 .contains(Flags::THRUST_GUARD | Flags::THRUST_LIMIT)
@@ -357,7 +389,11 @@ mod tests {
         assert!(out.roll_ref.is_finite() && out.pitch_ref.is_finite());
         // Upside down: thrust cut.
         state.attitude = Vector3::new(3.0, 0.0, 0.0);
-        let out = law.update(&state, &Reference::setpoint(Vector3::new(0.0, 0.0, 1.0)));
+        let out = law.update(
+            &state,
+            &Reference::setpoint(Vector3::new(0.0, 0.0, 1.0)),
+            &Vector3::zeros(),
+        );
         assert_eq!(out.thrust, 0.0);
     }
 
@@ -366,13 +402,18 @@ mod tests {
         let mut reference = Reference::setpoint(Vector3::zeros());
         reference.acceleration = Vector3::new(1.0, -2.0, 0.5);
         let state = State::at_rest(Vector3::zeros());
-        let off = InverseOptimal::<f64>::paper()
-            .unwrap()
-            .update(&state, &reference);
+        let off =
+            InverseOptimal::<f64>::paper()
+                .unwrap()
+                .update(&state, &reference, &Vector3::zeros());
         assert!((off.thrust - 9.806).abs() < TOL_F64);
         let mut design = Design::paper();
         design.acceleration_feedforward = true;
-        let on = InverseOptimal::new(design.build().unwrap()).update(&state, &reference);
+        let on = InverseOptimal::new(design.build().unwrap()).update(
+            &state,
+            &reference,
+            &Vector3::zeros(),
+        );
         assert!((on.thrust - 1.0 * (9.806 + 0.5)).abs() < TOL_F64 * 10.0);
         let u1_tilde = on.thrust; // level: T1 = 1/m = 1
         let a = t2_apply(u1_tilde, 0.0, 1.0, &on.u_p);

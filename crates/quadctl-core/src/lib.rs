@@ -15,13 +15,15 @@
 //! | [`design`] | validated design, `P_z`, `P_p`, Table 1 defaults |
 //! | [`ioc`] | altitude (11)-(21), position (30)-(41), reference angles (43)-(44) |
 //! | [`pid`] | attitude PID, Section 4.1, Table 1 |
-//! | [`mixer`] | (52) both ways |
+//! | [`airframe`] | rotor geometry, the allocation matrix; (52) is the `+` frame |
+//! | [`mixer`] | the allocator: (52) both ways, attitude-first desaturation |
 //! | [`reference`] | setpoint, ascending circle (Figures 3-15) |
 //! | [`baseline_lqr`], [`baseline_pd`] | the comparison of Figures 11-15 |
 //! | [`controller`] | the cascade of Figure 2 |
 #![no_std]
 #![forbid(unsafe_code)]
 
+pub mod airframe;
 pub mod baseline_lqr;
 pub mod baseline_pd;
 pub mod chi;
@@ -31,6 +33,7 @@ pub mod design;
 pub mod error;
 pub mod guard;
 pub(crate) mod hover;
+pub mod integral;
 pub mod ioc;
 pub mod limits;
 pub mod mixer;
@@ -42,12 +45,13 @@ pub mod riccati;
 pub mod state;
 pub mod vehicle;
 
+pub use airframe::{Airframe, Rotor, Spin};
 pub use baseline_lqr::LqrPosition;
 pub use baseline_pd::{PdGains, PdPosition};
 pub use chi::ErrorState;
 pub use command::{Command, Diagnostics, Flags, PositionOutput, Wrench};
 pub use controller::Controller;
-pub use design::{Design, Gains};
+pub use design::{Design, Gains, IntegralAction};
 pub use error::{DesignError, RiccatiError};
 pub use ioc::InverseOptimal;
 pub use limits::Limits;

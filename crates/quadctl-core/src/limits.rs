@@ -39,24 +39,65 @@ pub struct Limits<T> {
     pub max_rate: T,
 }
 
+/// Share of the rotors' full collective thrust `4 b Omega_max^2` the position laws may command by
+/// default. The rest is headroom for the attitude loop: at the limit each rotor still has
+/// `1 - THRUST_HEADROOM` of its range above it for roll and pitch torque (the allocator lowers
+/// thrust to give roll/pitch priority, but a law that asks for the full capacity keeps asking,
+/// and the vehicle then flies at the edge of its authority). PX4 keeps a similar margin through
+/// `MPC_THR_MAX` and its allocator.
+pub const THRUST_HEADROOM: f64 = 0.8;
+
+/// Largest default tilt limit of a vehicle-derived design [rad] (60 deg).
+pub const MAX_DERIVED_TILT: f64 = core::f64::consts::FRAC_PI_3;
+
 impl<T: Real> Limits<T> {
-    /// Defaults that do not bind on the paper's scenarios (see each field).
+    /// The defaults for the paper's vehicle: tilt 80 deg, thrust in `[0, 0.8 * 39.3 N]`
+    /// ([`THRUST_HEADROOM`] below the rotors' capacity), guards `cos(85 deg)` and `0.1 g`,
+    /// input bounds 1e4 m, 1e3 m/s, 1e3 rad, 1e4 rad/s. The paper states no limits; these do not
+    /// change its results beyond the first tenths of a second of the step, whose first ticks ask
+    /// for more than the rotors have (47.6 N; see `tests/paper_claims.rs`).
     pub fn paper() -> Self {
         let vehicle = Vehicle::<T>::paper();
         Self {
             max_tilt: T::c(80f64.to_radians()),
             min_tilt_cosine: T::c(85f64.to_radians()).cos(),
             min_thrust: T::zero(),
-            max_thrust: T::c(4.0)
-                * vehicle.thrust_factor
-                * vehicle.max_rotor_speed
-                * vehicle.max_rotor_speed,
+            max_thrust: T::c(THRUST_HEADROOM) * vehicle.airframe.max_thrust(),
             min_vertical_accel: T::c(0.1) * vehicle.gravity,
             max_dt: T::one(),
             max_position: T::c(1e4),
             max_velocity: T::c(1e3),
             max_angle: T::c(1e3),
             max_rate: T::c(1e4),
+        }
+    }
+
+    /// Limits derived from `vehicle`:
+    ///
+    /// ```text
+    /// max_thrust = THRUST_HEADROOM * 4 b Omega_max^2        min_thrust = 4 b Omega_min^2
+    /// max_tilt   = min(acos(m g / max_thrust), 60 deg)      (altitude held at full tilt)
+    /// min_vertical_accel = 0.1 g
+    /// ```
+    ///
+    /// Guards and input bounds as [`Limits::paper`]. The vehicle should pass
+    /// [`Vehicle::validate`]; a vehicle whose usable thrust does not exceed its weight gets a
+    /// tilt limit of 0, which [`Limits::validate`] rejects (the design reports it with the
+    /// quantities, see [`crate::Design::for_vehicle`]).
+    pub fn for_vehicle(vehicle: &Vehicle<T>) -> Self {
+        let max_thrust = T::c(THRUST_HEADROOM) * vehicle.airframe.max_thrust();
+        let ratio = vehicle.hover_thrust() / max_thrust;
+        let tilt = if ratio < T::one() {
+            ratio.acos().min(T::c(MAX_DERIVED_TILT))
+        } else {
+            T::zero()
+        };
+        Self {
+            max_tilt: tilt,
+            min_thrust: vehicle.airframe.min_thrust(),
+            max_thrust,
+            min_vertical_accel: T::c(0.1) * vehicle.gravity,
+            ..Self::paper()
         }
     }
 

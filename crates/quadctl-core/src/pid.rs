@@ -15,6 +15,7 @@
 
 use crate::error::DesignError;
 use crate::real::Real;
+use crate::vehicle::Vehicle;
 use nalgebra::Vector3;
 
 /// Floor on the time step used by the [`DerivativePolicy::OnError`] backward difference of the
@@ -61,6 +62,66 @@ fn finite_or_zero<T: Real>(x: T) -> T {
     if x.is_finite() { x } else { T::zero() }
 }
 
+/// The largest attitude error [rad] for which a vehicle-derived attitude loop stays linear: its
+/// proportional torque `Kp e` fits in the rotors' authority up to this error (0.1 rad, 5.7 deg).
+pub const LINEAR_ATTITUDE_RANGE: f64 = 0.1;
+
+/// The lowest attitude bandwidth [rad/s] a vehicle-derived design accepts (10 rad/s): below it
+/// the attitude loop is too slow for the position loop above it (whose fastest pole is about
+/// 5 rad/s with the default weights), and the design is refused.
+pub const MIN_ATTITUDE_BANDWIDTH: f64 = 10.0;
+
+/// Bandwidth and damping of the attitude loop, from which [`AttitudePidConfig::for_vehicle`]
+/// scales the gains by inertia. Each `Vector3` ordered `(roll, pitch, yaw)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AttitudeSpec<T> {
+    /// Natural frequency `wn` [rad/s], each finite and > 0 (an upper bound: the rotors'
+    /// authority may lower it). Default `(36, 36, 24)`, Table 1 on the paper's vehicle.
+    pub bandwidth: Vector3<T>,
+    /// Damping ratio `zeta`, each finite and > 0. Default `(1.2, 1.2, 0.8)`, Table 1 on the
+    /// paper's vehicle.
+    pub damping: Vector3<T>,
+    /// `Ki / Kp` [1/s], finite and >= 0. Default 0.1, Table 1's ratio.
+    pub integral_rate: T,
+}
+
+impl<T: Real> Default for AttitudeSpec<T> {
+    fn default() -> Self {
+        Self {
+            bandwidth: Vector3::new(T::c(36.0), T::c(36.0), T::c(24.0)),
+            damping: Vector3::new(T::c(1.2), T::c(1.2), T::c(0.8)),
+            integral_rate: T::c(0.1),
+        }
+    }
+}
+
+impl<T: Real> AttitudeSpec<T> {
+    /// Checks every field; the error names it.
+    pub fn validate(&self) -> Result<(), DesignError> {
+        const BW: [&str; 3] = [
+            "attitude_spec.bandwidth[0] (roll)",
+            "attitude_spec.bandwidth[1] (pitch)",
+            "attitude_spec.bandwidth[2] (yaw)",
+        ];
+        const ZETA: [&str; 3] = [
+            "attitude_spec.damping[0] (roll)",
+            "attitude_spec.damping[1] (pitch)",
+            "attitude_spec.damping[2] (yaw)",
+        ];
+        for i in 0..3 {
+            DesignError::positive(BW[i], self.bandwidth[i].to_f64(), "finite and > 0 [rad/s]")?;
+            DesignError::positive(ZETA[i], self.damping[i].to_f64(), "finite and > 0")?;
+        }
+        DesignError::within(
+            "attitude_spec.integral_rate",
+            self.integral_rate.to_f64(),
+            0.0,
+            f64::MAX,
+            "finite and >= 0 [1/s]",
+        )
+    }
+}
+
 /// Per-axis PID gains, each `Vector3` ordered `(roll phi, pitch theta, yaw psi)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PidGains<T> {
@@ -92,16 +153,20 @@ impl<T: Real> Default for PidGains<T> {
 /// What the derivative term `Kd de/dt` differentiates.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum DerivativePolicy {
-    /// `de/dt = -angle_rate`: the measured Euler-angle rate only, as if the reference were
-    /// constant. A step in the reference gives no derivative kick. The default.
+    /// `de/dt = (ref_k - ref_{k-1}) / dt - angle_rate`: the derivative of the error itself, as
+    /// the paper writes it (Section 4.1, `Kd de/dt` with `e = angle_d - angle`), the backward
+    /// difference of the reference (yaw difference wrapped to `(-pi, pi]`, `dt` floored at
+    /// [`MIN_DIFFERENCE_DT`]) minus the measured rate. The first tick after [`AttitudePid::new`]
+    /// or [`AttitudePid::reset`] uses a reference rate of 0. The default of
+    /// [`AttitudePidConfig::paper`]: it tracks a moving reference attitude with less lag.
     #[default]
-    OnMeasurement,
-    /// `de/dt = (ref_k - ref_{k-1}) / dt - angle_rate`: the backward difference of the reference
-    /// (yaw difference wrapped to `(-pi, pi]`, `dt` floored at [`MIN_DIFFERENCE_DT`]) minus the
-    /// measured rate. The first tick after [`AttitudePid::new`] or [`AttitudePid::reset`] uses a
-    /// reference rate of 0. Tracks moving references with less lag, at the price of a kick on
-    /// reference steps.
     OnError,
+    /// `de/dt = -angle_rate`: the measured Euler-angle rate only, as if the reference were
+    /// constant. Better wherever the reference attitude jumps (a new setpoint, a mode switch, a
+    /// noisy or quantised outer loop): a step in the reference gives no derivative kick, so no
+    /// spike of `Kd * step / dt` in torque (on the paper's step the first difference would ask
+    /// for about 100 N m). The default of [`AttitudePidConfig::for_vehicle`].
+    OnMeasurement,
 }
 
 /// Configuration of the attitude PID. `Copy`; check it with [`AttitudePidConfig::validate`].
@@ -112,12 +177,14 @@ pub struct AttitudePidConfig<T> {
     /// Anti-windup bound on the integral term `|Ki int e dt|` [N m] per axis `(roll, pitch, yaw)`,
     /// each finite and > 0. Default `(0.1, 0.1, 0.02)`: see [`AttitudePidConfig::paper`].
     pub integral_limit: Vector3<T>,
-    /// What the derivative term differentiates. Default [`DerivativePolicy::OnMeasurement`].
+    /// What the derivative term differentiates. Default [`DerivativePolicy::OnError`] (the
+    /// paper's).
     pub derivative: DerivativePolicy,
 }
 
 impl<T: Real> AttitudePidConfig<T> {
-    /// Table 1 gains, derivative on measurement, integral limit `(0.1, 0.1, 0.02)` N m.
+    /// Table 1 gains, derivative on the error (the paper's `Kd de/dt`), integral limit
+    /// `(0.1, 0.1, 0.02)` N m.
     ///
     /// The paper states no integral limit. The default lets the integrator supply about 10 % of
     /// the torque the mixer (52) of [`crate::Vehicle::paper`] can produce about each axis at hover
@@ -135,8 +202,72 @@ impl<T: Real> AttitudePidConfig<T> {
         Self {
             gains: PidGains::paper(),
             integral_limit: Vector3::new(T::c(0.1), T::c(0.1), T::c(0.02)),
-            derivative: DerivativePolicy::OnMeasurement,
+            derivative: DerivativePolicy::OnError,
         }
+    }
+
+    /// Gains scaled by `vehicle`'s inertia from a bandwidth and damping `spec`, for a thrust up
+    /// to `max_thrust` [N] (the design's thrust limit):
+    ///
+    /// ```text
+    /// I s^2 + Kd s + Kp = 0 with Kp = I wn^2, Kd = 2 zeta wn I;   Ki = spec.integral_rate Kp
+    /// wn = min(spec.bandwidth, sqrt(tau_max / (I LINEAR_ATTITUDE_RANGE)))     (roll, pitch)
+    /// ```
+    ///
+    /// where `tau_max` is the roll/pitch torque the rotors can still add at `max_thrust`: the
+    /// loop is kept linear (unsaturated) for attitude errors up to [`LINEAR_ATTITUDE_RANGE`],
+    /// so a vehicle with less authority gets a lower bandwidth, never a loop that only ever
+    /// saturates. Yaw is scaled the same way against the yaw authority at hover. The integral
+    /// term is bounded by 10 % of the torque authority at hover, as [`AttitudePidConfig::paper`]
+    /// bounds the paper's. Derivative on measurement (no kick on reference jumps).
+    ///
+    /// For the paper's vehicle, [`AttitudeSpec::default`] gives `Kp = (2.98, 2.98, 2.93)`,
+    /// `Kd = (0.199, 0.199, 0.196)`, `Ki = 0.1 Kp`: within 2.5 % of Table 1's 3, 0.2 and 0.3.
+    ///
+    /// Errors: [`DesignError::Infeasible`] when the rotors cannot support even
+    /// `MIN_ATTITUDE_BANDWIDTH`, naming the quantity and the bound.
+    pub fn for_vehicle(
+        vehicle: &Vehicle<T>,
+        max_thrust: T,
+        spec: &AttitudeSpec<T>,
+    ) -> Result<Self, DesignError> {
+        vehicle.validate()?;
+        spec.validate()?;
+        let frame = &vehicle.airframe;
+        let inertia = &vehicle.inertia;
+        let (roll_max, pitch_max) = frame.tilt_torque_authority(max_thrust);
+        let (roll_hover, pitch_hover) = frame.tilt_torque_authority(vehicle.hover_thrust());
+        let yaw_max = frame.yaw_torque_authority(vehicle.hover_thrust());
+        let range = T::c(LINEAR_ATTITUDE_RANGE);
+        let mut kp = Vector3::zeros();
+        let mut kd = Vector3::zeros();
+        let authority = [roll_max, pitch_max, yaw_max];
+        const NAMES: [&str; 3] = [
+            "attitude bandwidth (roll): sqrt(tau_max / (Ixx * 0.1 rad)) [rad/s]",
+            "attitude bandwidth (pitch): sqrt(tau_max / (Iyy * 0.1 rad)) [rad/s]",
+            "attitude bandwidth (yaw): sqrt(tau_max / (Izz * 0.1 rad)) [rad/s]",
+        ];
+        for axis in 0..3 {
+            let reachable = (authority[axis] / (inertia[axis] * range)).sqrt();
+            if !(reachable >= T::c(MIN_ATTITUDE_BANDWIDTH)) {
+                return Err(DesignError::Infeasible {
+                    quantity: NAMES[axis],
+                    value: reachable.to_f64(),
+                    bound: MIN_ATTITUDE_BANDWIDTH,
+                    relation: ">=",
+                });
+            }
+            let wn = spec.bandwidth[axis].min(reachable);
+            kp[axis] = inertia[axis] * wn * wn;
+            kd[axis] = T::c(2.0) * spec.damping[axis] * wn * inertia[axis];
+        }
+        let ki = kp * spec.integral_rate;
+        let tenth = T::c(0.1);
+        Ok(Self {
+            gains: PidGains { kp, ki, kd },
+            integral_limit: Vector3::new(roll_hover * tenth, pitch_hover * tenth, yaw_max * tenth),
+            derivative: DerivativePolicy::OnMeasurement,
+        })
     }
 
     /// Checks every field: gains finite and >= 0, integral limits finite and > 0. The error names

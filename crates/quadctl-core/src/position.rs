@@ -10,12 +10,25 @@ use crate::limits::Limits;
 use crate::real::Real;
 use crate::state::{Reference, State};
 use crate::vehicle::Vehicle;
+use nalgebra::Vector3;
 
 /// An outer-loop law: from the measured state and the reference to thrust and reference
 /// roll/pitch. It cannot fail; guards raise flags in the output instead.
 pub trait PositionLaw<T: Real> {
     /// One evaluation. Inputs are finite and within [`Limits`] (the cascade guarantees it).
-    fn update(&self, state: &State<T>, reference: &Reference<T>) -> PositionOutput<T>;
+    /// `integral` is `(int e_x, int e_y, int e_z)` [m s] from the cascade's integrator; laws
+    /// without integral action ignore it.
+    fn update(
+        &self,
+        state: &State<T>,
+        reference: &Reference<T>,
+        integral: &Vector3<T>,
+    ) -> PositionOutput<T>;
+    /// Bounds on `|int e|` per axis [m s] if the law has integral action, else `None` (the
+    /// cascade then does not integrate).
+    fn integral_limit(&self) -> Option<Vector3<T>> {
+        None
+    }
     /// The vehicle the law was designed for.
     fn vehicle(&self) -> &Vehicle<T>;
     /// The limits the law enforces.
@@ -93,11 +106,23 @@ impl<T: Real> PositionController<T> {
 
 impl<T: Real> PositionLaw<T> for PositionController<T> {
     #[inline]
-    fn update(&self, state: &State<T>, reference: &Reference<T>) -> PositionOutput<T> {
+    fn update(
+        &self,
+        state: &State<T>,
+        reference: &Reference<T>,
+        integral: &Vector3<T>,
+    ) -> PositionOutput<T> {
         match self {
-            Self::InverseOptimal(l) => l.update(state, reference),
-            Self::Lqr(l) => l.update(state, reference),
-            Self::Pd(l) => l.update(state, reference),
+            Self::InverseOptimal(l) => l.update(state, reference, integral),
+            Self::Lqr(l) => l.update(state, reference, integral),
+            Self::Pd(l) => l.update(state, reference, integral),
+        }
+    }
+    fn integral_limit(&self) -> Option<Vector3<T>> {
+        match self {
+            Self::InverseOptimal(l) => l.integral_limit(),
+            Self::Lqr(l) => l.integral_limit(),
+            Self::Pd(l) => l.integral_limit(),
         }
     }
     fn vehicle(&self) -> &Vehicle<T> {

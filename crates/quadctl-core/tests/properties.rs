@@ -90,7 +90,8 @@ fn check<T: Real>(cmd: &Command<T>, design: &Design<f64>) -> Result<(), TestCase
     prop_assert!(u1 >= l.min_thrust && u1 <= l.max_thrust, "thrust {u1}");
     let tilt = d.attitude_ref.x.abs().max(d.attitude_ref.y.abs()).to_f64();
     prop_assert!(tilt <= l.max_tilt * (1.0 + 1e-6), "tilt {tilt}");
-    let wmax = (design.vehicle.max_rotor_speed * design.vehicle.max_rotor_speed) * (1.0 + 1e-6);
+    let wmax = (design.vehicle.airframe.max_rotor_speed * design.vehicle.airframe.max_rotor_speed)
+        * (1.0 + 1e-6);
     prop_assert!(
         cmd.rotor_speed_sq
             .iter()

@@ -90,7 +90,7 @@ fn main() -> Result<(), SimError> {
             ..SimConfig::paper(Scenario::Step, LawKind::InverseOptimal)
         };
         c.design.limits.max_thrust = 100.0;
-        c.design.vehicle.max_rotor_speed = 1000.0;
+        c.design.vehicle.airframe.max_rotor_speed = 1000.0;
         let m = simulate(&c, &mut NullSink)?.metrics;
         println!(
             "{dt:.2e}  {:.8} {:.8} {:+.3e}   {:.8} {:.8} {:+.3e}",

@@ -362,7 +362,7 @@ mod tests {
             v.inertia,
             Vector3::new(p.inertia.x * 0.8, p.inertia.y, p.inertia.z * 1.5)
         );
-        assert_eq!(v.thrust_factor, p.thrust_factor);
+        assert_eq!(v.airframe.thrust_factor, p.airframe.thrust_factor);
         let bad = Mismatch {
             mass_scale: 0.0,
             ..Mismatch::NONE

@@ -251,7 +251,7 @@ impl<W: Write + Seek> Sink for McapSink<W> {
         })?;
         let path = reference_path_scene(info);
         self.write_json(self.channels.reference_path, 0, &path)?;
-        let vehicle = vehicle_scene(quadctl_core::Vehicle::<f64>::paper().arm_length);
+        let vehicle = vehicle_scene(quadctl_core::Vehicle::<f64>::paper().airframe.span());
         self.write_json(self.channels.vehicle, 0, &vehicle)
     }
 
@@ -1375,6 +1375,7 @@ mod tests {
                     pitch_ref: -0.02,
                     chi_z: nalgebra::Vector2::new(-0.3 * decay, 0.0),
                     chi_p: Vector4::new(0.5 * decay, -0.2 * decay, 0.0, 0.0),
+                    integral: Vector3::zeros(),
                     lyapunov_z: 0.1 * decay,
                     lyapunov_p: 0.2 * decay,
                     v1: decay,

@@ -107,12 +107,13 @@ impl PlantInput {
     }
 }
 
-/// The rotor speed that holds `vehicle` in hover, `sqrt(m g / (4 b))` [rad/s], at most
-/// `Omega_max`.
+/// The rotor speed that holds `vehicle` in hover, `sqrt(m g / (4 b))` [rad/s], within
+/// `[Omega_min, Omega_max]`.
 pub fn hover_rotor_speed(vehicle: &Vehicle<f64>) -> f64 {
-    (vehicle.hover_thrust() / (4.0 * vehicle.thrust_factor))
+    let frame = &vehicle.airframe;
+    (vehicle.hover_thrust() / (4.0 * frame.thrust_factor))
         .sqrt()
-        .min(vehicle.max_rotor_speed)
+        .clamp(frame.min_rotor_speed, frame.max_rotor_speed)
 }
 
 /// A plant model the runner can drive: a [`Dynamics`] over its own named state, plus the
@@ -261,7 +262,10 @@ mod tests {
     fn hover_rotor_speed_gives_hover_thrust() {
         let v = Vehicle::paper();
         let omega = hover_rotor_speed(&v);
-        assert!((4.0 * v.thrust_factor * omega * omega - v.hover_thrust()).abs() < TIGHT * 10.0);
+        assert!(
+            (4.0 * v.airframe.thrust_factor * omega * omega - v.hover_thrust()).abs()
+                < TIGHT * 10.0
+        );
         let input = PlantInput::hover(&v);
         assert_eq!(input.rotor_speed_cmd, Vector4::repeat(omega));
     }

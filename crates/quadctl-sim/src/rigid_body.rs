@@ -27,7 +27,7 @@ use crate::plant::{
 };
 use nalgebra::{Matrix3, Vector3, Vector4};
 use quadctl_core::State;
-use quadctl_core::mixer::{Mixer, rotor_residual_speed};
+use quadctl_core::mixer::Mixer;
 
 /// State of the rigid-body model.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -116,8 +116,9 @@ impl Dynamics for RigidBody {
         let accel =
             translational_acceleration(&self.params, &trig, wrench.thrust, &x.velocity, &u.wind);
 
-        let omega_max = vehicle.max_rotor_speed;
-        let target = u.rotor_speed_cmd.map(|w| w.clamp(0.0, omega_max));
+        let frame = &vehicle.airframe;
+        let (omega_min, omega_max) = (frame.min_rotor_speed, frame.max_rotor_speed);
+        let target = u.rotor_speed_cmd.map(|w| w.clamp(omega_min, omega_max));
         let rotor_accel = (target - x.rotor_speed) * self.inv_tau;
 
         let (attitude, body_accel) = if self.params.freeze_attitude {
@@ -126,7 +127,7 @@ impl Dynamics for RigidBody {
             let w = &x.body_rate;
             let i = &vehicle.inertia;
             let i_omega = i.component_mul(w);
-            let omega_r = rotor_residual_speed(&x.rotor_speed);
+            let omega_r = frame.residual_speed(&x.rotor_speed);
             let gyro = Vector3::new(w.y, -w.x, 0.0) * (vehicle.rotor_inertia * omega_r);
             let torque = wrench.torque - w.cross(&i_omega) + gyro;
             (
@@ -311,7 +312,7 @@ mod tests {
         };
         let model = RigidBody::new(params);
         let tau = params.rotor_time_constant;
-        let omax = params.vehicle.max_rotor_speed;
+        let omax = params.vehicle.airframe.max_rotor_speed;
         let mut x = RigidState::default();
         let cmd = Vector4::new(100.0, 200.0, 2.0 * omax, -50.0);
         let dt = 1e-4;

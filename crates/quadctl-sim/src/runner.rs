@@ -504,7 +504,10 @@ mod tests {
             ..short(Scenario::Step)
         };
         config.design.limits.max_thrust = 100.0;
-        config.design.vehicle.max_rotor_speed = 1000.0;
+        config.design.vehicle.airframe.max_rotor_speed = 1000.0;
+        // The imposed attitude makes the PID's torque moot; its derivative on the error would
+        // still difference the jumping reference attitude and flag rotor saturation.
+        config.attitude_pid.derivative = quadctl_core::pid::DerivativePolicy::OnMeasurement;
         let run = simulate(&config, &mut NullSink).unwrap();
         let tr = &run.trace;
         for k in 0..tr.len() {

@@ -241,6 +241,7 @@ mod tests {
                     pitch_ref: 0.0,
                     chi_z: nalgebra::Vector2::zeros(),
                     chi_p: Vector4::zeros(),
+                    integral: Vector3::zeros(),
                     lyapunov_z: 0.0,
                     lyapunov_p: 0.0,
                     v1: 0.0,
