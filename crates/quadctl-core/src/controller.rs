@@ -324,6 +324,39 @@ mod tests {
         assert!((k[(2, 5)] - kz[1]).abs() < 1e-9 * kz.amax());
     }
 
+    /// An estimator's quaternion and body rates give the Euler path's command, to 1e-12.
+    #[test]
+    fn quaternion_state_gives_the_euler_command() {
+        let (phi, theta, psi) = (0.2f64, -0.3f64, 1.1f64);
+        let q = nalgebra::UnitQuaternion::from_euler_angles(phi, theta, psi);
+        let body_rate = nalgebra::Vector3::new(0.4, -0.2, 0.9);
+        let p = nalgebra::Vector3::new(0.1, -0.2, 0.3);
+        let v = nalgebra::Vector3::new(0.5, 0.1, -0.2);
+        let quat = State::from_quaternion(p, v, q.quaternion(), body_rate);
+        let euler = State {
+            position: p,
+            velocity: v,
+            attitude: nalgebra::Vector3::new(phi, theta, psi),
+            attitude_rate: crate::state::euler_rates(phi, theta, &body_rate),
+        };
+        let target = Reference::setpoint(nalgebra::Vector3::new(1.0, 1.0, 1.0));
+        for vehicle in [crate::Vehicle::paper(), crate::Vehicle::hummingbird()] {
+            let mut a = Controller::<f64>::for_vehicle(&vehicle).unwrap();
+            let mut b = a;
+            for _ in 0..3 {
+                let ca = a.step(&quat, &target, 1e-3);
+                let cb = b.step(&euler, &target, 1e-3);
+                assert!((ca.wrench.thrust - cb.wrench.thrust).abs() < 1e-12);
+                assert!((ca.wrench.torque - cb.wrench.torque).amax() < 1e-12);
+                assert!(
+                    (ca.rotor_speed_sq - cb.rotor_speed_sq).amax()
+                        < 1e-12 * cb.rotor_speed_sq.amax()
+                );
+                assert_eq!(ca.diagnostics.flags, cb.diagnostics.flags);
+            }
+        }
+    }
+
     #[test]
     fn tilt_limit_holds() {
         let mut design = Design::<f64>::paper();

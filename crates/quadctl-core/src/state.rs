@@ -1,7 +1,7 @@
 //! What the controller reads each tick: the measured state and the reference.
 
 use crate::real::Real;
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Quaternion, Vector3};
 
 /// Measured (or estimated) vehicle state, Assumption 1. Earth frame `E` of Section 2, z up.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -17,6 +17,71 @@ pub struct State<T> {
 }
 
 impl<T: Real> State<T> {
+    /// The state from an estimator's rotation matrix `R` (body to earth, (2)) and body rates
+    /// `omega^B = (p, q, r)` [rad/s].
+    ///
+    /// ZYX Euler angles from (2) and Euler-angle rates from (3):
+    ///
+    /// ```text
+    /// phi = atan2(R32, R33),  theta = atan2(-R31, sqrt(R32^2 + R33^2)),  psi = atan2(R21, R11)
+    /// (phidot, thetadot, psidot) = T(phi, theta) omega^B                           (3)
+    /// ```
+    ///
+    /// `T` is computed from `R` without further trigonometry. At `theta = +-pi/2` (gimbal lock)
+    /// the rates are not finite, and the controller answers with its flagged safe command.
+    pub fn from_rotation(
+        position: Vector3<T>,
+        velocity: Vector3<T>,
+        rotation: &Matrix3<T>,
+        body_rate: Vector3<T>,
+    ) -> Self {
+        let r = rotation;
+        let (r31, r32, r33) = (r[(2, 0)], r[(2, 1)], r[(2, 2)]);
+        let cos_theta = (r32 * r32 + r33 * r33).sqrt();
+        let attitude = Vector3::new(
+            r32.atan2(r33),
+            (-r31).atan2(cos_theta),
+            r[(1, 0)].atan2(r[(0, 0)]),
+        );
+        // sin(phi) = R32 / cos(theta), cos(phi) = R33 / cos(theta), tan(theta) = -R31 / cos(theta).
+        let inv = T::one() / cos_theta;
+        let (s_phi, c_phi, t_theta) = (r32 * inv, r33 * inv, -r31 * inv);
+        let w = body_rate;
+        let attitude_rate = Vector3::new(
+            w.x + (s_phi * w.y + c_phi * w.z) * t_theta,
+            c_phi * w.y - s_phi * w.z,
+            (s_phi * w.y + c_phi * w.z) * inv,
+        );
+        Self {
+            position,
+            velocity,
+            attitude,
+            attitude_rate,
+        }
+    }
+
+    /// The state from an estimator's attitude quaternion `q = w + x i + y j + z k` (body to
+    /// earth; normalised here) and body rates [rad/s]; see [`State::from_rotation`]. A zero or
+    /// non-finite quaternion gives a non-finite state, which the controller answers with its
+    /// flagged safe command.
+    pub fn from_quaternion(
+        position: Vector3<T>,
+        velocity: Vector3<T>,
+        q: &Quaternion<T>,
+        body_rate: Vector3<T>,
+    ) -> Self {
+        let n = q.norm();
+        let (w, x, y, z) = (q.w / n, q.i / n, q.j / n, q.k / n);
+        let two = T::c(2.0);
+        #[rustfmt::skip]
+        let rotation = Matrix3::new(
+            T::one() - two * (y * y + z * z), two * (x * y - w * z), two * (x * z + w * y),
+            two * (x * y + w * z), T::one() - two * (x * x + z * z), two * (y * z - w * x),
+            two * (x * z - w * y), two * (y * z + w * x), T::one() - two * (x * x + y * y),
+        );
+        Self::from_rotation(position, velocity, &rotation, body_rate)
+    }
+
     /// At rest, level, at `position`.
     pub fn at_rest(position: Vector3<T>) -> Self {
         Self {
@@ -51,5 +116,82 @@ impl<T: Real> Reference<T> {
             acceleration: Vector3::zeros(),
             yaw: T::zero(),
         }
+    }
+}
+
+/// Euler-angle rates from body rates with trigonometry, `T(phi, theta) omega` of (3) (a test
+/// oracle for [`State::from_rotation`]).
+#[cfg(test)]
+pub(crate) fn euler_rates(phi: f64, theta: f64, w: &Vector3<f64>) -> Vector3<f64> {
+    let (sf, cf) = phi.sin_cos();
+    let (tt, ct) = (theta.tan(), theta.cos());
+    Vector3::new(
+        w.x + sf * tt * w.y + cf * tt * w.z,
+        cf * w.y - sf * w.z,
+        (sf * w.y + cf * w.z) / ct,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::UnitQuaternion;
+
+    /// (2) written out from the Euler angles.
+    fn rotation(phi: f64, theta: f64, psi: f64) -> Matrix3<f64> {
+        let (sf, cf) = phi.sin_cos();
+        let (st, ct) = theta.sin_cos();
+        let (sp, cp) = psi.sin_cos();
+        #[rustfmt::skip]
+        let r = Matrix3::new(
+            cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * st * cf,
+            sp * ct, cp * cf + sp * st * sf, -cp * sf + sp * st * cf,
+            -st, sf * ct, cf * ct,
+        );
+        r
+    }
+
+    #[test]
+    fn rotation_and_quaternion_give_the_euler_state() {
+        let w = Vector3::new(0.3, -0.7, 1.1);
+        for &(phi, theta, psi) in &[
+            (0.1, -0.2, 0.3),
+            (-1.2, 0.9, -2.8),
+            (0.0, 0.0, 3.1),
+            (1.4, -1.3, 0.5),
+        ] {
+            let r = rotation(phi, theta, psi);
+            let s = State::from_rotation(Vector3::zeros(), Vector3::zeros(), &r, w);
+            assert!(
+                (s.attitude - Vector3::new(phi, theta, psi)).amax() < 1e-12,
+                "{s:?}"
+            );
+            // (3) with trigonometry.
+            let (sf, cf) = phi.sin_cos();
+            let (tt, ct) = (theta.tan(), theta.cos());
+            let rate = Vector3::new(
+                w.x + sf * tt * w.y + cf * tt * w.z,
+                cf * w.y - sf * w.z,
+                (sf * w.y + cf * w.z) / ct,
+            );
+            assert!((s.attitude_rate - rate).amax() < 1e-12 * rate.amax().max(1.0));
+            // nalgebra's quaternion of the same rotation, in both signs.
+            let q = UnitQuaternion::from_rotation_matrix(
+                &nalgebra::Rotation3::from_matrix_unchecked(r),
+            );
+            for sign in [1.0, -1.0] {
+                let qs = q.into_inner() * sign * 3.0; // not normalised on purpose
+                let s2 = State::from_quaternion(Vector3::zeros(), Vector3::zeros(), &qs, w);
+                assert!((s2.attitude - s.attitude).amax() < 1e-12);
+                assert!((s2.attitude_rate - s.attitude_rate).amax() < 1e-11 * rate.amax().max(1.0));
+            }
+        }
+        let bad = State::from_quaternion(
+            Vector3::zeros(),
+            Vector3::zeros(),
+            &Quaternion::new(0.0, 0.0, 0.0, 0.0),
+            w,
+        );
+        assert!(!bad.attitude.iter().all(|a| a.is_finite()));
     }
 }
