@@ -10,7 +10,7 @@
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use quadctl::progress::Progress;
 use quadctl::{report, trace_csv};
-use quadctl_core::LawKind;
+use quadctl_core::{LawKind, Vehicle};
 use quadctl_sim::mcap_sink::McapSink;
 use quadctl_sim::sink::Tee;
 use quadctl_sim::{McConfig, ModelKind, Scenario, SimConfig, SimResult, monte_carlo, simulate};
@@ -62,6 +62,26 @@ enum ModelArg {
     Rigid,
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum VehicleArg {
+    Paper,
+    Crazyflie,
+    Hummingbird,
+    X500,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum DesignArg {
+    Paper,
+    Vehicle,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Switch {
+    On,
+    Off,
+}
+
 #[derive(Args)]
 struct RunArgs {
     /// The scenario: step (Figures 3-7) or circle (Figures 8-15).
@@ -70,9 +90,23 @@ struct RunArgs {
     /// The position law.
     #[arg(long, value_enum, default_value = "ioc")]
     controller: ControllerArg,
-    /// The plant model.
+    /// The vehicle: the paper's, or a preset flown with a design derived from it.
     #[arg(long, value_enum, default_value = "paper")]
-    model: ModelArg,
+    vehicle: VehicleArg,
+    /// The design: the paper's (Table 1, no integral, no feed-forward) or one derived from the
+    /// vehicle (integral action, feed-forward, limits and attitude gains from the vehicle).
+    /// Default: paper for the paper's vehicle, vehicle for the others.
+    #[arg(long, value_enum)]
+    design: Option<DesignArg>,
+    /// Integral action on the position errors (default: as the design).
+    #[arg(long, value_enum)]
+    integral: Option<Switch>,
+    /// Reference acceleration feed-forward (default: as the design).
+    #[arg(long, value_enum)]
+    feedforward: Option<Switch>,
+    /// The plant model (default: paper for the paper's vehicle, rigid for the others).
+    #[arg(long, value_enum)]
+    model: Option<ModelArg>,
     /// Simulated time [s] (default: 10 for step, 20 for circle).
     #[arg(long)]
     duration: Option<f64>,
@@ -153,7 +187,7 @@ fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
 }
 
 impl RunArgs {
-    fn config(&self) -> SimConfig {
+    fn config(&self) -> Result<SimConfig, quadctl_sim::SimError> {
         let scenario = match self.scenario {
             ScenarioArg::Step => Scenario::Step,
             ScenarioArg::Circle => Scenario::Circle,
@@ -163,11 +197,41 @@ impl RunArgs {
             ControllerArg::Lqr => LawKind::Lqr,
             ControllerArg::Pd => LawKind::Pd,
         };
-        let mut c = SimConfig::paper(scenario, law);
-        c.model = match self.model {
-            ModelArg::Paper => ModelKind::Paper,
-            ModelArg::Rigid => ModelKind::Rigid,
+        let vehicle = match self.vehicle {
+            VehicleArg::Paper => Vehicle::paper(),
+            VehicleArg::Crazyflie => Vehicle::crazyflie(),
+            VehicleArg::Hummingbird => Vehicle::hummingbird(),
+            VehicleArg::X500 => Vehicle::x500(),
         };
+        let derived = match self.design {
+            Some(DesignArg::Vehicle) => true,
+            Some(DesignArg::Paper) => false,
+            None => !matches!(self.vehicle, VehicleArg::Paper),
+        };
+        let mut c = if derived {
+            SimConfig::for_vehicle(scenario, law, &vehicle)?
+        } else {
+            let mut c = SimConfig::paper(scenario, law);
+            c.design.vehicle = vehicle;
+            c.model = if matches!(self.vehicle, VehicleArg::Paper) {
+                ModelKind::Paper
+            } else {
+                ModelKind::Rigid
+            };
+            c
+        };
+        if let Some(model) = self.model {
+            c.model = match model {
+                ModelArg::Paper => ModelKind::Paper,
+                ModelArg::Rigid => ModelKind::Rigid,
+            };
+        }
+        if let Some(s) = self.integral {
+            c.design.integral.enabled = matches!(s, Switch::On);
+        }
+        if let Some(s) = self.feedforward {
+            c.design.acceleration_feedforward = matches!(s, Switch::On);
+        }
         c.duration = self.duration.unwrap_or(c.duration);
         c.dt = self.dt;
         c.control_period = self.control_period.unwrap_or(self.dt);
@@ -183,7 +247,7 @@ impl RunArgs {
         c.options.noise.rate_std = 10.0 * self.noise;
         c.options.mismatch.mass_scale = self.mass_scale;
         c.seed = self.seed;
-        c
+        Ok(c)
     }
 }
 
@@ -237,7 +301,7 @@ fn reproduce(out: &Path) -> Result<(), Box<dyn std::error::Error>> {
 }
 
 fn simulate_cmd(args: &SimulateArgs) -> Result<(), Box<dyn std::error::Error>> {
-    let config = args.run.config();
+    let config = args.run.config()?;
     let label = format!("{} {}", config.scenario.name(), config.law.name());
     let result = run(&label, &config, args.mcap.as_deref())?;
     if let Some(path) = &args.trace {
@@ -250,7 +314,7 @@ fn simulate_cmd(args: &SimulateArgs) -> Result<(), Box<dyn std::error::Error>> {
 }
 
 fn montecarlo_cmd(args: &MonteCarloArgs) -> Result<(), Box<dyn std::error::Error>> {
-    let mut mc = McConfig::new(args.run.config());
+    let mut mc = McConfig::new(args.run.config()?);
     mc.runs = args.runs;
     mc.seed = args.mc_seed;
     mc.mass_spread = args.mass_spread;

@@ -4,6 +4,10 @@
 use crate::error::DesignError;
 use crate::limits::Limits;
 
+/// Weight on the horizontal velocity errors in the `Q_p` of [`Design::for_vehicle`] (the paper's
+/// `Q_p = I` has 1).
+pub const DERIVED_VELOCITY_WEIGHT: f64 = 0.01;
+
 /// The smallest tilt limit a vehicle-derived design accepts [rad] (15 deg): with less, the
 /// vehicle cannot accelerate sideways at more than about `0.27 g`.
 pub const MIN_DERIVED_TILT: f64 = 0.2617993877991494;
@@ -132,9 +136,15 @@ impl<T: Real> Design<T> {
 
     /// A design derived from `vehicle`, for flying it rather than reproducing the paper:
     ///
-    /// - the paper's weights (Table 1, `Q = I`): they act on accelerations (the design is
-    ///   normalised by mass through `T1` (13) and by `u1~` through (41)), so they transfer between
-    ///   vehicles unchanged;
+    /// - the paper's weights (Table 1's `gamma_z`, `gamma_p`, `Q_z = I`), except a velocity weight
+    ///   of [`DERIVED_VELOCITY_WEIGHT`] in `Q_p`: the weights act on accelerations (the design
+    ///   is normalised by mass through `T1` (13) and by `u1~` through (41)), so they transfer
+    ///   between vehicles unchanged. With the paper's `Q_p = I` the horizontal loop
+    ///   `a = -k_p e - k_d de` has `k_p = 31.6`, `k_d = 32.6`, i.e. poles at -1 and -31.6 rad/s,
+    ///   on top of Table 1's attitude loop (36 rad/s): that cascade only holds on a vehicle with
+    ///   the paper's torque authority. With 0.01 the gains are `k_p = 31.6`, `k_d = 8.56`
+    ///   (`wn = 5.6 rad/s`, `zeta = 0.76`), several times below any attitude bandwidth the
+    ///   design accepts;
     /// - limits from the vehicle ([`Limits::for_vehicle`]): thrust with headroom below the rotors'
     ///   capacity, the tilt at which that thrust still holds altitude (at most 60 deg), the `u1~`
     ///   floor from its gravity;
@@ -166,8 +176,13 @@ impl<T: Real> Design<T> {
                 relation: ">=",
             });
         }
+        // Velocity weight of the horizontal loop: 0.01 instead of 1 (see the doc above).
+        let mut q_p = Matrix4::identity();
+        q_p[(2, 2)] = T::c(DERIVED_VELOCITY_WEIGHT);
+        q_p[(3, 3)] = T::c(DERIVED_VELOCITY_WEIGHT);
         Ok(Self {
             vehicle: *vehicle,
+            q_p,
             limits,
             acceleration_feedforward: true,
             integral: IntegralAction::on(vehicle.gravity),

@@ -175,15 +175,31 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
         };
 
         // Position (30)-(41).
-        let mut u1_tilde = t1 * u1;
-        if u1_tilde < g.limits.min_vertical_accel {
-            flags.insert(Flags::THRUST_GUARD);
-            u1_tilde = g.limits.min_vertical_accel;
-        }
         let mut accel = -(g.k_p * err.chi_p_augmented());
         if g.acceleration_feedforward {
             accel.x += reference.acceleration.x;
             accel.y += reference.acceleration.y;
+        }
+        let mut u1_tilde = t1 * u1;
+        if u1_law > g.limits.max_thrust && raw_c > T::zero() {
+            // Thrust limit (not in the paper): altitude first. Keep the vertical specific force
+            // the altitude law asked for, up to what the limit allows, and shorten the
+            // horizontal acceleration to the rest of the thrust vector, so that the reference
+            // tilt is one the limited thrust can hold: m |(a_h, u1~)| <= max_thrust. Using
+            // `T1 u1` of the clamped thrust instead would tilt the vehicle further the harder
+            // the limit binds, and it would sink.
+            let total = g.limits.max_thrust / vehicle.mass;
+            let vertical = (t1 * u1_law).min(total);
+            let room = (total * total - vertical * vertical).max(T::zero()).sqrt();
+            let norm = accel.norm();
+            if norm > room {
+                accel *= room / norm;
+            }
+            u1_tilde = vertical;
+        }
+        if u1_tilde < g.limits.min_vertical_accel {
+            flags.insert(Flags::THRUST_GUARD);
+            u1_tilde = g.limits.min_vertical_accel;
         }
         let (sin_psi, cos_psi) = state.attitude.z.sin_cos();
         let u_p = t2_inverse_apply(u1_tilde, sin_psi, cos_psi, &accel);

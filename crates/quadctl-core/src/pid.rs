@@ -71,6 +71,11 @@ pub const LINEAR_ATTITUDE_RANGE: f64 = 0.1;
 /// 5 rad/s with the default weights), and the design is refused.
 pub const MIN_ATTITUDE_BANDWIDTH: f64 = 10.0;
 
+/// The lowest yaw bandwidth [rad/s] a vehicle-derived design accepts (2 rad/s): yaw does not
+/// enter the position loop (the law uses the measured yaw), and the drag torque of large
+/// propellers is small (the X500's yaw authority supports 7.6 rad/s).
+pub const MIN_YAW_BANDWIDTH: f64 = 2.0;
+
 /// Bandwidth and damping of the attitude loop, from which [`AttitudePidConfig::for_vehicle`]
 /// scales the gains by inertia. Each `Vector3` ordered `(roll, pitch, yaw)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -214,7 +219,8 @@ impl<T: Real> AttitudePidConfig<T> {
     /// wn = min(spec.bandwidth, sqrt(tau_max / (I LINEAR_ATTITUDE_RANGE)))     (roll, pitch)
     /// ```
     ///
-    /// where `tau_max` is the roll/pitch torque the rotors can still add at `max_thrust`: the
+    /// where `tau_max` is the roll/pitch torque the rotors can still add, at hover and at
+    /// `max_thrust`, whichever is less: the
     /// loop is kept linear (unsaturated) for attitude errors up to [`LINEAR_ATTITUDE_RANGE`],
     /// so a vehicle with less authority gets a lower bandwidth, never a loop that only ever
     /// saturates. Yaw is scaled the same way against the yaw authority at hover. The integral
@@ -235,8 +241,9 @@ impl<T: Real> AttitudePidConfig<T> {
         spec.validate()?;
         let frame = &vehicle.airframe;
         let inertia = &vehicle.inertia;
-        let (roll_max, pitch_max) = frame.tilt_torque_authority(max_thrust);
+        let (roll_top, pitch_top) = frame.tilt_torque_authority(max_thrust);
         let (roll_hover, pitch_hover) = frame.tilt_torque_authority(vehicle.hover_thrust());
+        let (roll_max, pitch_max) = (roll_top.min(roll_hover), pitch_top.min(pitch_hover));
         let yaw_max = frame.yaw_torque_authority(vehicle.hover_thrust());
         let range = T::c(LINEAR_ATTITUDE_RANGE);
         let mut kp = Vector3::zeros();
@@ -249,11 +256,16 @@ impl<T: Real> AttitudePidConfig<T> {
         ];
         for axis in 0..3 {
             let reachable = (authority[axis] / (inertia[axis] * range)).sqrt();
-            if !(reachable >= T::c(MIN_ATTITUDE_BANDWIDTH)) {
+            let floor = if axis == 2 {
+                MIN_YAW_BANDWIDTH
+            } else {
+                MIN_ATTITUDE_BANDWIDTH
+            };
+            if !(reachable >= T::c(floor)) {
                 return Err(DesignError::Infeasible {
                     quantity: NAMES[axis],
                     value: reachable.to_f64(),
-                    bound: MIN_ATTITUDE_BANDWIDTH,
+                    bound: floor,
                     relation: ">=",
                 });
             }

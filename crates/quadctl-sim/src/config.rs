@@ -179,6 +179,30 @@ impl SimConfig {
         }
     }
 
+    /// The setting for flying `vehicle` on `scenario` with `law`: [`Design::for_vehicle`]
+    /// (integral action, feed-forward and limits from the vehicle), the attitude PID of
+    /// [`AttitudePidConfig::for_vehicle`], and the rigid-body model (rotor limits, lag and
+    /// geometry): the paper model applies any wrench exactly and would hide what the vehicle
+    /// cannot do. Otherwise as [`SimConfig::paper`].
+    pub fn for_vehicle(
+        scenario: Scenario,
+        law: LawKind,
+        vehicle: &quadctl_core::Vehicle<f64>,
+    ) -> Result<Self, SimError> {
+        let design = Design::for_vehicle(vehicle)?;
+        let attitude_pid = AttitudePidConfig::for_vehicle(
+            vehicle,
+            design.limits.max_thrust,
+            &quadctl_core::pid::AttitudeSpec::default(),
+        )?;
+        Ok(Self {
+            model: ModelKind::Rigid,
+            design,
+            attitude_pid,
+            ..Self::paper(scenario, law)
+        })
+    }
+
     /// Number of control periods `N` of the run (the trace has `N + 1` samples). Meaningful
     /// after [`SimConfig::validate`].
     pub fn ticks(&self) -> usize {

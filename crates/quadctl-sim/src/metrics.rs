@@ -40,6 +40,11 @@ pub struct Metrics {
     /// Time during which any guard or limit flag was raised [s] (sum of the control periods of
     /// the flagged ticks, the last tick excluded).
     pub time_saturated: f64,
+    /// Time during which the commanded wrench was beyond the rotors' reach [s] (ticks flagged
+    /// [`quadctl_core::Flags::ROTOR_SATURATED`], the last tick excluded). The paper model
+    /// applies the commanded wrench anyway, so there this is the time it flew on a wrench the
+    /// rotors could not give; the rigid body flies what the allocator delivered.
+    pub time_rotor_saturated: f64,
     /// Thrust effort `int u1^2 dt` [N^2 s] (commanded thrust).
     pub thrust_effort: f64,
     /// Torque effort `int |(u2, u3, u4)|^2 dt` [N^2 m^2 s] (commanded torques).
@@ -110,6 +115,7 @@ impl Metrics {
         let max_tilt = min_tilt_cosine.clamp(-1.0, 1.0).acos();
 
         let mut time_saturated = 0.0;
+        let mut time_rotor_saturated = 0.0;
         let mut thrust_effort = 0.0;
         let mut torque_effort = 0.0;
         let mut cost_z = 0.0;
@@ -126,6 +132,9 @@ impl Metrics {
             let h = trace.t[k + 1] - trace.t[k];
             if !Flags(trace.flags[k]).is_empty() {
                 time_saturated += h;
+            }
+            if Flags(trace.flags[k]).contains(Flags::ROTOR_SATURATED) {
+                time_rotor_saturated += h;
             }
             let u1 = trace.thrust[k];
             let tau = trace.torque[k];
@@ -149,6 +158,7 @@ impl Metrics {
             overshoot,
             max_tilt,
             time_saturated,
+            time_rotor_saturated,
             thrust_effort,
             torque_effort,
             cost_z,
