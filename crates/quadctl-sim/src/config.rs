@@ -4,6 +4,7 @@
 
 use crate::disturbance::Options;
 use crate::error::SimError;
+use crate::events::Events;
 use crate::integrator::IntegratorKind;
 use crate::plant::DEFAULT_ROTOR_TIME_CONSTANT;
 use nalgebra::Vector3;
@@ -156,11 +157,15 @@ pub struct SimConfig {
     pub attitude_pid: AttitudePidConfig<f64>,
     /// Seed of every random draw of the run (wind gusts, sensor noise). Any value; default 0.
     pub seed: u64,
+    /// Timed plant changes (mass step, thrust-factor step, external force, wind step), at most
+    /// [`crate::events::MAX_EVENTS`]; see [`crate::events`]. Default none.
+    pub events: Events,
 }
 
 impl SimConfig {
     /// The paper's setting for `scenario` and `law`: paper model, RK4, `dt = T_c = 1 ms`, the
-    /// scenario's default duration, no options, `Design::paper()`, Table 1 PID, seed 0.
+    /// scenario's default duration, no options, `Design::paper()`, Table 1 PID, seed 0, no
+    /// events.
     pub fn paper(scenario: Scenario, law: LawKind) -> Self {
         Self {
             scenario,
@@ -176,6 +181,7 @@ impl SimConfig {
             design: Design::paper(),
             attitude_pid: AttitudePidConfig::paper(),
             seed: 0,
+            events: Events::NONE,
         }
     }
 
@@ -242,6 +248,7 @@ impl SimConfig {
             });
         }
         self.options.validate()?;
+        self.events.validate(self.duration, &self.options.drag)?;
         self.attitude_pid.validate()?;
         self.design.build()?;
         self.options
@@ -348,6 +355,8 @@ mod tests {
             ..base
         };
         assert_eq!(field_of(&rigid), "dt");
+        let events = Events::new(&[crate::events::Event::mass_step(10.5, 1.2)]).unwrap();
+        assert_eq!(field_of(&SimConfig { events, ..base }), "events[0].t");
         let design = Design {
             gamma_z: -1.0,
             ..Design::paper()

@@ -115,6 +115,11 @@ impl WindProcess {
         self.mean + self.gust
     }
 
+    /// Sets the mean wind to `mean` [m/s] (a wind step); the gusts go on.
+    pub(crate) fn set_mean(&mut self, mean: [f64; 3]) {
+        self.mean = Vector3::from(mean);
+    }
+
     /// Advances the gusts by one control period.
     #[inline]
     pub(crate) fn advance(&mut self) {
@@ -320,6 +325,9 @@ mod tests {
         let std = (s2 / n as f64 - mean * mean).sqrt();
         assert!((std - 2.0).abs() < STD_TOL * 2.0, "std {std}");
         assert_eq!(p.velocity().x - p.gust.x, 1.0);
+        let gust = p.gust;
+        p.set_mean([0.0, -3.0, 0.0]);
+        assert_eq!(p.velocity(), Vector3::new(0.0, -3.0, 0.0) + gust);
     }
 
     #[test]

@@ -9,6 +9,7 @@
 //! | [`rigid_body`] | Newton-Euler (4), Euler's equations with gyroscopic terms, (1)-(3), rotor lag, (52) |
 //! | [`integrator`] | the model/integrator split: [`Rk4`] (default), [`Euler`], public `step(dt)` |
 //! | [`disturbance`] | drag, wind (mean + Ornstein-Uhlenbeck gusts), sensor noise, mismatch |
+//! | [`events`] | timed plant changes: mass step, thrust-factor step, external force, wind step |
 //! | [`config`] | [`Scenario`] (step, circle), [`SimConfig`] with `validate` |
 //! | [`runner`] | the closed loop: [`simulate`], [`compare`], the ideal-attitude fixed point |
 //! | [`trace`], [`metrics`] | struct-of-arrays [`Trace`], [`Metrics`] with precise definitions |
@@ -28,6 +29,7 @@
 pub mod config;
 pub mod disturbance;
 pub mod error;
+pub mod events;
 pub mod integrator;
 pub mod mcap_sink;
 pub mod metrics;
@@ -43,9 +45,10 @@ pub mod trace;
 pub use config::{ModelKind, Scenario, SimConfig};
 pub use disturbance::{Mismatch, Options, SensorNoise, Wind};
 pub use error::{Quantity, SimError};
+pub use events::{AppliedEvent, Event, EventEffects, EventKind, Events};
 pub use integrator::{Dynamics, Euler, Integrator, IntegratorKind, Rk4, StateVector};
 pub use metrics::{Metrics, Percentiles};
-pub use monte_carlo::{McConfig, McOutcome, McRun, McSummary, monte_carlo};
+pub use monte_carlo::{ControlLoss, McConfig, McOutcome, McRun, McSummary, Within, monte_carlo};
 pub use paper_model::{PaperModel, PaperState};
 pub use plant::{Plant, PlantInput, PlantParams};
 pub use rigid_body::{RigidBody, RigidState};

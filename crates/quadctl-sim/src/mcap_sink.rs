@@ -10,6 +10,7 @@
 //! | [`TOPIC_TELEMETRY`] `/telemetry` | `quadctl.Telemetry` | every tick | state, measured state, reference, command, diagnostics |
 //! | [`TOPIC_REFERENCE_PATH`] `/reference_path` | `foxglove.SceneUpdate` | once, at `begin` | the reference path as a `LINE_STRIP` in `world` |
 //! | [`TOPIC_VEHICLE`] `/vehicle` | `foxglove.SceneUpdate` | once, at `begin` | a plus-shaped airframe in `body`, frame-locked, so it follows `/tf` |
+//! | [`TOPIC_EVENTS`] `/events` | `quadctl.Event` | at each timed event (channel made at the first) | kind, times, description, and the plant's mass, inertia and thrust-factor scales, external force and mean wind after it |
 //!
 //! Log time and publish time of a tick's messages are both the simulation time `t` in
 //! nanoseconds (rounded), so they are monotonic when `t` is; the messages written at `begin` have
@@ -44,6 +45,7 @@
 //! Plot panel paths such as /telemetry.state.position.x and /telemetry.reference.position.x.
 //! ```
 
+use crate::events::{AppliedEvent, EventKind};
 use crate::sink::{LogError, RunInfo, Sink, TickRecord};
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Compression, WriteOptions, Writer};
@@ -65,6 +67,11 @@ pub const TOPIC_TELEMETRY: &str = "/telemetry";
 pub const TOPIC_REFERENCE_PATH: &str = "/reference_path";
 /// Topic of the vehicle model scene update, written once at `begin`.
 pub const TOPIC_VEHICLE: &str = "/vehicle";
+/// Topic of the timed events ([`crate::events`]), one message per event; the channel is added at
+/// the first event, so a run without events has no `/events` channel.
+pub const TOPIC_EVENTS: &str = "/events";
+/// Schema name of the events topic.
+pub const EVENT_SCHEMA_NAME: &str = "quadctl.Event";
 /// Fixed frame: the earth frame `E` of the paper's Section 2, z up.
 pub const FRAME_WORLD: &str = "world";
 /// Body frame of the vehicle.
@@ -99,13 +106,14 @@ const FLAG_NAMES: [(&str, Flags); 10] = [
     ("safe_command", Flags::SAFE_COMMAND),
 ];
 
-/// Channel ids of the four topics.
+/// Channel ids of the topics (`/events` once its first message is written).
 #[derive(Debug, Clone, Copy)]
 struct Channels {
     tf: u16,
     telemetry: u16,
     reference_path: u16,
     vehicle: u16,
+    events: Option<u16>,
 }
 
 /// Writes a run to an MCAP file for Foxglove (see the [module docs](self) for the topics).
@@ -176,6 +184,7 @@ impl<W: Write + Seek> McapSink<W> {
             telemetry: channel(TELEMETRY_SCHEMA_NAME, &telemetry_schema(), TOPIC_TELEMETRY)?,
             reference_path: channel("foxglove.SceneUpdate", &scene, TOPIC_REFERENCE_PATH)?,
             vehicle: channel("foxglove.SceneUpdate", &scene, TOPIC_VEHICLE)?,
+            events: None,
         };
         Ok(Self {
             writer: Some(writer),
@@ -281,6 +290,26 @@ impl<W: Write + Seek> Sink for McapSink<W> {
         self.write_json(self.channels.telemetry, log_time, &telemetry)?;
         self.sequence = self.sequence.wrapping_add(1);
         Ok(())
+    }
+
+    fn event(&mut self, event: &AppliedEvent) -> Result<(), LogError> {
+        let writer = self.writer.as_mut().ok_or(LogError::Finished)?;
+        if !self.started {
+            return Err(LogError::NotStarted);
+        }
+        let log_time = time_ns(event.t)?;
+        let channel = match self.channels.events {
+            Some(id) => id,
+            None => {
+                let data = serde_json::to_vec(&event_schema())?;
+                let schema = writer.add_schema(EVENT_SCHEMA_NAME, SCHEMA_ENCODING, &data)?;
+                let id =
+                    writer.add_channel(schema, TOPIC_EVENTS, MESSAGE_ENCODING, &BTreeMap::new())?;
+                self.channels.events = Some(id);
+                id
+            }
+        };
+        self.write_json(channel, log_time, &EventMsg::new(event))
     }
 
     fn finish(&mut self) -> Result<(), LogError> {
@@ -622,6 +651,53 @@ impl TelemetryMsg {
                 flag: FlagBits(d.flags),
                 position_flags: p.flags.0,
             },
+        }
+    }
+}
+
+/// `quadctl.Event`: see [`event_schema`].
+#[derive(Debug, Clone, Serialize)]
+struct EventMsg {
+    t: f64,
+    tick: u64,
+    scheduled_t: f64,
+    kind: &'static str,
+    description: String,
+    mass_scale: f64,
+    inertia_scale: f64,
+    thrust_scale: f64,
+    external_force: Xyz,
+    wind_mean: Xyz,
+}
+
+impl EventMsg {
+    /// The message of `e` (events are rare: a `String` is fine here).
+    fn new(e: &AppliedEvent) -> Self {
+        let v = |a: [f64; 3]| format!("({}, {}, {})", a[0], a[1], a[2]);
+        let description = match e.event.kind {
+            EventKind::MassStep {
+                factor,
+                scale_inertia,
+            } => format!(
+                "mass x{factor} (inertia {})",
+                if scale_inertia { "scaled" } else { "unchanged" }
+            ),
+            EventKind::ThrustFactorStep { factor } => format!("thrust factor x{factor}"),
+            EventKind::ExternalForce { force } => format!("external force {} N", v(force)),
+            EventKind::WindStep { mean } => format!("mean wind {} m/s", v(mean)),
+        };
+        let fx = &e.effects;
+        Self {
+            t: e.t,
+            tick: e.tick as u64,
+            scheduled_t: e.event.t,
+            kind: e.event.kind.name(),
+            description,
+            mass_scale: fx.mass_scale,
+            inertia_scale: fx.inertia_scale,
+            thrust_scale: fx.thrust_scale,
+            external_force: (&Vector3::from(fx.external_force)).into(),
+            wind_mean: (&Vector3::from(fx.wind_mean)).into(),
         }
     }
 }
@@ -1121,6 +1197,42 @@ fn state_schema(description: &str) -> Value {
             ("velocity", xyz("Velocity, earth frame", "m/s")),
             ("attitude", rpy("Euler angles (phi, theta, psi)", "rad")),
             ("attitude_rate", rpy("Euler angle rates", "rad/s")),
+        ],
+    )
+}
+
+/// `quadctl.Event`: one timed event as the simulator applied it.
+fn event_schema() -> Value {
+    object(
+        EVENT_SCHEMA_NAME,
+        "A timed plant change (quadctl_sim::events::AppliedEvent) and the plant after it",
+        true,
+        vec![
+            (
+                "t",
+                number("Time of the control tick at which it acted [s]"),
+            ),
+            ("tick", integer("Index k of that control tick")),
+            ("scheduled_t", number("Configured time of the event [s]")),
+            (
+                "kind",
+                string("mass_step, thrust_factor_step, external_force or wind_step"),
+            ),
+            ("description", string("The event in words, with its values")),
+            ("mass_scale", number("Plant mass / mass at t = 0 after it")),
+            (
+                "inertia_scale",
+                number("Plant inertia / inertia at t = 0 after it"),
+            ),
+            (
+                "thrust_scale",
+                number("Rotor thrust factor / thrust factor at t = 0 after it"),
+            ),
+            (
+                "external_force",
+                xyz("External force, earth frame, after it", "N"),
+            ),
+            ("wind_mean", xyz("Mean wind, earth frame, after it", "m/s")),
         ],
     )
 }
@@ -1853,12 +1965,70 @@ mod tests {
         drop(sink); // must not panic either
     }
 
+    /// A simulation with one event of each kind: `/events` gets one message per event at the
+    /// tick it acted (an event at 0.30004 s acts at tick 301), each conforming exactly to its
+    /// strict schema; the other topics are unchanged.
+    #[test]
+    fn events_get_their_own_channel_with_a_strict_schema() {
+        use crate::events::{Event, Events};
+        let mut config = crate::SimConfig {
+            duration: 0.5,
+            ..crate::SimConfig::paper(crate::Scenario::Step, quadctl_core::LawKind::InverseOptimal)
+        };
+        config.options.drag = [0.1; 3];
+        config.events = Events::new(&[
+            Event::mass_step(0.1, 1.2),
+            Event::thrust_factor_step(0.2, 0.9),
+            Event::external_force(0.0, [0.0, 0.5, -1.0]),
+            Event::wind_step(0.30004, [1.0, 0.0, 0.0]),
+        ])
+        .unwrap();
+        let mut sink = McapSink::new(Cursor::new(Vec::new())).unwrap();
+        crate::simulate(&config, &mut sink).unwrap();
+        let bytes = sink.into_inner().unwrap().into_inner();
+        let back = read_back(&bytes);
+        let stats = back.summary.stats.as_ref().expect("statistics");
+        assert_eq!((stats.channel_count, stats.schema_count), (5, 4));
+        assert_eq!(back.messages[TOPIC_TELEMETRY].len(), 501);
+        let events = &back.messages[TOPIC_EVENTS];
+        let (name, schema) = &back.schemas[TOPIC_EVENTS];
+        assert_eq!(name, EVENT_SCHEMA_NAME);
+        foxglove_parsable(schema, name).unwrap();
+        for (_, _, value) in events {
+            conforms(value, schema, TOPIC_EVENTS).unwrap();
+        }
+        let kinds: Vec<&str> = events.iter().filter_map(|m| m.2["kind"].as_str()).collect();
+        assert_eq!(
+            kinds,
+            [
+                "external_force",
+                "mass_step",
+                "thrust_factor_step",
+                "wind_step"
+            ]
+        );
+        let ticks: Vec<u64> = events.iter().filter_map(|m| m.2["tick"].as_u64()).collect();
+        assert_eq!(ticks, [0, 100, 200, 301]);
+        let log_times: Vec<u64> = events.iter().map(|m| m.0).collect();
+        assert_eq!(log_times, [0, 100_000_000, 200_000_000, 301_000_000]);
+        let last = &events[3].2;
+        assert_close(&last["scheduled_t"], 0.30004);
+        assert_close(&last["mass_scale"], 1.2);
+        assert_close(&last["thrust_scale"], 0.9);
+        assert_close(&last["inertia_scale"], 1.0);
+        assert_close(&last["external_force"]["y"], 0.5);
+        assert_close(&last["wind_mean"]["x"], 1.0);
+        assert_eq!(events[1].2["description"], "mass x1.2 (inertia unchanged)");
+        assert_eq!(last["description"], "mean wind (1, 0, 0) m/s");
+    }
+
     #[test]
     fn schemas_are_foxglove_parsable() {
         for (name, schema) in [
             ("tf", frame_transform_schema()),
             ("scene", scene_update_schema()),
             ("telemetry", telemetry_schema()),
+            ("event", event_schema()),
         ] {
             foxglove_parsable(&schema, name).unwrap();
         }

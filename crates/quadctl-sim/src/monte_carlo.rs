@@ -1,6 +1,13 @@
 //! Batch runs in parallel (rayon): a Monte Carlo over parameter mismatch and wind on top of a
-//! base configuration (whose gusts and sensor noise are drawn afresh in every run), with a
-//! summary.
+//! base configuration (whose gusts and sensor noise are drawn afresh in every run, and whose
+//! timed events every run shares), with a summary.
+//!
+//! Each run ends in one of three outcomes ([`McOutcome`]): it finished in control; it finished
+//! but *lost control* at some sample (3-D position error above
+//! [`McConfig::lost_control_distance`], default 5 m, or tilt `acos(cos(phi) cos(theta))` past
+//! 90 deg); or its state became NaN or infinite (*diverged*). Independently, the summary counts
+//! the runs whose largest 3-D error over the final window (`converged_window`, default the last
+//! second) is within 0.1 m and within 0.3 m ([`WITHIN_BOUNDS`]).
 //!
 //! Run `i` draws its perturbation and its own seed from `Rng::new(batch seed, i)` alone, and the
 //! results are collected in index order, so the batch is bit-identical whatever the number of
@@ -18,6 +25,11 @@ use rayon::prelude::*;
 
 /// Largest number of runs of one batch.
 pub const MAX_RUNS: usize = 100_000;
+/// The bounds [m] of [`McSummary::within`]: the share of runs whose largest 3-D error over the
+/// final window is at most each.
+pub const WITHIN_BOUNDS: [f64; 2] = [0.1, 0.3];
+/// Default [`McConfig::lost_control_distance`] [m].
+pub const DEFAULT_LOST_CONTROL_DISTANCE: f64 = 5.0;
 
 /// A Monte Carlo batch. `Copy`; checked by [`McConfig::validate`].
 ///
@@ -32,7 +44,8 @@ pub const MAX_RUNS: usize = 100_000;
 ///
 /// all drawn from `Rng::new(seed, i)`. A run converged if it finished (no non-finite state) and
 /// its 3-D tracking error stayed at or below `converged_tolerance` at every sample of the last
-/// `converged_window` seconds.
+/// `converged_window` seconds. It lost control if at some sample its 3-D error exceeded
+/// `lost_control_distance` or its tilt exceeded 90 deg.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct McConfig {
     /// The nominal run. Its seed is replaced in every run.
@@ -52,12 +65,17 @@ pub struct McConfig {
     /// Convergence tolerance on the 3-D tracking error [m], finite and > 0.
     pub converged_tolerance: f64,
     /// Final window over which the tolerance must hold [s], finite, in `(0, base.duration]`.
+    /// Also the window of [`McSummary::within`].
     pub converged_window: f64,
+    /// 3-D position error beyond which a run has lost control [m], finite and > 0. Default
+    /// [`DEFAULT_LOST_CONTROL_DISTANCE`] (5 m).
+    pub lost_control_distance: f64,
 }
 
 impl McConfig {
     /// A batch around `base`: 100 runs, seed 0, mass +-10 %, inertia +-20 %, mean wind up to
-    /// 2 m/s (only if `base` has drag, else 0), converged within 0.1 m over the last second.
+    /// 2 m/s (only if `base` has drag, else 0), converged within 0.1 m over the last second,
+    /// control lost beyond 5 m.
     ///
     /// The paper's laws have no integral action on position: a mass mismatch `dm` leaves a
     /// steady altitude error of about `g dm / (m k_z)` (`k_z = 5.8 s^-2` with the paper's
@@ -74,6 +92,7 @@ impl McConfig {
             wind_speed_max: if has_drag { 2.0 } else { 0.0 },
             converged_tolerance: 0.1,
             converged_window: 1.0,
+            lost_control_distance: DEFAULT_LOST_CONTROL_DISTANCE,
         }
     }
 
@@ -128,6 +147,13 @@ impl McConfig {
             0.0,
             self.base.duration,
             "finite, in (0, base.duration] [s]",
+        )?;
+        SimError::check_above(
+            "lost_control_distance",
+            self.lost_control_distance,
+            0.0,
+            f64::MAX,
+            "finite and > 0 [m]",
         )
     }
 
@@ -155,6 +181,25 @@ impl McConfig {
     }
 }
 
+/// Why a run counts as having lost control.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ControlLoss {
+    /// The 3-D position error exceeded [`McConfig::lost_control_distance`].
+    PositionError,
+    /// The tilt `acos(cos(phi) cos(theta))` exceeded 90 deg (`cos(phi) cos(theta) < 0`).
+    Tilt,
+}
+
+impl ControlLoss {
+    /// `"position_error"` or `"tilt"`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::PositionError => "position_error",
+            Self::Tilt => "tilt",
+        }
+    }
+}
+
 /// How one run of a batch ended.
 ///
 /// `Finished` is much larger than `Diverged` (clippy's `large_enum_variant`); the values live in
@@ -163,8 +208,18 @@ impl McConfig {
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum McOutcome {
-    /// The run finished; its metrics.
+    /// The run finished and stayed in control at every sample; its metrics.
     Finished(Metrics),
+    /// The run finished (every state finite) but lost control: at sample time `t` the error or
+    /// the tilt first went past its bound.
+    LostControl {
+        /// Its metrics.
+        metrics: Metrics,
+        /// First sample time past the bound [s].
+        t: f64,
+        /// Which bound.
+        cause: ControlLoss,
+    },
     /// The plant state became non-finite at `t`.
     Diverged {
         /// Time [s].
@@ -175,11 +230,20 @@ pub enum McOutcome {
 }
 
 impl McOutcome {
-    /// The metrics if the run finished.
+    /// The metrics if the run finished (in control or not).
     pub fn metrics(&self) -> Option<&Metrics> {
         match self {
-            Self::Finished(m) => Some(m),
+            Self::Finished(m) | Self::LostControl { metrics: m, .. } => Some(m),
             Self::Diverged { .. } => None,
+        }
+    }
+
+    /// `"finished"`, `"lost_control"` or `"diverged"`.
+    pub const fn name(&self) -> &'static str {
+        match self {
+            Self::Finished(_) => "finished",
+            Self::LostControl { .. } => "lost_control",
+            Self::Diverged { .. } => "diverged",
         }
     }
 }
@@ -199,8 +263,21 @@ pub struct McRun {
     pub wind_mean: [f64; 3],
     /// How it ended.
     pub outcome: McOutcome,
-    /// Whether it converged (see [`McConfig`]).
+    /// Largest 3-D error over the final window (`converged_window`) [m]; `None` if it diverged.
+    pub final_window_error: Option<f64>,
+    /// Whether it converged: `final_window_error <= converged_tolerance` (see [`McConfig`]).
     pub converged: bool,
+}
+
+/// How many runs stayed within `bound` over the final window.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Within {
+    /// The bound on the largest 3-D error over the final window [m].
+    pub bound: f64,
+    /// Number of runs at or below it (diverged runs never are).
+    pub count: usize,
+    /// `count / runs`.
+    pub share: f64,
 }
 
 /// The summary of a batch.
@@ -212,8 +289,18 @@ pub struct McSummary {
     pub converged: usize,
     /// Number of runs whose state became non-finite.
     pub diverged: usize,
+    /// Number of runs that finished but lost control ([`McOutcome::LostControl`]).
+    pub lost_control: usize,
+    /// The bound of `lost_control` on the 3-D error [m] ([`McConfig::lost_control_distance`]).
+    pub lost_control_distance: f64,
     /// `converged / runs`.
     pub converged_share: f64,
+    /// `diverged / runs`.
+    pub diverged_share: f64,
+    /// `lost_control / runs`.
+    pub lost_control_share: f64,
+    /// The runs within 0.1 m and within 0.3 m over the final window ([`WITHIN_BOUNDS`]).
+    pub within: [Within; 2],
     /// Percentiles of the 3-D RMSE [m] over the finished runs (`None` if none finished).
     pub rmse_3d: Option<Percentiles>,
     /// Percentiles of the 3-D settling time [s] over the runs that settled.
@@ -236,13 +323,35 @@ pub fn monte_carlo(mc: &McConfig) -> Result<McSummary, SimError> {
         .map(|i| run_one(mc, i))
         .collect::<Result<_, _>>()?;
     let finished = || results.iter().filter_map(|r| r.outcome.metrics());
+    let runs = results.len();
+    let share = |n: usize| n as f64 / runs as f64;
     let converged = results.iter().filter(|r| r.converged).count();
-    let diverged = results.len() - finished().count();
+    let diverged = runs - finished().count();
+    let lost_control = results
+        .iter()
+        .filter(|r| matches!(r.outcome, McOutcome::LostControl { .. }))
+        .count();
+    let within = WITHIN_BOUNDS.map(|bound| {
+        let count = results
+            .iter()
+            .filter(|r| r.final_window_error.is_some_and(|e| e <= bound))
+            .count();
+        Within {
+            bound,
+            count,
+            share: share(count),
+        }
+    });
     Ok(McSummary {
-        runs: results.len(),
+        runs,
         converged,
         diverged,
-        converged_share: converged as f64 / results.len() as f64,
+        lost_control,
+        lost_control_distance: mc.lost_control_distance,
+        converged_share: share(converged),
+        diverged_share: share(diverged),
+        lost_control_share: share(lost_control),
+        within,
         rmse_3d: Percentiles::of(finished().map(|m| m.rmse_3d)),
         settling_time: Percentiles::of(finished().filter_map(|m| m.settling_time)),
         final_error: Percentiles::of(finished().map(|m| m.final_error)),
@@ -253,14 +362,20 @@ pub fn monte_carlo(mc: &McConfig) -> Result<McSummary, SimError> {
 
 fn run_one(mc: &McConfig, index: usize) -> Result<McRun, SimError> {
     let config = mc.run_config(index);
-    let (outcome, converged) = match simulate(&config, &mut NullSink) {
+    let (outcome, final_window_error) = match simulate(&config, &mut NullSink) {
         Ok(run) => {
-            let ok = converged(&run.trace, mc.converged_tolerance, mc.converged_window);
-            (McOutcome::Finished(run.metrics), ok)
+            let metrics = run.metrics;
+            let outcome = match control_loss(&run.trace, mc.lost_control_distance) {
+                None => McOutcome::Finished(metrics),
+                Some((t, cause)) => McOutcome::LostControl { metrics, t, cause },
+            };
+            let window_error = final_window_error(&run.trace, mc.converged_window);
+            (outcome, window_error)
         }
-        Err(SimError::NonFinite { t, quantity }) => (McOutcome::Diverged { t, quantity }, false),
+        Err(SimError::NonFinite { t, quantity }) => (McOutcome::Diverged { t, quantity }, None),
         Err(e) => return Err(e),
     };
+    let converged = final_window_error.is_some_and(|e| e <= mc.converged_tolerance);
     Ok(McRun {
         index,
         seed: config.seed,
@@ -268,23 +383,49 @@ fn run_one(mc: &McConfig, index: usize) -> Result<McRun, SimError> {
         inertia_scale: config.options.mismatch.inertia_scale,
         wind_mean: config.options.wind.mean,
         outcome,
+        final_window_error,
         converged,
     })
 }
 
-/// True if the 3-D error is at most `tolerance` at every sample with `t >= t_end - window`.
-fn converged(trace: &Trace, tolerance: f64, window: f64) -> bool {
-    let Some(&t_end) = trace.t.last() else {
-        return false;
-    };
+/// The 3-D error `|e_k|` of sample `k` (`None` past the end).
+fn error_norm(trace: &Trace, k: usize) -> Option<f64> {
+    trace
+        .error(k)
+        .map(|e| (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt())
+}
+
+/// The largest 3-D error over the samples with `t >= t_end - window` (`None` for an empty
+/// trace). A NaN error (never in a finished run) makes it NaN, which no bound accepts.
+fn final_window_error(trace: &Trace, window: f64) -> Option<f64> {
+    let &t_end = trace.t.last()?;
     (0..trace.len())
         .rev()
         .take_while(|&k| trace.t[k] >= t_end - window - 1e-12)
-        .all(|k| {
-            trace
-                .error(k)
-                .is_some_and(|e| (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt() <= tolerance)
+        .map(|k| error_norm(trace, k).unwrap_or(f64::NAN))
+        .reduce(|a, b| {
+            if a.is_nan() || b.is_nan() {
+                f64::NAN
+            } else {
+                a.max(b)
+            }
         })
+}
+
+/// The first sample at which the 3-D error exceeds `distance` or the tilt exceeds 90 deg
+/// (`cos(phi) cos(theta) < 0`), with its time and which bound; `None` if there is none.
+fn control_loss(trace: &Trace, distance: f64) -> Option<(f64, ControlLoss)> {
+    (0..trace.len()).find_map(|k| {
+        let upside_down = |a: &[f64; 3]| a[0].cos() * a[1].cos() < 0.0;
+        let cause = if error_norm(trace, k).is_some_and(|e| e > distance) {
+            ControlLoss::PositionError
+        } else if trace.attitude.get(k).is_some_and(upside_down) {
+            ControlLoss::Tilt
+        } else {
+            return None;
+        };
+        Some((trace.t[k], cause))
+    })
 }
 
 #[cfg(test)]
@@ -325,8 +466,13 @@ mod tests {
             ..small()
         };
         let s = monte_carlo(&mc).unwrap();
-        assert_eq!((s.runs, s.converged, s.diverged), (6, 6, 0));
+        assert_eq!(
+            (s.runs, s.converged, s.diverged, s.lost_control),
+            (6, 6, 0, 0)
+        );
         assert_eq!(s.converged_share, 1.0);
+        assert_eq!(s.within.map(|w| (w.count, w.share)), [(6, 1.0), (6, 1.0)]);
+        assert!(s.results.iter().all(|r| r.outcome.name() == "finished"));
         assert_eq!(
             s.results.iter().map(|r| r.index).collect::<Vec<_>>(),
             (0..6).collect::<Vec<_>>()
@@ -361,6 +507,13 @@ mod tests {
         let mut no_drag = mc;
         no_drag.base.options.drag = [0.0; 3];
         assert_eq!(field(no_drag), "base.options.drag");
+        assert_eq!(
+            field(McConfig {
+                lost_control_distance: 0.0,
+                ..mc
+            }),
+            "lost_control_distance"
+        );
     }
 
     #[test]
@@ -371,9 +524,73 @@ mod tests {
             tr.position.push([if k < 6 { 1.0 } else { 0.05 }, 0.0, 0.0]);
             tr.position_ref.push([0.0; 3]);
         }
-        // Last 0.4 s (samples 6..=10) within 0.1; last 0.5 s includes sample 5.
-        assert!(converged(&tr, 0.1, 0.4));
-        assert!(!converged(&tr, 0.1, 0.5));
-        assert!(!converged(&Trace::default(), 0.1, 1.0));
+        // Last 0.4 s (samples 6..=10) within 0.05; last 0.5 s includes sample 5.
+        assert_eq!(final_window_error(&tr, 0.4), Some(0.05));
+        assert_eq!(final_window_error(&tr, 0.5), Some(1.0));
+        assert_eq!(final_window_error(&Trace::default(), 1.0), None);
+    }
+
+    #[test]
+    fn control_loss_finds_the_first_sample_past_either_bound() {
+        let mut tr = Trace::default();
+        for k in 0..=10 {
+            tr.t.push(k as f64 * 0.1);
+            tr.position.push([if k >= 7 { 6.0 } else { 0.0 }, 0.0, 0.0]);
+            tr.position_ref.push([0.0; 3]);
+            // Pitch past 90 deg from sample 4 on (cos(phi) cos(theta) < 0).
+            let pitch = if k >= 4 { 1.6 } else { 0.3 };
+            tr.attitude.push([0.0, pitch, 2.0]);
+        }
+        assert_eq!(control_loss(&tr, 5.0), Some((tr.t[4], ControlLoss::Tilt)));
+        // Roll and pitch both past 90 deg: upright again (cos * cos > 0), so only the error.
+        for a in &mut tr.attitude {
+            a[0] = a[1];
+        }
+        assert_eq!(
+            control_loss(&tr, 5.0),
+            Some((tr.t[7], ControlLoss::PositionError))
+        );
+        assert_eq!(control_loss(&tr, 6.5), None);
+        assert_eq!(ControlLoss::Tilt.name(), "tilt");
+    }
+
+    /// A battery that sags to 20 % of its thrust factor at t = 1 s: the largest thrust is then
+    /// 0.2 x 39.3 = 7.9 N < m g, the vehicle falls at >= 1.9 m/s^2 and passes 5 m of error
+    /// (from about 0 at t = 1 s) before t = 1 + sqrt(2 * 5 / 1.9) = 3.3 s. Every run loses
+    /// control by position error, none diverges, none is within 0.3 m at the end.
+    #[test]
+    fn a_thrust_collapse_is_lost_control_not_divergence() {
+        let mut mc = McConfig {
+            runs: 4,
+            mass_spread: 0.05,
+            ..small()
+        };
+        mc.base.events =
+            crate::events::Events::new(&[crate::events::Event::thrust_factor_step(1.0, 0.2)])
+                .unwrap();
+        let s = monte_carlo(&mc).unwrap();
+        assert_eq!(
+            (s.runs, s.diverged, s.lost_control, s.converged),
+            (4, 0, 4, 0)
+        );
+        assert_eq!((s.lost_control_share, s.diverged_share), (1.0, 0.0));
+        assert_eq!(s.lost_control_distance, DEFAULT_LOST_CONTROL_DISTANCE);
+        assert_eq!(s.within.map(|w| (w.bound, w.count)), [(0.1, 0), (0.3, 0)]);
+        for r in &s.results {
+            match r.outcome {
+                McOutcome::LostControl { t, cause, .. } => {
+                    assert_eq!(cause, ControlLoss::PositionError);
+                    assert!((1.0..3.3).contains(&t), "t = {t}");
+                }
+                other => panic!("expected LostControl, got {}", other.name()),
+            }
+            assert!(r.final_window_error.is_some_and(|e| e > 5.0));
+        }
+        // Falling at most g for the 7 s left stays within 0.5 g 7^2 = 240 m: a 1 km bound holds.
+        let lenient = McConfig {
+            lost_control_distance: 1e3,
+            ..mc
+        };
+        assert_eq!(monte_carlo(&lenient).unwrap().lost_control, 0);
     }
 }

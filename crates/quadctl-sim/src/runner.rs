@@ -10,6 +10,11 @@
 //!     x(t_k+1) = T_c / dt integrator steps of dt under the held u_k (and the held wind)
 //! ```
 //!
+//! Timed events ([`crate::events`]) act at the top of the first tick at or after their time,
+//! before `observe`: the plant is rebuilt from the changed parameters (mass, inertia, thrust
+//! factor, external force; the state carries over) or the mean wind is set. A run without
+//! events builds its plant once and pays one comparison per tick.
+//!
 //! # Ideal-attitude mode (Assumption 3)
 //!
 //! The inverse optimal law computes `u1` from the *current* attitude (21), and the reference
@@ -36,6 +41,7 @@
 use crate::config::{ModelKind, SimConfig};
 use crate::disturbance::WindProcess;
 use crate::error::SimError;
+use crate::events::{self, AppliedEvent};
 use crate::integrator::{Euler, Integrator, IntegratorKind, Rk4};
 use crate::metrics::Metrics;
 use crate::paper_model::PaperModel;
@@ -71,6 +77,8 @@ pub struct SimResult {
     pub trace: Trace,
     /// Figures of merit computed from the trace.
     pub metrics: Metrics,
+    /// The timed events as they were applied, in order ([`events::schedule`]).
+    pub events: Vec<AppliedEvent>,
 }
 
 /// Runs `config` (validated first) with the controller it describes and hands every tick to
@@ -99,6 +107,7 @@ pub fn simulate<S: Sink + ?Sized>(config: &SimConfig, sink: &mut S) -> Result<Si
         config: *config,
         trace,
         metrics,
+        events: events::schedule(config),
     })
 }
 
@@ -120,6 +129,7 @@ pub fn plant_params(config: &SimConfig) -> PlantParams {
         drag: Vector3::from(config.options.drag),
         rotor_time_constant: config.rotor_time_constant,
         freeze_attitude: config.ideal_attitude,
+        ..PlantParams::paper()
     }
 }
 
@@ -136,36 +146,21 @@ where
     L: PositionLaw<f64> + Copy,
     S: Sink + ?Sized,
 {
-    let params = plant_params(config);
+    let paper = PaperModel::new;
+    let rigid = |p: PlantParams| RigidBody::new(p.fold_thrust_scale());
     match (config.model, config.integrator) {
-        (ModelKind::Paper, IntegratorKind::Rk4) => run_loop(
-            config,
-            controller,
-            &PaperModel::new(params),
-            Rk4::new(),
-            sink,
-        ),
-        (ModelKind::Paper, IntegratorKind::Euler) => run_loop(
-            config,
-            controller,
-            &PaperModel::new(params),
-            Euler::new(),
-            sink,
-        ),
-        (ModelKind::Rigid, IntegratorKind::Rk4) => run_loop(
-            config,
-            controller,
-            &RigidBody::new(params),
-            Rk4::new(),
-            sink,
-        ),
-        (ModelKind::Rigid, IntegratorKind::Euler) => run_loop(
-            config,
-            controller,
-            &RigidBody::new(params),
-            Euler::new(),
-            sink,
-        ),
+        (ModelKind::Paper, IntegratorKind::Rk4) => {
+            run_loop(config, controller, paper, Rk4::new(), sink)
+        }
+        (ModelKind::Paper, IntegratorKind::Euler) => {
+            run_loop(config, controller, paper, Euler::new(), sink)
+        }
+        (ModelKind::Rigid, IntegratorKind::Rk4) => {
+            run_loop(config, controller, rigid, Rk4::new(), sink)
+        }
+        (ModelKind::Rigid, IntegratorKind::Euler) => {
+            run_loop(config, controller, rigid, Euler::new(), sink)
+        }
     }
 }
 
@@ -185,11 +180,12 @@ fn reference_path(path: &Path<f64>, duration: f64) -> Vec<Vector3<f64>> {
     }
 }
 
-/// The sink protocol around the loop: `begin`, the loop, `finish` exactly once.
+/// The sink protocol around the loop: `begin`, the loop, `finish` exactly once. `make_plant`
+/// builds the plant from its parameters (at the start and after each event).
 fn run_loop<P, I, L, S>(
     config: &SimConfig,
     controller: Controller<f64, L>,
-    plant: &P,
+    make_plant: impl Fn(PlantParams) -> P,
     integrator: I,
     sink: &mut S,
 ) -> Result<Trace, SimError>
@@ -211,7 +207,7 @@ where
         reference_path: &points,
     };
     let result = match sink.begin(&info) {
-        Ok(()) => closed_loop(config, &path, controller, plant, integrator, sink),
+        Ok(()) => closed_loop(config, &path, controller, make_plant, integrator, sink),
         Err(e) => Err(e.into()),
     };
     let finished = sink.finish();
@@ -222,12 +218,13 @@ where
     }
 }
 
-/// The loop itself (no `begin`/`finish`). Allocates only the trace, once.
+/// The loop itself (no `begin`/`finish`). Allocates only the trace and the event schedule,
+/// once.
 fn closed_loop<P, I, L, S>(
     config: &SimConfig,
     path: &Path<f64>,
     mut controller: Controller<f64, L>,
-    plant: &P,
+    make_plant: impl Fn(PlantParams) -> P,
     mut integrator: I,
     sink: &mut S,
 ) -> Result<Trace, SimError>
@@ -245,6 +242,10 @@ where
     let noisy = noise.is_active();
     let ideal = config.ideal_attitude;
 
+    let initial = plant_params(config);
+    let mut plant = make_plant(initial);
+    let schedule = events::schedule(config);
+    let mut pending = schedule.iter().peekable();
     let mut x = plant.initial_state(&config.scenario.start());
     let mut wind = WindProcess::new(&config.options.wind, tc, Rng::new(config.seed, STREAM_WIND));
     let mut noise_rng = Rng::new(config.seed, STREAM_NOISE);
@@ -256,6 +257,11 @@ where
         if k > 0 {
             wind.advance();
         }
+        while let Some(event) = pending.next_if(|e| e.tick == k) {
+            plant = make_plant(event.effects.plant_params(&initial));
+            wind.set_mean(event.effects.wind_mean);
+            sink.event(event)?;
+        }
         let truth = plant.observe(&x);
         let mut measured = truth;
         if noisy {
@@ -264,7 +270,7 @@ where
         let (command, state) = if ideal {
             let command = ideal_attitude_tick(
                 &mut controller,
-                plant,
+                &plant,
                 &mut x,
                 &mut measured,
                 &reference,
@@ -289,7 +295,7 @@ where
             break;
         }
         for s in 0..substeps {
-            integrator.step(plant, t + s as f64 * h, &mut x, &input, h);
+            integrator.step(&plant, t + s as f64 * h, &mut x, &input, h);
             if let Err(quantity) = plant.check_finite(&x) {
                 return Err(SimError::NonFinite {
                     t: t + (s + 1) as f64 * h,
@@ -458,7 +464,7 @@ mod tests {
         };
         let controller = Controller::paper().unwrap();
         let mut probe = Probe::default();
-        let err = run_loop(&config, controller, &Blowup, Rk4::new(), &mut probe).unwrap_err();
+        let err = run_loop(&config, controller, |_| Blowup, Rk4::new(), &mut probe).unwrap_err();
         match err {
             SimError::NonFinite { t, quantity } => {
                 // The exact blow-up is at 0.5 s; RK4 at 1 ms overflows within a few steps of it.

@@ -9,10 +9,14 @@
 //! begin(&RunInfo)  ->  record(&TickRecord) x N  ->  finish()
 //! ```
 //!
+//! with [`Sink::event`] for each timed event ([`crate::events`]) just before the `record` of the
+//! tick at which it acts.
+//!
 //! [`NullSink`] discards everything; [`Tee`] feeds two sinks; `&mut S` and `Box<S>` are sinks
 //! whenever `S` is, so a runner can borrow a sink or take a `Box<dyn Sink>`. The MCAP file sink is
 //! [`crate::mcap_sink::McapSink`].
 
+use crate::events::AppliedEvent;
 use nalgebra::{Vector3, Vector4};
 use quadctl_core::{Command, Reference, State};
 
@@ -100,6 +104,12 @@ pub trait Sink {
     fn begin(&mut self, info: &RunInfo<'_>) -> Result<(), LogError>;
     /// Records one tick.
     fn record(&mut self, rec: &TickRecord<'_>) -> Result<(), LogError>;
+    /// Records a timed event, called just before the [`Sink::record`] of the tick `event.t` at
+    /// which it acts. The default ignores it.
+    fn event(&mut self, event: &AppliedEvent) -> Result<(), LogError> {
+        let _ = event;
+        Ok(())
+    }
     /// Ends the run and flushes everything. What a second call does is up to the sink; every
     /// sink in this crate makes it a no-op that returns `Ok(())`.
     fn finish(&mut self) -> Result<(), LogError>;
@@ -134,6 +144,10 @@ impl<S: Sink + ?Sized> Sink for &mut S {
         (**self).record(rec)
     }
     #[inline]
+    fn event(&mut self, event: &AppliedEvent) -> Result<(), LogError> {
+        (**self).event(event)
+    }
+    #[inline]
     fn finish(&mut self) -> Result<(), LogError> {
         (**self).finish()
     }
@@ -147,6 +161,10 @@ impl<S: Sink + ?Sized> Sink for Box<S> {
     #[inline]
     fn record(&mut self, rec: &TickRecord<'_>) -> Result<(), LogError> {
         (**self).record(rec)
+    }
+    #[inline]
+    fn event(&mut self, event: &AppliedEvent) -> Result<(), LogError> {
+        (**self).event(event)
     }
     #[inline]
     fn finish(&mut self) -> Result<(), LogError> {
@@ -186,6 +204,11 @@ impl<A: Sink, B: Sink> Sink for Tee<A, B> {
         let b = self.1.record(rec);
         first_error(a, b)
     }
+    fn event(&mut self, event: &AppliedEvent) -> Result<(), LogError> {
+        let a = self.0.event(event);
+        let b = self.1.event(event);
+        first_error(a, b)
+    }
     fn finish(&mut self) -> Result<(), LogError> {
         let a = self.0.finish();
         let b = self.1.finish();
@@ -203,6 +226,7 @@ mod tests {
     struct Counting {
         begun: usize,
         records: usize,
+        events: usize,
         finished: usize,
         fail_at: Option<usize>,
     }
@@ -218,6 +242,10 @@ mod tests {
             if self.fail_at == Some(index) {
                 return Err(LogError::NotStarted);
             }
+            Ok(())
+        }
+        fn event(&mut self, _event: &AppliedEvent) -> Result<(), LogError> {
+            self.events += 1;
             Ok(())
         }
         fn finish(&mut self) -> Result<(), LogError> {
@@ -323,6 +351,28 @@ mod tests {
         let (a, b) = tee.into_inner();
         assert_eq!((a.begun, a.records, a.finished), (1, 5, 1));
         assert_eq!((b.begun, b.records, b.finished), (1, 5, 1));
+    }
+
+    #[test]
+    fn events_reach_both_sides_of_a_tee_through_references_and_boxes() {
+        use crate::events::{Event, EventEffects};
+        let applied = AppliedEvent {
+            tick: 3,
+            t: 3e-3,
+            event: Event::mass_step(3e-3, 1.2),
+            effects: EventEffects::initial([0.0; 3]),
+        };
+        let mut tee = Tee(Counting::default(), Box::new(Counting::default()));
+        {
+            // Through the `&mut S` impl (and `Box<S>` for the second sink).
+            let mut by_ref = &mut tee;
+            Sink::event(&mut by_ref, &applied).unwrap();
+            Sink::event(&mut by_ref, &applied).unwrap();
+        }
+        let (a, b) = tee.into_inner();
+        assert_eq!((a.events, b.events), (2, 2));
+        // The default implementation accepts and ignores events.
+        assert!(NullSink.event(&applied).is_ok());
     }
 
     #[test]

@@ -1,0 +1,592 @@
+//! Timed events that change the plant mid-flight: a mass step (payload picked up or dropped), a
+//! thrust-factor step (battery sag), a constant external force in the earth frame (payload pull,
+//! steady push) and a wind change. The controller is not told: it keeps its design model.
+//!
+//! # When an event acts
+//!
+//! The simulator applies an event at the first control tick `t_k = k T_c` at or after its time
+//! `t` (a `t` within a relative [`MULTIPLE_TOL`] of a tick counts as that tick), before the tick
+//! is measured and recorded, so the plant integrated over `[t_k, t_k+1)` is the changed one.
+//! Events of the same tick act in time order, then in list order. The state (position, velocity,
+//! attitude, rates, rotor speeds) is continuous across an event.
+//!
+//! # What an event does
+//!
+//! ```text
+//! mass step(t, f)            m <- f m                      (inertia I <- f I when scale_inertia)
+//! thrust-factor step(t, f)   b <- f b                      (drag factor d unchanged)
+//! external force(t, F)       F_ext <- F  [N, earth frame]  (replaces the previous force)
+//! wind step(t, w)            mean wind <- w  [m/s]         (gusts continue; acts through drag)
+//! ```
+//!
+//! Factors compound (two mass steps `1.2` then `1 / 1.2` give back the start mass); the force
+//! and the wind are set, not added. With `scale_inertia` false (the default) the payload is a
+//! point mass at the centre of mass, which adds no inertia about it; with it true the added
+//! mass is distributed like the airframe's.
+//!
+//! The rigid body's rotors produce `b Omega^2`, so a thrust-factor step scales the collective
+//! thrust and the roll and pitch torques `l b (W_i - W_j)` of (52) by `f` and leaves the yaw
+//! torque `d (...)` alone. The paper model has no rotors and applies the commanded wrench; it
+//! applies the same scaling to the commanded `u1`, `u2`, `u3` (see
+//! [`crate::PlantParams::thrust_scale`]).
+//!
+//! # Steady-state effect at hover (no integral action)
+//!
+//! With the inverse optimal law (21) and `k_z = B_z0^T P_z / gamma_z`, a constant extra vertical
+//! acceleration demand settles where `v1` supplies it, which leaves the altitude error
+//!
+//! ```text
+//! mass step f:          e_z = -g (f - 1) / k_z[0]        (-1.70 m per unit of f - 1, paper design)
+//! thrust-factor step f: e_z = -g (1/f - 1) / k_z[0]
+//! vertical force F_z:   e_z = F_z / (m k_z[0])
+//! horizontal force F_x: e_x = F_x / (m k_p[0, 0])        (the same for drag: F_x = c_x w_x)
+//! ```
+//!
+//! (`k_z[0] = 1 / sqrt(gamma_z) = 5.77 s^-2` and `k_p[0, 0] = 1 / sqrt(gamma_p) = 31.6 s^-2`
+//! with `Q = I`). The tests in this crate assert these.
+
+use crate::config::{MULTIPLE_TOL, SimConfig};
+use crate::error::SimError;
+use crate::plant::PlantParams;
+use nalgebra::Vector3;
+
+/// Largest number of events of one run.
+pub const MAX_EVENTS: usize = 8;
+/// Range of a mass-step factor (new mass / mass before).
+pub const MASS_FACTOR_RANGE: [f64; 2] = [0.1, 10.0];
+/// Range of a thrust-factor step's factor (new thrust factor / thrust factor before).
+pub const THRUST_FACTOR_RANGE: [f64; 2] = [0.1, 2.0];
+/// Largest magnitude of each component of an external force [N].
+pub const MAX_EXTERNAL_FORCE: f64 = 100.0;
+/// Largest magnitude of each component of a wind step's mean wind [m/s] (as
+/// [`crate::Wind::mean`]).
+pub const MAX_WIND: f64 = 50.0;
+
+/// What an event changes. See the [module documentation](self).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum EventKind {
+    /// The plant's mass is multiplied by `factor`, finite, in [`MASS_FACTOR_RANGE`]; its
+    /// inertia too when `scale_inertia`.
+    MassStep {
+        /// New mass / mass before.
+        factor: f64,
+        /// Scale the inertia by the same factor (distributed payload) or not (point payload at
+        /// the centre of mass, the default).
+        scale_inertia: bool,
+    },
+    /// The rotors' thrust factor `b` is multiplied by `factor`, finite, in
+    /// [`THRUST_FACTOR_RANGE`] (battery sag: `factor < 1`).
+    ThrustFactorStep {
+        /// New thrust factor / thrust factor before.
+        factor: f64,
+    },
+    /// A constant force `force` [N] in the earth frame (z up) acts on the centre of mass from
+    /// now on, replacing any earlier one; each component finite, `|.| <= MAX_EXTERNAL_FORCE`.
+    ExternalForce {
+        /// `(Fx, Fy, Fz)` [N].
+        force: [f64; 3],
+    },
+    /// The mean wind becomes `mean` [m/s] (earth frame); each component finite, `|.| <=
+    /// MAX_WIND`. Acts through the drag, so the run needs some drag.
+    WindStep {
+        /// New mean wind `(wx, wy, wz)` [m/s].
+        mean: [f64; 3],
+    },
+}
+
+impl EventKind {
+    /// The short name: `"mass_step"`, `"thrust_factor_step"`, `"external_force"` or
+    /// `"wind_step"`.
+    pub const fn name(&self) -> &'static str {
+        match self {
+            Self::MassStep { .. } => "mass_step",
+            Self::ThrustFactorStep { .. } => "thrust_factor_step",
+            Self::ExternalForce { .. } => "external_force",
+            Self::WindStep { .. } => "wind_step",
+        }
+    }
+}
+
+/// One timed event: what happens ([`EventKind`]) and when.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Event {
+    /// Time [s], finite, in `[0, duration]`; applied at the first control tick at or after it.
+    pub t: f64,
+    /// What happens.
+    pub kind: EventKind,
+}
+
+impl Event {
+    /// At `t` [s] the mass is multiplied by `factor` (inertia unchanged: a point payload).
+    pub const fn mass_step(t: f64, factor: f64) -> Self {
+        Self {
+            t,
+            kind: EventKind::MassStep {
+                factor,
+                scale_inertia: false,
+            },
+        }
+    }
+
+    /// At `t` [s] the thrust factor `b` is multiplied by `factor`.
+    pub const fn thrust_factor_step(t: f64, factor: f64) -> Self {
+        Self {
+            t,
+            kind: EventKind::ThrustFactorStep { factor },
+        }
+    }
+
+    /// From `t` [s] on, the earth-frame force `force` [N] acts.
+    pub const fn external_force(t: f64, force: [f64; 3]) -> Self {
+        Self {
+            t,
+            kind: EventKind::ExternalForce { force },
+        }
+    }
+
+    /// At `t` [s] the mean wind becomes `mean` [m/s].
+    pub const fn wind_step(t: f64, mean: [f64; 3]) -> Self {
+        Self {
+            t,
+            kind: EventKind::WindStep { mean },
+        }
+    }
+
+    /// Checks the event's own values (finite time >= 0, the kind's range); errors name
+    /// `event.t`, `event.factor`, `event.force[i]` or `event.mean[i]`. [`Events::validate`]
+    /// also checks the time against the duration, with the event's index in the names.
+    pub fn validate(&self) -> Result<(), SimError> {
+        self.check(&SINGLE, f64::MAX)
+    }
+
+    fn check(&self, names: &Names, duration: f64) -> Result<(), SimError> {
+        SimError::check(names.t, self.t, 0.0, duration, names.t_valid)?;
+        match self.kind {
+            EventKind::MassStep { factor, .. } => SimError::check(
+                names.factor,
+                factor,
+                MASS_FACTOR_RANGE[0],
+                MASS_FACTOR_RANGE[1],
+                "finite, in [0.1, 10] (new mass / mass before)",
+            ),
+            EventKind::ThrustFactorStep { factor } => SimError::check(
+                names.factor,
+                factor,
+                THRUST_FACTOR_RANGE[0],
+                THRUST_FACTOR_RANGE[1],
+                "finite, in [0.1, 2] (new thrust factor / thrust factor before)",
+            ),
+            EventKind::ExternalForce { force } => {
+                for (name, &f) in names.force.iter().zip(&force) {
+                    let m = MAX_EXTERNAL_FORCE;
+                    SimError::check(name, f, -m, m, "finite, in [-100, 100] [N]")?;
+                }
+                Ok(())
+            }
+            EventKind::WindStep { mean } => {
+                for (name, &w) in names.mean.iter().zip(&mean) {
+                    SimError::check(name, w, -MAX_WIND, MAX_WIND, "finite, in [-50, 50] [m/s]")?;
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+/// Field names of one event in error messages.
+struct Names {
+    t: &'static str,
+    t_valid: &'static str,
+    factor: &'static str,
+    force: [&'static str; 3],
+    mean: [&'static str; 3],
+}
+
+/// Names of a lone event ([`Event::validate`]).
+const SINGLE: Names = Names {
+    t: "event.t",
+    t_valid: "finite and >= 0 [s]",
+    factor: "event.factor",
+    force: ["event.force[0]", "event.force[1]", "event.force[2]"],
+    mean: ["event.mean[0]", "event.mean[1]", "event.mean[2]"],
+};
+
+/// `Names` of `events[i]` for each literal index `i`.
+macro_rules! indexed_names {
+    ($($i:literal),*) => {
+        [$(Names {
+            t: concat!("events[", $i, "].t"),
+            t_valid: "finite, in [0, duration] [s]",
+            factor: concat!("events[", $i, "].factor"),
+            force: [
+                concat!("events[", $i, "].force[0]"),
+                concat!("events[", $i, "].force[1]"),
+                concat!("events[", $i, "].force[2]"),
+            ],
+            mean: [
+                concat!("events[", $i, "].mean[0]"),
+                concat!("events[", $i, "].mean[1]"),
+                concat!("events[", $i, "].mean[2]"),
+            ],
+        }),*]
+    };
+}
+
+/// Names of `events[0]` .. `events[7]` ([`Events::validate`]).
+const INDEXED: [Names; MAX_EVENTS] = indexed_names!(0, 1, 2, 3, 4, 5, 6, 7);
+
+/// Placeholder of the unused slots (never read: [`Events`] exposes only its first `len`).
+const UNUSED: Event = Event::thrust_factor_step(0.0, 1.0);
+
+/// Up to [`MAX_EVENTS`] events, in a fixed-capacity list so that [`SimConfig`] stays `Copy`.
+/// Default: none.
+#[derive(Debug, Clone, Copy)]
+pub struct Events {
+    items: [Event; MAX_EVENTS],
+    len: usize,
+}
+
+impl Events {
+    /// No events.
+    pub const NONE: Self = Self {
+        items: [UNUSED; MAX_EVENTS],
+        len: 0,
+    };
+
+    /// The list `events`; an error naming `events` if there are more than [`MAX_EVENTS`]. The
+    /// values are checked by [`Events::validate`] (the simulator calls it).
+    pub fn new(events: &[Event]) -> Result<Self, SimError> {
+        let mut out = Self::NONE;
+        for e in events {
+            out.push(*e)?;
+        }
+        Ok(out)
+    }
+
+    /// Appends `event`; an error naming `events` when the list is full.
+    pub fn push(&mut self, event: Event) -> Result<(), SimError> {
+        let slot = self
+            .items
+            .get_mut(self.len)
+            .ok_or(SimError::InvalidConfig {
+                field: "events",
+                value: (MAX_EVENTS + 1) as f64,
+                valid: "at most 8 events",
+            })?;
+        *slot = event;
+        self.len += 1;
+        Ok(())
+    }
+
+    /// The events, in the order given.
+    pub fn as_slice(&self) -> &[Event] {
+        &self.items[..self.len]
+    }
+
+    /// Number of events.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// True if there is no event.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Checks every event (errors name `events[i].t`, `events[i].factor`, ...): times in
+    /// `[0, duration]`, the kinds' ranges, and some drag when there is a wind step.
+    pub fn validate(&self, duration: f64, drag: &[f64; 3]) -> Result<(), SimError> {
+        for (e, names) in self.as_slice().iter().zip(&INDEXED) {
+            e.check(names, duration)?;
+            if matches!(e.kind, EventKind::WindStep { .. }) && *drag == [0.0; 3] {
+                return Err(SimError::InvalidConfig {
+                    field: "options.drag",
+                    value: 0.0,
+                    valid: "> 0 on some axis when an event is a wind step (wind acts only through drag)",
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Default for Events {
+    fn default() -> Self {
+        Self::NONE
+    }
+}
+
+impl PartialEq for Events {
+    fn eq(&self, other: &Self) -> bool {
+        self.as_slice() == other.as_slice()
+    }
+}
+
+/// The plant changes of the events applied so far, relative to the plant at `t = 0` (the
+/// design's vehicle with [`crate::Mismatch`] applied).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EventEffects {
+    /// Mass / mass at `t = 0`: the product of the mass-step factors.
+    pub mass_scale: f64,
+    /// Inertia / inertia at `t = 0`: the product of the factors of the mass steps that scale
+    /// the inertia.
+    pub inertia_scale: f64,
+    /// Thrust factor / thrust factor at `t = 0`: the product of the thrust-factor steps.
+    pub thrust_scale: f64,
+    /// External force in the earth frame [N] (zero until an external-force event).
+    pub external_force: [f64; 3],
+    /// Mean wind [m/s] (the configuration's `options.wind.mean` until a wind step).
+    pub wind_mean: [f64; 3],
+}
+
+impl EventEffects {
+    /// No change yet, under the mean wind `wind_mean` [m/s].
+    pub fn initial(wind_mean: [f64; 3]) -> Self {
+        Self {
+            mass_scale: 1.0,
+            inertia_scale: 1.0,
+            thrust_scale: 1.0,
+            external_force: [0.0; 3],
+            wind_mean,
+        }
+    }
+
+    /// Adds the effect of `kind`.
+    pub fn apply(&mut self, kind: &EventKind) {
+        match *kind {
+            EventKind::MassStep {
+                factor,
+                scale_inertia,
+            } => {
+                self.mass_scale *= factor;
+                if scale_inertia {
+                    self.inertia_scale *= factor;
+                }
+            }
+            EventKind::ThrustFactorStep { factor } => self.thrust_scale *= factor,
+            EventKind::ExternalForce { force } => self.external_force = force,
+            EventKind::WindStep { mean } => self.wind_mean = mean,
+        }
+    }
+
+    /// The plant parameters `initial` (those at `t = 0`) with these changes: mass and inertia
+    /// scaled, [`PlantParams::thrust_scale`] scaled, the external force set. (The wind is an
+    /// input, not a parameter.)
+    pub fn plant_params(&self, initial: &PlantParams) -> PlantParams {
+        let mut p = *initial;
+        p.vehicle.mass *= self.mass_scale;
+        p.vehicle.inertia *= self.inertia_scale;
+        p.thrust_scale *= self.thrust_scale;
+        p.external_force = Vector3::from(self.external_force);
+        p
+    }
+}
+
+/// An event as the simulator applied it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AppliedEvent {
+    /// Control tick `k` at which it was applied.
+    pub tick: usize,
+    /// Time of that tick `t_k = k T_c` [s] (at or after `event.t`).
+    pub t: f64,
+    /// The event as configured.
+    pub event: Event,
+    /// The plant changes of every event applied up to and including this one.
+    pub effects: EventEffects,
+}
+
+/// The first control tick at or after `t` [s] for the control period `control_period` [s]: a
+/// `t / T_c` within a relative [`MULTIPLE_TOL`] of an integer counts as that integer.
+pub fn event_tick(t: f64, control_period: f64) -> usize {
+    let r = t / control_period;
+    let n = r.round();
+    if (r - n).abs() <= MULTIPLE_TOL * n.max(1.0) {
+        n as usize
+    } else {
+        r.ceil() as usize
+    }
+}
+
+/// When and how `config`'s events act, in application order (see the
+/// [module documentation](self)). `config` must have passed [`SimConfig::validate`].
+pub fn schedule(config: &SimConfig) -> Vec<AppliedEvent> {
+    let mut events = config.events.as_slice().to_vec();
+    // Stable: events of equal time keep their list order.
+    events.sort_by(|a, b| a.t.total_cmp(&b.t));
+    let last = config.ticks();
+    let mut effects = EventEffects::initial(config.options.wind.mean);
+    events
+        .into_iter()
+        .map(|event| {
+            effects.apply(&event.kind);
+            let tick = event_tick(event.t, config.control_period).min(last);
+            AppliedEvent {
+                tick,
+                t: tick as f64 * config.control_period,
+                event,
+                effects,
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Scenario;
+    use quadctl_core::LawKind;
+
+    fn field(r: Result<(), SimError>) -> &'static str {
+        match r {
+            Err(SimError::InvalidConfig { field, .. }) => field,
+            other => panic!("expected InvalidConfig, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn validation_names_the_event_and_its_field() {
+        let drag = [0.1; 3];
+        let ok = Events::new(&[
+            Event::mass_step(1.0, 1.2),
+            Event::thrust_factor_step(2.0, 0.8),
+            Event::external_force(0.0, [0.0, 0.0, -2.0]),
+            Event::wind_step(10.0, [2.0, 0.0, 0.0]),
+        ])
+        .unwrap();
+        assert!(ok.validate(10.0, &drag).is_ok());
+        let one = |e: Event| Events::new(&[Event::mass_step(0.5, 1.0), e]).unwrap();
+        assert_eq!(
+            field(one(Event::mass_step(11.0, 1.2)).validate(10.0, &drag)),
+            "events[1].t"
+        );
+        assert_eq!(
+            field(one(Event::mass_step(-1.0, 1.2)).validate(10.0, &drag)),
+            "events[1].t"
+        );
+        assert_eq!(
+            field(one(Event::mass_step(f64::NAN, 1.2)).validate(10.0, &drag)),
+            "events[1].t"
+        );
+        assert_eq!(
+            field(one(Event::mass_step(1.0, 20.0)).validate(10.0, &drag)),
+            "events[1].factor"
+        );
+        assert_eq!(
+            field(one(Event::thrust_factor_step(1.0, 0.0)).validate(10.0, &drag)),
+            "events[1].factor"
+        );
+        assert_eq!(
+            field(one(Event::external_force(1.0, [0.0, f64::INFINITY, 0.0])).validate(10.0, &drag)),
+            "events[1].force[1]"
+        );
+        assert_eq!(
+            field(one(Event::wind_step(1.0, [0.0, 0.0, 60.0])).validate(10.0, &drag)),
+            "events[1].mean[2]"
+        );
+        assert_eq!(
+            field(one(Event::wind_step(1.0, [1.0, 0.0, 0.0])).validate(10.0, &[0.0; 3])),
+            "options.drag"
+        );
+        assert_eq!(
+            field(Event::mass_step(1.0, 0.05).validate()),
+            "event.factor"
+        );
+        assert_eq!(field(Event::mass_step(-0.1, 1.0).validate()), "event.t");
+        // Every index has its own names.
+        let mut full = Events::NONE;
+        for i in 0..MAX_EVENTS {
+            full.push(Event::mass_step(i as f64, 1.0)).unwrap();
+        }
+        let mut bad = full;
+        bad.items[7].t = 100.0;
+        assert_eq!(field(bad.validate(10.0, &drag)), "events[7].t");
+        let err = full.push(Event::mass_step(0.0, 1.0)).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                SimError::InvalidConfig {
+                    field: "events",
+                    ..
+                }
+            ),
+            "{err}"
+        );
+        assert!(err.to_string().contains("at most 8 events"), "{err}");
+    }
+
+    #[test]
+    fn equality_ignores_unused_slots() {
+        let mut a = Events::new(&[Event::mass_step(1.0, 2.0)]).unwrap();
+        let b = a;
+        a.items[3] = Event::mass_step(9.0, 9.0);
+        assert_eq!(a, b);
+        assert_ne!(a, Events::NONE);
+        assert_eq!(Events::default(), Events::NONE);
+        assert_eq!(a.len(), 1);
+        assert!(!a.is_empty() && Events::NONE.is_empty());
+    }
+
+    #[test]
+    fn ticks_round_up_except_within_tolerance() {
+        assert_eq!(event_tick(0.0, 1e-3), 0);
+        assert_eq!(event_tick(5.0, 1e-3), 5000);
+        // 0.3 / 0.1 = 2.9999999999999996 in floating point: still tick 3.
+        assert_eq!(event_tick(0.3, 0.1), 3);
+        assert_eq!(event_tick(0.30001, 0.1), 4);
+        assert_eq!(event_tick(0.0005, 1e-3), 1);
+    }
+
+    #[test]
+    fn schedule_sorts_compounds_and_clamps() {
+        let mut c = SimConfig::paper(Scenario::Step, LawKind::InverseOptimal);
+        c.duration = 2.0;
+        c.options.wind.mean = [1.0, 0.0, 0.0];
+        c.events = Events::new(&[
+            Event::mass_step(1.5, 2.0),
+            Event {
+                t: 0.5,
+                kind: EventKind::MassStep {
+                    factor: 1.5,
+                    scale_inertia: true,
+                },
+            },
+            Event::wind_step(1.5, [0.0, 3.0, 0.0]),
+            Event::thrust_factor_step(2.0, 0.5),
+        ])
+        .unwrap();
+        let s = schedule(&c);
+        let ticks: Vec<usize> = s.iter().map(|a| a.tick).collect();
+        assert_eq!(ticks, [500, 1500, 1500, 2000]);
+        // Sorted by time, equal times in list order.
+        assert_eq!(s[1].event, Event::mass_step(1.5, 2.0));
+        assert_eq!(s[2].event.kind.name(), "wind_step");
+        assert_eq!(s[0].effects.wind_mean, [1.0, 0.0, 0.0]);
+        let last = s[3].effects;
+        assert_eq!(
+            (last.mass_scale, last.inertia_scale, last.thrust_scale),
+            (3.0, 1.5, 0.5)
+        );
+        assert_eq!(last.wind_mean, [0.0, 3.0, 0.0]);
+        assert_eq!(s[3].t, 2.0);
+        let p = last.plant_params(&PlantParams::paper());
+        let v = PlantParams::paper().vehicle;
+        assert_eq!(p.vehicle.mass, 3.0 * v.mass);
+        assert_eq!(p.vehicle.inertia, v.inertia * 1.5);
+        assert_eq!(p.thrust_scale, 0.5);
+        assert_eq!(p.vehicle.thrust_factor, v.thrust_factor);
+    }
+
+    #[test]
+    fn external_force_replaces() {
+        let mut e = EventEffects::initial([0.0; 3]);
+        e.apply(&EventKind::ExternalForce {
+            force: [1.0, 0.0, 0.0],
+        });
+        e.apply(&EventKind::ExternalForce {
+            force: [0.0, 0.0, -2.0],
+        });
+        assert_eq!(e.external_force, [0.0, 0.0, -2.0]);
+        let p = e.plant_params(&PlantParams::paper());
+        assert_eq!(p.external_force, Vector3::new(0.0, 0.0, -2.0));
+    }
+}
