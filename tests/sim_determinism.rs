@@ -3,7 +3,8 @@
 
 use quadctl_core::LawKind;
 use quadctl_sim::{
-    McConfig, McSummary, ModelKind, NullSink, Scenario, SimConfig, Trace, monte_carlo, simulate,
+    Event, EventKind, Events, McConfig, McSummary, ModelKind, NullSink, Scenario, SimConfig, Trace,
+    monte_carlo, simulate,
 };
 
 /// Every number of a trace as its bit pattern (so that `-0.0 != 0.0` and any last-bit change
@@ -65,6 +66,25 @@ fn noisy(model: ModelKind, seed: u64) -> SimConfig {
     c
 }
 
+/// [`noisy`] with one event of each kind, two of them in the same tick.
+fn eventful(model: ModelKind, seed: u64) -> SimConfig {
+    let mut c = noisy(model, seed);
+    c.events = Events::new(&[
+        Event::wind_step(0.8, [-1.0, 2.0, 0.0]),
+        Event {
+            t: 1.2,
+            kind: EventKind::MassStep {
+                factor: 1.15,
+                scale_inertia: true,
+            },
+        },
+        Event::thrust_factor_step(1.2, 0.9),
+        Event::external_force(2.0, [0.3, -0.2, -0.5]),
+    ])
+    .unwrap();
+    c
+}
+
 #[test]
 fn same_seed_gives_bit_identical_traces() {
     for model in [ModelKind::Paper, ModelKind::Rigid] {
@@ -75,6 +95,26 @@ fn same_seed_gives_bit_identical_traces() {
         // The seed matters: another one gives another noise realisation.
         let c = simulate(&noisy(model, 8), &mut NullSink).unwrap();
         assert_ne!(bits(&a.trace), bits(&c.trace), "{model:?}");
+    }
+}
+
+#[test]
+fn same_seed_and_events_give_bit_identical_traces() {
+    for model in [ModelKind::Paper, ModelKind::Rigid] {
+        let a = simulate(&eventful(model, 7), &mut NullSink).unwrap();
+        let b = simulate(&eventful(model, 7), &mut NullSink).unwrap();
+        assert_eq!(bits(&a.trace), bits(&b.trace), "{model:?}");
+        assert_eq!((a.metrics, &a.events), (b.metrics, &b.events));
+        assert_eq!(a.events.len(), 4);
+        // The events change the run, and only from the first one's tick (0.8 s) on.
+        let quiet = simulate(&noisy(model, 7), &mut NullSink).unwrap();
+        let first = a
+            .trace
+            .position
+            .iter()
+            .zip(&quiet.trace.position)
+            .position(|(p, q)| p.map(f64::to_bits) != q.map(f64::to_bits));
+        assert_eq!(first, Some(801), "{model:?}");
     }
 }
 
@@ -112,7 +152,18 @@ fn summary_bits(s: &McSummary) -> Vec<u64> {
 
 #[test]
 fn monte_carlo_is_identical_on_one_and_two_threads() {
-    let mc = batch();
+    let mut with_events = batch();
+    with_events.base.events = Events::new(&[
+        Event::mass_step(1.5, 1.3),
+        Event::wind_step(2.5, [1.5, 0.0, 0.0]),
+    ])
+    .unwrap();
+    for mc in [batch(), with_events] {
+        identical_on_one_and_two_threads(mc);
+    }
+}
+
+fn identical_on_one_and_two_threads(mc: McConfig) {
     let on = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
