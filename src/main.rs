@@ -4,7 +4,9 @@
 //! quadctl reproduce [--out DIR]
 //! quadctl simulate --scenario step|circle --controller ioc|lqr|pd --model paper|rigid
 //!                  [--duration S] [--dt S] [--ideal-attitude] [--mcap FILE] [--trace FILE.csv]
-//! quadctl montecarlo --runs N --seed S [...]
+//!                  [--mass-step T:F[:inertia]] [--thrust-factor-step T:F]
+//!                  [--external-force FX,FY,FZ[@T]] [--wind-step T:VX,VY,VZ]
+//! quadctl montecarlo --runs N --seed S [--lost-control-distance M] [...]
 //! ```
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -13,7 +15,10 @@ use quadctl::{report, trace_csv};
 use quadctl_core::LawKind;
 use quadctl_sim::mcap_sink::McapSink;
 use quadctl_sim::sink::Tee;
-use quadctl_sim::{McConfig, ModelKind, Scenario, SimConfig, SimResult, monte_carlo, simulate};
+use quadctl_sim::{
+    Event, EventKind, Events, McConfig, ModelKind, Scenario, SimConfig, SimResult, monte_carlo,
+    simulate,
+};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -38,10 +43,20 @@ enum Command {
         out: PathBuf,
     },
     /// Runs one simulation and prints its metrics.
+    #[command(after_help = EVENTS_HELP)]
     Simulate(SimulateArgs),
     /// Runs a Monte Carlo batch over parameter mismatch, wind and sensor noise.
+    #[command(after_help = EVENTS_HELP)]
     Montecarlo(MonteCarloArgs),
 }
+
+/// How the timed events of `--mass-step` and the like act.
+const EVENTS_HELP: &str = "\
+Timed events (--mass-step, --thrust-factor-step, --external-force, --wind-step; at most 8 in all,
+each repeatable) change the plant, not the controller's model. Each acts at the first control tick
+at or after its time T [s], which must be in [0, duration]. Factors compound; a force or wind
+replaces the previous one. Example:
+  quadctl simulate --duration 20 --mass-step 10:1.2 --drag 0.3 --wind-step 15:2,0,0";
 
 #[derive(Clone, Copy, ValueEnum)]
 enum ScenarioArg {
@@ -103,6 +118,21 @@ struct RunArgs {
     /// Seed of the random draws.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Mass step: at T [s] the plant's mass is multiplied by F, in [0.1, 10] (payload picked up
+    /// or dropped); with ":inertia" its inertia too (else a point payload at the centre of mass).
+    #[arg(long, value_name = "T:F[:inertia]", value_parser = parse_mass_step)]
+    mass_step: Vec<Event>,
+    /// Thrust-factor step: at T [s] the rotors' thrust factor b is multiplied by F, in [0.1, 2]
+    /// (battery sag: F < 1; the paper model scales the applied u1, u2, u3 alike).
+    #[arg(long, value_name = "T:F", value_parser = parse_thrust_factor_step)]
+    thrust_factor_step: Vec<Event>,
+    /// Constant external force [N], earth frame (z up), each component in [-100, 100], from T [s]
+    /// (default 0).
+    #[arg(long, value_name = "FX,FY,FZ[@T]", value_parser = parse_external_force)]
+    external_force: Vec<Event>,
+    /// Wind step: at T [s] the mean wind becomes (VX, VY, VZ) [m/s] (needs --drag).
+    #[arg(long, value_name = "T:VX,VY,VZ", value_parser = parse_wind_step)]
+    wind_step: Vec<Event>,
 }
 
 #[derive(Args)]
@@ -136,6 +166,9 @@ struct MonteCarloArgs {
     /// Largest extra mean wind speed [m/s] (needs --drag).
     #[arg(long, default_value_t = 0.0)]
     wind_max: f64,
+    /// A run has lost control if its 3-D position error exceeds this [m] (or its tilt 90 deg).
+    #[arg(long, default_value_t = quadctl_sim::monte_carlo::DEFAULT_LOST_CONTROL_DISTANCE)]
+    lost_control_distance: f64,
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -152,8 +185,70 @@ fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
     Ok([num(x)?, num(y)?, num(z)?])
 }
 
+/// `"T:REST"` split at the first colon, with `T` parsed [s].
+fn time_and<'a>(s: &'a str, form: &str) -> Result<(f64, &'a str), String> {
+    let (t, rest) = s
+        .split_once(':')
+        .ok_or_else(|| format!("expected {form}, got {s:?}"))?;
+    let t = t
+        .trim()
+        .parse::<f64>()
+        .map_err(|e| format!("time {t:?}: {e}"))?;
+    Ok((t, rest))
+}
+
+fn parse_number(s: &str, what: &str) -> Result<f64, String> {
+    s.trim()
+        .parse::<f64>()
+        .map_err(|e| format!("{what} {s:?}: {e}"))
+}
+
+fn parse_mass_step(s: &str) -> Result<Event, String> {
+    let (t, rest) = time_and(s, "\"T:FACTOR\" or \"T:FACTOR:inertia\"")?;
+    let (factor, scale_inertia) = match rest.split_once(':') {
+        Some((f, "inertia")) => (f, true),
+        Some((_, other)) => {
+            return Err(format!(
+                "expected \"inertia\" after the factor, got {other:?}"
+            ));
+        }
+        None => (rest, false),
+    };
+    let factor = parse_number(factor, "factor")?;
+    Ok(Event {
+        t,
+        kind: EventKind::MassStep {
+            factor,
+            scale_inertia,
+        },
+    })
+}
+
+fn parse_thrust_factor_step(s: &str) -> Result<Event, String> {
+    let (t, factor) = time_and(s, "\"T:FACTOR\"")?;
+    Ok(Event::thrust_factor_step(
+        t,
+        parse_number(factor, "factor")?,
+    ))
+}
+
+fn parse_external_force(s: &str) -> Result<Event, String> {
+    let (force, t) = match s.split_once('@') {
+        Some((f, t)) => (f, parse_number(t, "time")?),
+        None => (s, 0.0),
+    };
+    Ok(Event::external_force(t, parse_vec3(force)?))
+}
+
+fn parse_wind_step(s: &str) -> Result<Event, String> {
+    let (t, mean) = time_and(s, "\"T:VX,VY,VZ\"")?;
+    Ok(Event::wind_step(t, parse_vec3(mean)?))
+}
+
 impl RunArgs {
-    fn config(&self) -> SimConfig {
+    /// The configuration; an error if there are more than 8 events or one is invalid (named by
+    /// its option; the other fields are checked by `SimConfig::validate`).
+    fn config(&self) -> Result<SimConfig, Box<dyn std::error::Error>> {
         let scenario = match self.scenario {
             ScenarioArg::Step => Scenario::Step,
             ScenarioArg::Circle => Scenario::Circle,
@@ -183,7 +278,22 @@ impl RunArgs {
         c.options.noise.rate_std = 10.0 * self.noise;
         c.options.mismatch.mass_scale = self.mass_scale;
         c.seed = self.seed;
-        c
+        let options = [
+            ("--mass-step", &self.mass_step),
+            ("--thrust-factor-step", &self.thrust_factor_step),
+            ("--external-force", &self.external_force),
+            ("--wind-step", &self.wind_step),
+        ];
+        let (names, events): (Vec<&str>, Vec<Event>) = options
+            .iter()
+            .flat_map(|(name, list)| list.iter().map(|e| (*name, *e)))
+            .unzip();
+        c.events = Events::new(&events)?;
+        for (i, (e, name)) in events.iter().zip(names).enumerate() {
+            e.validate_at(i, c.duration, &c.options.drag)
+                .map_err(|err| format!("{name} (events[{i}]): {err}"))?;
+        }
+        Ok(c)
     }
 }
 
@@ -237,7 +347,7 @@ fn reproduce(out: &Path) -> Result<(), Box<dyn std::error::Error>> {
 }
 
 fn simulate_cmd(args: &SimulateArgs) -> Result<(), Box<dyn std::error::Error>> {
-    let config = args.run.config();
+    let config = args.run.config()?;
     let label = format!("{} {}", config.scenario.name(), config.law.name());
     let result = run(&label, &config, args.mcap.as_deref())?;
     if let Some(path) = &args.trace {
@@ -250,12 +360,13 @@ fn simulate_cmd(args: &SimulateArgs) -> Result<(), Box<dyn std::error::Error>> {
 }
 
 fn montecarlo_cmd(args: &MonteCarloArgs) -> Result<(), Box<dyn std::error::Error>> {
-    let mut mc = McConfig::new(args.run.config());
+    let mut mc = McConfig::new(args.run.config()?);
     mc.runs = args.runs;
     mc.seed = args.mc_seed;
     mc.mass_spread = args.mass_spread;
     mc.inertia_spread = args.inertia_spread;
     mc.wind_speed_max = args.wind_max;
+    mc.lost_control_distance = args.lost_control_distance;
     mc.validate()?;
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(n) = args.threads {
@@ -275,6 +386,31 @@ fn montecarlo_cmd(args: &MonteCarloArgs) -> Result<(), Box<dyn std::error::Error
         summary.converged,
         100.0 * summary.converged_share,
         summary.diverged
+    );
+    let within: Vec<String> = summary
+        .within
+        .iter()
+        .map(|w| {
+            format!(
+                "within {} m: {} ({:.1} %)",
+                w.bound,
+                w.count,
+                100.0 * w.share
+            )
+        })
+        .collect();
+    println!(
+        "lost control (error > {} m or tilt > 90 deg): {} ({:.1} %)  diverged (NaN): {} ({:.1} %)",
+        summary.lost_control_distance,
+        summary.lost_control,
+        100.0 * summary.lost_control_share,
+        summary.diverged,
+        100.0 * summary.diverged_share
+    );
+    println!(
+        "largest error over the last {} s: {}",
+        mc.converged_window,
+        within.join("  ")
     );
     println!("| metric | p5 | p50 | p95 | max |\n|---|---:|---:|---:|---:|");
     for (name, p) in [

@@ -159,6 +159,26 @@ impl Event {
         self.check(&SINGLE, f64::MAX)
     }
 
+    /// The check [`Events::validate`] makes of its event `index` (`< MAX_EVENTS`; errors name
+    /// `events[index].t`, ...): the values, the time in `[0, duration]` [s], and some `drag`
+    /// [N s/m] for a wind step.
+    pub fn validate_at(
+        &self,
+        index: usize,
+        duration: f64,
+        drag: &[f64; 3],
+    ) -> Result<(), SimError> {
+        self.check(INDEXED.get(index).unwrap_or(&SINGLE), duration)?;
+        if matches!(self.kind, EventKind::WindStep { .. }) && *drag == [0.0; 3] {
+            return Err(SimError::InvalidConfig {
+                field: "options.drag",
+                value: 0.0,
+                valid: "> 0 on some axis when an event is a wind step (wind acts only through drag)",
+            });
+        }
+        Ok(())
+    }
+
     fn check(&self, names: &Names, duration: f64) -> Result<(), SimError> {
         SimError::check(names.t, self.t, 0.0, duration, names.t_valid)?;
         match self.kind {
@@ -296,15 +316,8 @@ impl Events {
     /// Checks every event (errors name `events[i].t`, `events[i].factor`, ...): times in
     /// `[0, duration]`, the kinds' ranges, and some drag when there is a wind step.
     pub fn validate(&self, duration: f64, drag: &[f64; 3]) -> Result<(), SimError> {
-        for (e, names) in self.as_slice().iter().zip(&INDEXED) {
-            e.check(names, duration)?;
-            if matches!(e.kind, EventKind::WindStep { .. }) && *drag == [0.0; 3] {
-                return Err(SimError::InvalidConfig {
-                    field: "options.drag",
-                    value: 0.0,
-                    valid: "> 0 on some axis when an event is a wind step (wind acts only through drag)",
-                });
-            }
+        for (i, e) in self.as_slice().iter().enumerate() {
+            e.validate_at(i, duration, drag)?;
         }
         Ok(())
     }
