@@ -58,6 +58,7 @@ __all__ = [
     "Wind",
     "SensorNoise",
     "Mismatch",
+    "Event",
     "SimConfig",
     "SimResult",
     "MonteCarloResult",
@@ -86,6 +87,7 @@ _LawName: TypeAlias = Literal["ioc", "lqr", "pd"]
 _ScenarioName: TypeAlias = Literal["step", "circle"]
 _ModelName: TypeAlias = Literal["paper", "rigid"]
 _IntegratorName: TypeAlias = Literal["rk4", "euler"]
+_EventKind: TypeAlias = Literal["mass_step", "thrust_factor_step", "external_force", "wind_step"]
 
 # ----------------------------------------------------------------------------------- exceptions
 
@@ -510,6 +512,44 @@ class Mismatch:
     def __reduce__(self) -> tuple[Any, ...]: ...
     def __eq__(self, value: object, /) -> bool: ...
 
+@final
+class Event:
+    """A timed plant change; make one with a static constructor, e.g.
+    ``Event.mass_step(t=5.0, factor=1.2)``. Acts at the first control tick at or after ``t``."""
+
+    def __new__(
+        cls,
+        kind: _EventKind,
+        t: _Real,
+        factor: _Real | None = None,
+        force: ArrayLike | None = None,
+        mean: ArrayLike | None = None,
+        scale_inertia: bool | None = None,
+    ) -> Self: ...
+    @staticmethod
+    def mass_step(t: _Real, factor: _Real, scale_inertia: bool = False) -> Event: ...
+    @staticmethod
+    def thrust_factor_step(t: _Real, factor: _Real) -> Event: ...
+    @staticmethod
+    def external_force(force: ArrayLike, t: _Real = 0.0) -> Event: ...
+    @staticmethod
+    def wind_step(t: _Real, mean: ArrayLike) -> Event: ...
+    @property
+    def kind(self) -> _EventKind: ...
+    @property
+    def t(self) -> float: ...
+    @property
+    def factor(self) -> float | None: ...
+    @property
+    def force(self) -> _FloatArray | None: ...
+    @property
+    def mean(self) -> _FloatArray | None: ...
+    @property
+    def scale_inertia(self) -> bool: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+    def __eq__(self, value: object, /) -> bool: ...
+
 _WindLike: TypeAlias = Wind | dict[str, Any]
 _NoiseLike: TypeAlias = SensorNoise | dict[str, Any]
 _MismatchLike: TypeAlias = Mismatch | dict[str, Any]
@@ -534,6 +574,7 @@ class SimConfig:
         design: Design | None = None,
         attitude: AttitudePidConfig | None = None,
         seed: SupportsIndex = 0,
+        events: Sequence[Event] | None = None,
     ) -> Self: ...
     @property
     def scenario(self) -> str: ...
@@ -569,6 +610,8 @@ class SimConfig:
     def seed(self) -> int: ...
     @property
     def ticks(self) -> int: ...
+    @property
+    def events(self) -> list[Event]: ...
     def to_dict(self) -> dict[str, Any]: ...
     def replace(self, **changes: Any) -> SimConfig: ...
     def __reduce__(self) -> tuple[Any, ...]: ...
@@ -625,6 +668,8 @@ class SimResult:
     @property
     def metrics(self) -> dict[str, Any]: ...
     @property
+    def events(self) -> list[dict[str, Any]]: ...
+    @property
     def error(self) -> _FloatArray: ...
     def arrays(self) -> dict[str, NDArray[Any]]: ...
     def to_mcap(self, path: str | PathLike[str]) -> None: ...
@@ -659,6 +704,7 @@ def simulate(
     rotor_time_constant: _Real = 0.005,
     seed: SupportsIndex = 0,
     mcap: str | PathLike[str] | None = None,
+    events: Sequence[Event] | None = None,
 ) -> SimResult: ...
 def compare(
     scenario: _ScenarioName | SimConfig = "circle",
@@ -676,6 +722,7 @@ def compare(
     attitude: AttitudePidConfig | None = None,
     rotor_time_constant: _Real = 0.005,
     seed: SupportsIndex = 0,
+    events: Sequence[Event] | None = None,
 ) -> list[SimResult]: ...
 def monte_carlo(
     base: _ScenarioName | SimConfig = "step",
@@ -687,5 +734,6 @@ def monte_carlo(
     wind_speed_max: _Real | None = None,
     converged_tolerance: _Real = 0.1,
     converged_window: _Real = 1.0,
+    lost_control_distance: _Real = 5.0,
 ) -> MonteCarloResult: ...
 def _sim_result(config: SimConfig, pd: PdGains | None, arrays: dict[str, NDArray[Any]]) -> SimResult: ...

@@ -19,7 +19,18 @@ def test_summary_and_per_run_metrics() -> None:
     assert [r["index"] for r in runs] == list(range(12))
     m = mc.metrics
     assert m["rmse_3d"].shape == (12,) and m["rmse"].shape == (12, 3)
-    finished = [r for r in runs if r["outcome"] == "finished"]
+    # Outcomes: finished in control, lost control (error > 5 m or tilt > 90 deg), diverged (NaN).
+    outcomes = [r["outcome"] for r in runs]
+    assert set(outcomes) <= {"finished", "lost_control", "diverged"}
+    assert s["lost_control"] == outcomes.count("lost_control") and s["diverged"] == outcomes.count("diverged")
+    assert s["lost_control_distance"] == 5.0 and s["lost_control_share"] == s["lost_control"] / 12
+    # The within shares count the runs whose largest error over the last second is within 0.1 / 0.3 m.
+    fwe = m["final_window_error"]
+    assert [w["bound"] for w in s["within"]] == [0.1, 0.3]
+    for w in s["within"]:
+        assert w["count"] == int((fwe <= w["bound"]).sum()) and w["share"] == w["count"] / 12
+    np.testing.assert_array_equal(m["converged"], fwe <= 0.1)
+    finished = [r for r in runs if r["metrics"] is not None]
     np.testing.assert_array_equal(m["rmse_3d"][[r["index"] for r in finished]], [r["metrics"]["rmse_3d"] for r in finished])
     assert s["rmse_3d"]["min"] == np.nanmin(m["rmse_3d"])
     assert s["rmse_3d"]["max"] == np.nanmax(m["rmse_3d"])

@@ -10,6 +10,7 @@ mod controller;
 mod convert;
 mod design;
 mod errors;
+mod events;
 mod sim;
 
 use pyo3::prelude::*;
@@ -45,6 +46,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim::Wind>()?;
     m.add_class::<sim::SensorNoise>()?;
     m.add_class::<sim::Mismatch>()?;
+    m.add_class::<events::Event>()?;
     m.add_class::<sim::SimConfig>()?;
     m.add_class::<sim::SimResult>()?;
     m.add_class::<sim::MonteCarloResult>()?;

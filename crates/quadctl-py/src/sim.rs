@@ -6,17 +6,19 @@ use crate::controller::{Controller, build_core, law_kind};
 use crate::convert::{arr2, boolean, is_number, real, string, vector};
 use crate::design::{AttitudePidConfig, Design};
 use crate::errors::{invalid, invalid_type, sim};
+use crate::events::{applied_dict, events_arg, events_list};
 use numpy::prelude::*;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 use quadctl_core::{LawKind, PdGains as CorePdGains};
 use quadctl_sim::config::{MAX_CONTROL_PERIOD, MAX_DT, MAX_DURATION, MIN_DT};
+use quadctl_sim::events::AppliedEvent;
 use quadctl_sim::mcap_sink::McapSink;
 use quadctl_sim::{
-    IntegratorKind, McConfig, McOutcome, McSummary, Metrics, Mismatch as CoreMismatch, ModelKind,
-    NullSink, Options, Percentiles, Scenario, SensorNoise as CoreNoise, SimConfig as CoreConfig,
-    SimError, SimResult as CoreResult, Sink, Trace, Wind as CoreWind,
+    Events, IntegratorKind, McConfig, McOutcome, McSummary, Metrics, Mismatch as CoreMismatch,
+    ModelKind, NullSink, Options, Percentiles, Scenario, SensorNoise as CoreNoise,
+    SimConfig as CoreConfig, SimError, SimResult as CoreResult, Sink, Trace, Wind as CoreWind,
 };
 
 fn opt<'a, 'py>(obj: Option<&'a Bound<'py, PyAny>>) -> Option<&'a Bound<'py, PyAny>> {
@@ -342,7 +344,8 @@ impl Mismatch {
 /// Everything one run needs (mirrors the Rust `SimConfig`); validated when made, errors name
 /// the field and its range. `None` means the Rust default: paper model, RK4, dt = control_period
 /// = 1 ms, the scenario's duration (step 10 s, circle 20 s), no drag/wind/noise/mismatch,
-/// `Design.paper()`, Table 1 PID, seed 0.
+/// `Design.paper()`, Table 1 PID, seed 0, no events. `events`: a list of at most 8
+/// `quadctl.Event`s, each with `t` in [0, duration].
 #[pyclass(module = "quadctl._core", frozen, eq, from_py_object)]
 #[derive(Clone, PartialEq)]
 pub(crate) struct SimConfig {
@@ -358,8 +361,8 @@ impl SimConfig {
     #[new]
     #[pyo3(signature = (scenario=None, law=None, model=None, integrator=None, duration=None, dt=None,
         control_period=None, ideal_attitude=None, rotor_time_constant=None, drag=None, wind=None,
-        noise=None, mismatch=None, design=None, attitude=None, seed=None),
-        text_signature = "(scenario='step', law='ioc', model='paper', integrator='rk4', duration=None, dt=0.001, control_period=0.001, ideal_attitude=False, rotor_time_constant=0.005, drag=None, wind=None, noise=None, mismatch=None, design=None, attitude=None, seed=0)")]
+        noise=None, mismatch=None, design=None, attitude=None, seed=None, events=None),
+        text_signature = "(scenario='step', law='ioc', model='paper', integrator='rk4', duration=None, dt=0.001, control_period=0.001, ideal_attitude=False, rotor_time_constant=0.005, drag=None, wind=None, noise=None, mismatch=None, design=None, attitude=None, seed=0, events=None)")]
     #[allow(clippy::too_many_arguments)]
     fn new(
         scenario: Option<&Bound<'_, PyAny>>,
@@ -378,6 +381,7 @@ impl SimConfig {
         design: Option<&Bound<'_, PyAny>>,
         attitude: Option<&Bound<'_, PyAny>>,
         seed: Option<&Bound<'_, PyAny>>,
+        events: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let scenario = or(scenario, Scenario::Step, |o| {
             scenario_kind(&string(o, "scenario")?, "scenario")
@@ -420,6 +424,7 @@ impl SimConfig {
             config_arg::<AttitudePidConfig>(o, "attitude", "AttitudePidConfig").map(|a| a.inner)
         })?;
         c.seed = or(seed, c.seed, |o| u64_arg(o, "seed"))?;
+        c.events = or(events, Events::NONE, events_arg)?;
         c.validate().map_err(sim)?;
         Ok(Self { inner: c })
     }
@@ -519,6 +524,11 @@ impl SimConfig {
     fn ticks(&self) -> usize {
         self.inner.ticks()
     }
+    /// The timed events, as given (a list of `Event`).
+    #[getter]
+    fn events<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        events_list(py, &self.inner.events)
+    }
 
     /// The fields as a dict, in constructor order.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -539,6 +549,7 @@ impl SimConfig {
         d.set_item("design", self.design())?;
         d.set_item("attitude", self.attitude())?;
         d.set_item("seed", self.inner.seed)?;
+        d.set_item("events", self.events(py)?)?;
         Ok(d)
     }
     /// A copy with some fields changed (validated again).
@@ -598,6 +609,7 @@ fn run<S: Sink + ?Sized>(
                 config: *config,
                 trace,
                 metrics,
+                events: quadctl_sim::events::schedule(config),
             })
         }
     }
@@ -705,6 +717,7 @@ pub(crate) struct SimResult {
     config: CoreConfig,
     pd: Option<CorePdGains<f64>>,
     metrics: Metrics,
+    events: Vec<AppliedEvent>,
     arrays: Py<PyDict>,
     len: usize,
 }
@@ -716,6 +729,7 @@ impl SimResult {
             config: r.config,
             pd,
             metrics: r.metrics,
+            events: r.events,
             len: r.trace.len(),
             arrays,
         })
@@ -848,6 +862,7 @@ pub(crate) fn _sim_result(
             config,
             trace,
             metrics,
+            events: quadctl_sim::events::schedule(&config),
         },
         pd,
     )
@@ -976,6 +991,18 @@ impl SimResult {
     #[getter]
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         metrics_dict(py, &self.metrics)
+    }
+    /// The timed events as applied, in order: dicts with `tick`, `t` (that tick's time [s],
+    /// at or after the event's), `event` (the `Event`) and the plant after it: `mass_scale`,
+    /// `inertia_scale`, `thrust_scale` (relative to t = 0), `external_force` [N], `wind_mean`
+    /// [m/s].
+    #[getter]
+    fn events<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let out = PyList::empty(py);
+        for a in &self.events {
+            out.append(applied_dict(py, a)?)?;
+        }
+        Ok(out)
     }
     /// Tracking error `position - position_ref` [m], (N, 3).
     #[getter]
@@ -1168,12 +1195,13 @@ fn controller_arg<'py>(
 /// `scenario`: `"step"` (Figures 3-7), `"circle"` (Figures 8-15) or a `SimConfig` (then give no
 /// other option). `controller`: `"ioc"`, `"lqr"`, `"pd"` or a `Controller` (its law, design,
 /// attitude PID and PD gains are used; its PID memory is not). `mcap`: also write the MCAP log
-/// to this path during the run. Every other option is a `SimConfig` field.
+/// to this path during the run. `events`: a list of `quadctl.Event` (see `Event`). Every other
+/// option is a `SimConfig` field.
 #[pyfunction]
 #[pyo3(signature = (scenario=None, controller=None, model=None, duration=None, dt=None, control_period=None,
     integrator=None, ideal_attitude=None, wind=None, noise=None, mismatch=None, drag=None, design=None,
-    attitude=None, rotor_time_constant=None, seed=None, mcap=None),
-    text_signature = "(scenario='step', controller='ioc', model='paper', duration=None, dt=0.001, control_period=0.001, integrator='rk4', ideal_attitude=False, wind=None, noise=None, mismatch=None, drag=None, design=None, attitude=None, rotor_time_constant=0.005, seed=0, mcap=None)")]
+    attitude=None, rotor_time_constant=None, seed=None, mcap=None, events=None),
+    text_signature = "(scenario='step', controller='ioc', model='paper', duration=None, dt=0.001, control_period=0.001, integrator='rk4', ideal_attitude=False, wind=None, noise=None, mismatch=None, drag=None, design=None, attitude=None, rotor_time_constant=0.005, seed=0, mcap=None, events=None)")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn simulate<'py>(
     py: Python<'py>,
@@ -1194,6 +1222,7 @@ pub(crate) fn simulate<'py>(
     rotor_time_constant: Option<&Bound<'py, PyAny>>,
     seed: Option<&Bound<'py, PyAny>>,
     mcap: Option<&Bound<'py, PyAny>>,
+    events: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<SimResult> {
     let (law, design, attitude, pd) = controller_arg(py, controller, design, attitude)?;
     let kwargs = [
@@ -1209,6 +1238,7 @@ pub(crate) fn simulate<'py>(
         ("drag", drag),
         ("rotor_time_constant", rotor_time_constant),
         ("seed", seed),
+        ("events", events),
     ];
     let config = config_from_args(
         py,
@@ -1240,8 +1270,8 @@ pub(crate) fn simulate<'py>(
 #[pyfunction]
 #[pyo3(signature = (scenario=None, model=None, duration=None, dt=None, control_period=None, integrator=None,
     ideal_attitude=None, wind=None, noise=None, mismatch=None, drag=None, design=None, attitude=None,
-    rotor_time_constant=None, seed=None),
-    text_signature = "(scenario='circle', model='paper', duration=None, dt=0.001, control_period=0.001, integrator='rk4', ideal_attitude=False, wind=None, noise=None, mismatch=None, drag=None, design=None, attitude=None, rotor_time_constant=0.005, seed=0)")]
+    rotor_time_constant=None, seed=None, events=None),
+    text_signature = "(scenario='circle', model='paper', duration=None, dt=0.001, control_period=0.001, integrator='rk4', ideal_attitude=False, wind=None, noise=None, mismatch=None, drag=None, design=None, attitude=None, rotor_time_constant=0.005, seed=0, events=None)")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn compare<'py>(
     py: Python<'py>,
@@ -1260,6 +1290,7 @@ pub(crate) fn compare<'py>(
     attitude: Option<&Bound<'py, PyAny>>,
     rotor_time_constant: Option<&Bound<'py, PyAny>>,
     seed: Option<&Bound<'py, PyAny>>,
+    events: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Vec<SimResult>> {
     let circle = PyString::new(py, "circle").into_any();
     let scenario = opt(scenario).unwrap_or(&circle);
@@ -1276,6 +1307,7 @@ pub(crate) fn compare<'py>(
         ("drag", drag),
         ("rotor_time_constant", rotor_time_constant),
         ("seed", seed),
+        ("events", events),
     ];
     let config = config_from_args(py, Some(scenario), None, &kwargs, design, attitude)?;
     let runs = py
@@ -1314,9 +1346,13 @@ pub(crate) struct MonteCarloResult {
 
 #[pymethods]
 impl MonteCarloResult {
-    /// `runs`, `converged`, `diverged`, `converged_share` and the percentiles (dicts with
-    /// count, min, p5, p50, p95, max, or None) of `rmse_3d`, `settling_time`, `final_error`,
-    /// `max_tilt`.
+    /// `runs`; the outcome counts and shares `converged`, `diverged` (NaN state),
+    /// `lost_control` (finished, but the 3-D error exceeded `lost_control_distance` [m] or the
+    /// tilt 90 deg at some sample) and `converged_share`, `diverged_share`,
+    /// `lost_control_share`; `within`: a list of dicts `{bound, count, share}` for the runs whose
+    /// largest 3-D error over the final window (`converged_window`) is <= 0.1 m and <= 0.3 m; and
+    /// the percentiles (dicts with count, min, p5, p50, p95, max, or None) of `rmse_3d`,
+    /// `settling_time`, `final_error`, `max_tilt` over the finished runs.
     #[getter]
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let s = &self.summary;
@@ -1324,16 +1360,32 @@ impl MonteCarloResult {
         d.set_item("runs", s.runs)?;
         d.set_item("converged", s.converged)?;
         d.set_item("diverged", s.diverged)?;
+        d.set_item("lost_control", s.lost_control)?;
+        d.set_item("lost_control_distance", s.lost_control_distance)?;
         d.set_item("converged_share", s.converged_share)?;
+        d.set_item("diverged_share", s.diverged_share)?;
+        d.set_item("lost_control_share", s.lost_control_share)?;
+        let within = PyList::empty(py);
+        for w in &s.within {
+            let e = PyDict::new(py);
+            e.set_item("bound", w.bound)?;
+            e.set_item("count", w.count)?;
+            e.set_item("share", w.share)?;
+            within.append(e)?;
+        }
+        d.set_item("within", within)?;
         d.set_item("rmse_3d", percentiles_dict(py, &s.rmse_3d)?)?;
         d.set_item("settling_time", percentiles_dict(py, &s.settling_time)?)?;
         d.set_item("final_error", percentiles_dict(py, &s.final_error)?)?;
         d.set_item("max_tilt", percentiles_dict(py, &s.max_tilt)?)?;
         Ok(d)
     }
-    /// Every run: index, seed, mass_scale, inertia_scale, wind_mean, outcome (`"finished"` or
-    /// `"diverged"`), converged, metrics (dict, or None if it diverged), and for a diverged run
-    /// `diverged_t` [s] and `diverged_quantity`.
+    /// Every run: index, seed, mass_scale, inertia_scale, wind_mean, outcome (`"finished"`,
+    /// `"lost_control"` or `"diverged"`), final_window_error [m] (None if it diverged),
+    /// converged, metrics (dict, or None if it diverged); for a run that lost control
+    /// `lost_control_t` [s] (the first sample past the bound) and `lost_control_cause`
+    /// (`"position_error"` or `"tilt"`); for a diverged run `diverged_t` [s] and
+    /// `diverged_quantity`.
     #[getter]
     fn runs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         let out = PyList::empty(py);
@@ -1345,14 +1397,19 @@ impl MonteCarloResult {
             d.set_item("inertia_scale", list3(py, &r.inertia_scale)?)?;
             d.set_item("wind_mean", list3(py, &r.wind_mean)?)?;
             d.set_item("converged", r.converged)?;
+            d.set_item("outcome", r.outcome.name())?;
+            d.set_item("final_window_error", r.final_window_error)?;
+            match r.outcome.metrics() {
+                Some(m) => d.set_item("metrics", metrics_dict(py, m)?)?,
+                None => d.set_item("metrics", py.None())?,
+            }
             match &r.outcome {
-                McOutcome::Finished(m) => {
-                    d.set_item("outcome", "finished")?;
-                    d.set_item("metrics", metrics_dict(py, m)?)?;
+                McOutcome::Finished(_) => {}
+                McOutcome::LostControl { t, cause, .. } => {
+                    d.set_item("lost_control_t", *t)?;
+                    d.set_item("lost_control_cause", cause.name())?;
                 }
                 McOutcome::Diverged { t, quantity } => {
-                    d.set_item("outcome", "diverged")?;
-                    d.set_item("metrics", py.None())?;
                     d.set_item("diverged_t", *t)?;
                     d.set_item("diverged_quantity", quantity.name())?;
                 }
@@ -1364,7 +1421,8 @@ impl MonteCarloResult {
     /// Per-run scalar metrics as (runs,) arrays keyed by the Rust names (`rmse_3d`,
     /// `max_error`, `final_error`, `settling_time`, `max_tilt`, `time_saturated`,
     /// `thrust_effort`, `torque_effort`, `cost_z`, `cost_p`, `final_thrust`), plus `mass_scale`,
-    /// `converged` (bool) and `rmse` (runs, 3).
+    /// `final_window_error` (NaN if diverged), `converged` and `lost_control` (bool) and `rmse`
+    /// (runs, 3).
     #[getter]
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let rs = &self.summary.results;
@@ -1416,6 +1474,24 @@ impl MonteCarloResult {
             "converged",
             PyArray1::from_vec(py, rs.iter().map(|r| r.converged).collect()),
         )?;
+        d.set_item(
+            "final_window_error",
+            PyArray1::from_vec(
+                py,
+                rs.iter()
+                    .map(|r| r.final_window_error.unwrap_or(f64::NAN))
+                    .collect(),
+            ),
+        )?;
+        d.set_item(
+            "lost_control",
+            PyArray1::from_vec(
+                py,
+                rs.iter()
+                    .map(|r| matches!(r.outcome, McOutcome::LostControl { .. }))
+                    .collect(),
+            ),
+        )?;
         Ok(d)
     }
     fn __len__(&self) -> usize {
@@ -1424,8 +1500,8 @@ impl MonteCarloResult {
     fn __repr__(&self) -> String {
         let s = &self.summary;
         format!(
-            "MonteCarloResult(runs={}, converged={}, diverged={})",
-            s.runs, s.converged, s.diverged
+            "MonteCarloResult(runs={}, converged={}, lost_control={}, diverged={})",
+            s.runs, s.converged, s.lost_control, s.diverged
         )
     }
 }
@@ -1436,11 +1512,13 @@ impl MonteCarloResult {
 /// horizontal mean wind up to `wind_speed_max` [m/s] (needs drag in the base; default 2 if the
 /// base has drag, else 0), and draws fresh gust/noise seeds; bit-identical whatever the number of
 /// threads. A run converged if its 3-D error stayed <= `converged_tolerance` [m] over the last
-/// `converged_window` [s].
+/// `converged_window` [s]; it lost control if at some sample its 3-D error exceeded
+/// `lost_control_distance` [m] (> 0, default 5) or its tilt 90 deg. The base's events act in
+/// every run.
 #[pyfunction]
 #[pyo3(signature = (base=None, controller=None, runs=None, seed=None, mass_spread=None, inertia_spread=None,
-    wind_speed_max=None, converged_tolerance=None, converged_window=None),
-    text_signature = "(base='step', controller='ioc', runs=100, seed=0, mass_spread=0.1, inertia_spread=0.2, wind_speed_max=None, converged_tolerance=0.1, converged_window=1.0)")]
+    wind_speed_max=None, converged_tolerance=None, converged_window=None, lost_control_distance=None),
+    text_signature = "(base='step', controller='ioc', runs=100, seed=0, mass_spread=0.1, inertia_spread=0.2, wind_speed_max=None, converged_tolerance=0.1, converged_window=1.0, lost_control_distance=5.0)")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn monte_carlo<'py>(
     py: Python<'py>,
@@ -1453,6 +1531,7 @@ pub(crate) fn monte_carlo<'py>(
     wind_speed_max: Option<&Bound<'py, PyAny>>,
     converged_tolerance: Option<&Bound<'py, PyAny>>,
     converged_window: Option<&Bound<'py, PyAny>>,
+    lost_control_distance: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<MonteCarloResult> {
     if let Some(c) = opt(controller) {
         if !c.is_instance_of::<PyString>() {
@@ -1479,6 +1558,9 @@ pub(crate) fn monte_carlo<'py>(
     })?;
     mc.converged_window = or(converged_window, mc.converged_window, |o| {
         real(o, "converged_window")
+    })?;
+    mc.lost_control_distance = or(lost_control_distance, mc.lost_control_distance, |o| {
+        real(o, "lost_control_distance")
     })?;
     mc.validate().map_err(sim)?;
     let summary = py
