@@ -193,3 +193,37 @@ fn the_papers_circle_keeps_control_on_a_heavier_or_lighter_rigid_body() {
         assert!(m.max_error <= 1.0, "mass x{scale}: {:?}", m);
     }
 }
+
+/// Issue acceptance: at hover (the step, settled by 10 s), a 20 % mass step and a 15 % drop of
+/// the thrust coefficient are rejected to < 1 cm within 5 s by the vehicle-derived design
+/// (integral action on), on the rigid body. Negative control: without integral action both
+/// leave a steady error of centimetres to decimetres.
+#[test]
+fn payload_and_battery_sag_are_rejected_within_5_s() {
+    use quadctl_sim::{Event, Events};
+    const REJECTED: f64 = 0.01;
+    for (what, event) in [
+        ("mass x1.2", Event::mass_step(10.0, 1.2)),
+        ("thrust factor x0.85", Event::thrust_factor_step(10.0, 0.85)),
+    ] {
+        let mut c = SimConfig {
+            duration: 16.0,
+            ..SimConfig::for_vehicle(Scenario::Step, LawKind::InverseOptimal, &Vehicle::paper())
+                .unwrap()
+        };
+        c.events = Events::new(&[event]).unwrap();
+        let on = run(&c);
+        let (peak, after) = (max_error_after(&on, 10.0), max_error_after(&on, 15.0));
+        c.design.integral.enabled = false;
+        let off = max_error_after(&run(&c), 15.0);
+        eprintln!(
+            "| {what} | peak {peak:.3} m | after 5 s {after:.2e} m | without integral {off:.3} m |"
+        );
+        assert!(peak > 0.05, "{what}: the event should disturb ({peak} m)");
+        assert!(after < REJECTED, "{what}: {after} m 5 s after the event");
+        assert!(
+            off > 5.0 * REJECTED,
+            "{what}: without integral action {off} m"
+        );
+    }
+}

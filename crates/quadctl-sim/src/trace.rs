@@ -39,7 +39,9 @@ pub struct Trace {
     pub chi_z: Vec<[f64; 2]>,
     /// `chi_p = [x - x_d, y - y_d, xdot - xdot_d, ydot - ydot_d]` (36), from the measured state.
     pub chi_p: Vec<[f64; 4]>,
-    /// `V_z = chi_z^T P_z chi_z` (Theorem 1).
+    /// `(int e_x, int e_y, int e_z)` [m s] the law used (integral action; zero without).
+    pub integral: Vec<[f64; 3]>,
+    /// `V_z = chi_z^T P_z chi_z` (Theorem 1), over the augmented `chi_z` with integral action.
     pub lyapunov_z: Vec<f64>,
     /// `V_p = chi_p^T P_p chi_p` (Theorem 2).
     pub lyapunov_p: Vec<f64>,
@@ -72,6 +74,7 @@ impl Trace {
             rotor_speed: Vec::with_capacity(samples),
             chi_z: Vec::with_capacity(samples),
             chi_p: Vec::with_capacity(samples),
+            integral: Vec::with_capacity(samples),
             lyapunov_z: Vec::with_capacity(samples),
             lyapunov_p: Vec::with_capacity(samples),
             v1: Vec::with_capacity(samples),
@@ -117,6 +120,7 @@ impl Trace {
         self.rotor_speed.push((*rotor_speed).into());
         self.chi_z.push(p.chi_z.into());
         self.chi_p.push(p.chi_p.into());
+        self.integral.push(p.integral.into());
         self.lyapunov_z.push(p.lyapunov_z);
         self.lyapunov_p.push(p.lyapunov_p);
         self.v1.push(p.v1);
