@@ -227,3 +227,45 @@ fn payload_and_battery_sag_are_rejected_within_5_s() {
         );
     }
 }
+
+/// Issue acceptance, the Monte Carlo of the robustness issue: 500 runs on the rigid body, 5 ms
+/// rotor lag, drag 0.25 N s/m, mean wind U[0, 4) m/s with gusts of std 1 m/s, sensor noise
+/// (position 5 mm, velocity 5 cm/s, attitude 5 mrad, rates 50 mrad/s), mass and inertia
+/// U[0.7, 1.3], the vehicle-derived design of the paper's vehicle. Step: >= 99 % within 0.1 m
+/// over the last second; circle: no loss of control and >= 95 % within 0.3 m.
+#[test]
+fn monte_carlo_of_the_vehicle_derived_design() {
+    use quadctl_sim::{McConfig, monte_carlo};
+    for scenario in [Scenario::Step, Scenario::Circle] {
+        let mut base =
+            SimConfig::for_vehicle(scenario, LawKind::InverseOptimal, &Vehicle::paper()).unwrap();
+        base.options.drag = [0.25; 3];
+        base.options.wind.gust_std = 1.0;
+        base.options.noise.position_std = 0.005;
+        base.options.noise.velocity_std = 0.05;
+        base.options.noise.attitude_std = 0.005;
+        base.options.noise.rate_std = 0.05;
+        let mut mc = McConfig::new(base);
+        mc.runs = 500;
+        mc.seed = 1;
+        mc.mass_spread = 0.3;
+        mc.inertia_spread = 0.3;
+        mc.wind_speed_max = 4.0;
+        let s = monte_carlo(&mc).unwrap();
+        let (w01, w03) = (s.within[0].share, s.within[1].share);
+        eprintln!(
+            "| {} | {} runs | lost control {} | NaN {} | within 0.1 m {:.1} % | within 0.3 m {:.1} % |",
+            scenario.name(),
+            s.runs,
+            s.lost_control,
+            s.diverged,
+            100.0 * w01,
+            100.0 * w03
+        );
+        assert_eq!((s.lost_control, s.diverged), (0, 0), "{}", scenario.name());
+        match scenario {
+            Scenario::Step => assert!(w01 >= 0.99, "step within 0.1 m: {w01}"),
+            Scenario::Circle => assert!(w03 >= 0.95, "circle within 0.3 m: {w03}"),
+        }
+    }
+}
