@@ -1,10 +1,12 @@
 //! Properties of the tick over arbitrary inputs, NaN, Inf and huge values included: no panic,
 //! finite outputs, limits held. 10,000 cases per property (run the suite in release).
 
+use nalgebra::Quaternion;
 use nalgebra::Vector3;
 use proptest::prelude::*;
 use quadctl_core::{
-    Command, Controller, Design, Flags, LawKind, Real, Reference, State, pid::AttitudePidConfig,
+    Command, Controller, Design, Flags, LawKind, PositionLaw, Real, Reference, State, Vehicle,
+    pid::AttitudePidConfig,
 };
 
 /// Any f64 at all, weighted towards the troublesome ones.
@@ -139,8 +141,72 @@ fn run<T: Real>(
     Ok(())
 }
 
+/// A vehicle-derived cascade fed an estimator-style state: an arbitrary quaternion (zero, NaN,
+/// Inf and huge components included) and body rates.
+fn run_vehicle<T: Real>(
+    preset: usize,
+    q: [f64; 4],
+    s: &State<f64>,
+    r: &Reference<f64>,
+    dt: f64,
+) -> Result<(), TestCaseError> {
+    let name = Vehicle::<f64>::PRESETS[preset % Vehicle::<f64>::PRESETS.len()];
+    let design = Design::for_vehicle(&Vehicle::<f64>::preset(name).unwrap()).unwrap();
+    let mut ctl = Controller::<T>::for_vehicle(&Vehicle::<T>::preset(name).unwrap()).unwrap();
+    let q = Quaternion::new(T::c(q[0]), T::c(q[1]), T::c(q[2]), T::c(q[3]));
+    let state = State::from_quaternion(
+        cast(&s.position),
+        cast(&s.velocity),
+        &q,
+        cast(&s.attitude_rate),
+    );
+    let reference = Reference {
+        position: cast(&r.position),
+        velocity: cast(&r.velocity),
+        acceleration: cast(&r.acceleration),
+        yaw: T::c(r.yaw),
+    };
+    for _ in 0..3 {
+        let cmd = ctl.step(&state, &reference, T::c(dt));
+        check(&cmd, &design)?;
+        let screened =
+            quadctl_core::guard::screen(&state, &reference, T::c(dt), ctl.law().limits());
+        prop_assert_eq!(
+            !screened.is_empty(),
+            cmd.diagnostics.flags.contains(Flags::SAFE_COMMAND)
+        );
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 10_000, ..ProptestConfig::default() })]
+
+    #[test]
+    fn vehicle_designs_with_quaternion_states_are_total(
+        preset in 0usize..4,
+        q in (any_value(), any_value(), any_value(), any_value()),
+        s in state(),
+        r in reference(),
+        dt in dt(),
+    ) {
+        let q = [q.0, q.1, q.2, q.3];
+        run_vehicle::<f32>(preset, q, &s, &r, dt)?;
+        run_vehicle::<f64>(preset, q, &s, &r, dt)?;
+    }
+
+    #[test]
+    fn the_allocator_is_total_for_every_preset(preset in 0usize..4, w in (any_value(), vec3())) {
+        let name = Vehicle::<f64>::PRESETS[preset];
+        let v = Vehicle::<f64>::preset(name).unwrap();
+        let mixer = quadctl_core::mixer::Mixer::new(&v);
+        let out = mixer.mix(&quadctl_core::Wrench { thrust: w.0, torque: w.1 });
+        let f = &v.airframe;
+        let (lo, hi) = (f.min_rotor_speed * f.min_rotor_speed, f.max_rotor_speed * f.max_rotor_speed);
+        prop_assert!(out.rotor_speed_sq.iter().all(|x| x.is_finite() && *x >= lo && *x <= hi), "{:?}", out);
+        prop_assert_eq!(out.achieved, mixer.wrench(&out.rotor_speed_sq));
+        prop_assert!(out.residual.thrust.is_finite() && out.residual.torque.iter().all(|x| x.is_finite()));
+    }
 
     #[test]
     fn ioc_tick_is_total_f64(s in state(), r in reference(), dt in dt()) {
