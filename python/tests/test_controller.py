@@ -19,9 +19,12 @@ def test_paper_controller_first_tick() -> None:
     np.testing.assert_array_equal(cmd.torque, [cmd.u2, cmd.u3, cmd.u4])
     np.testing.assert_array_equal(cmd.chi_z, [-1.0, 0.0])
     np.testing.assert_array_equal(cmd.chi_p, [-1.0, -1.0, 0.0, 0.0])
+    # The paper's law has no integral action: the integrals are zero and V is over the paper's
+    # states, the lower-right blocks of the augmented P_z (3x3) and P_p (6x6).
     g = quadctl.Design.paper().build()
-    assert cmd.lyapunov_z == pytest.approx(cmd.chi_z @ g.p_z @ cmd.chi_z, rel=1e-12)
-    assert cmd.lyapunov_p == pytest.approx(cmd.chi_p @ g.p_p @ cmd.chi_p, rel=1e-12)
+    np.testing.assert_array_equal(cmd.integral, [0.0, 0.0, 0.0])
+    assert cmd.lyapunov_z == pytest.approx(cmd.chi_z @ g.p_z[1:, 1:] @ cmd.chi_z, rel=1e-12)
+    assert cmd.lyapunov_p == pytest.approx(cmd.chi_p @ g.p_p[2:, 2:] @ cmd.chi_p, rel=1e-12)
     # u1 = v1 + m g / (cos phi cos theta) at level attitude (21).
     assert cmd.thrust == pytest.approx(cmd.v1 + 9.806, rel=1e-12)
     assert cmd.rotor_speed_sq.shape == (4,) and (cmd.rotor_speed_sq >= 0).all()
@@ -30,6 +33,7 @@ def test_paper_controller_first_tick() -> None:
     assert cmd.flag_names == quadctl.flag_names(cmd.flags)
     d = cmd.to_dict()
     assert d["thrust"] == cmd.thrust and d["flag_names"] == cmd.flag_names
+    np.testing.assert_array_equal(d["integral"], cmd.integral)
 
 
 def test_arrays_and_objects_are_the_same_inputs() -> None:
@@ -56,6 +60,7 @@ def test_step_batch_equals_repeated_step(law: str) -> None:
     np.testing.assert_array_equal(batch["rotor_speed_sq"], [c.rotor_speed_sq for c in singles])
     np.testing.assert_array_equal(batch["chi_p"], [c.chi_p for c in singles])
     np.testing.assert_array_equal(batch["attitude_ref"], [c.attitude_ref for c in singles])
+    np.testing.assert_array_equal(batch["integral"], [c.integral for c in singles])
     np.testing.assert_array_equal(batch["flags"], [c.flags for c in singles])
     assert batch["flags"].dtype == np.uint32
     # One (10,) reference is broadcast to every row.
@@ -116,3 +121,95 @@ def test_controller_argument_errors() -> None:
         c.step(np.zeros(12), np.zeros(10), "1e-3")  # type: ignore[arg-type]
     with pytest.raises(quadctl.InvalidArgumentError, match="references: expected 5 rows"):
         c.step_batch(np.zeros((5, 12)), np.zeros((4, 10)), DT)
+
+
+# ------------------------------------------------------------------ vehicle-derived controller
+
+HOVER_TICKS = 200
+
+
+def test_for_vehicle_integrates_the_position_error_and_reset_clears_it() -> None:
+    c = quadctl.Controller.for_vehicle(quadctl.Vehicle.paper())
+    assert c.law == "ioc" and c.design.integral.enabled and c.attitude.derivative == "on_measurement"
+    np.testing.assert_array_equal(c.position_integral, [0.0, 0.0, 0.0])
+    # Level hover 5 cm off the setpoint on each axis: no limit binds, so the trapezoid integrates
+    # the constant error e = P - P_d, (n - 1) dt e after n ticks (the first tick has no
+    # previous sample).
+    e = np.array([0.05, -0.05, 0.05])
+    s, r = quadctl.State(position=e), quadctl.Reference.setpoint([0.0, 0.0, 0.0])
+    for _ in range(HOVER_TICKS):
+        cmd = c.step(s, r, DT)
+        assert "POSITION_INTEGRAL_HELD" not in cmd.flag_names
+    np.testing.assert_allclose(c.position_integral, (HOVER_TICKS - 1) * DT * e, rtol=1e-12, atol=0)
+    np.testing.assert_array_equal(cmd.integral, c.position_integral)
+    # V over the augmented states [int e_z, e_z, de_z] and [int e_x, int e_y, e_x, e_y, de_x, de_y].
+    g = c.design.build()
+    chi_z = np.r_[cmd.integral[2], cmd.chi_z]
+    chi_p = np.r_[cmd.integral[:2], cmd.chi_p]
+    assert cmd.lyapunov_z == pytest.approx(chi_z @ g.p_z @ chi_z, rel=1e-12)
+    assert cmd.lyapunov_p == pytest.approx(chi_p @ g.p_p @ chi_p, rel=1e-12)
+    c.reset()
+    np.testing.assert_array_equal(c.position_integral, [0.0, 0.0, 0.0])
+    # The paper's controller never integrates.
+    paper = quadctl.Controller.paper()
+    paper.step(s, r, DT)
+    paper.step(s, r, DT)
+    np.testing.assert_array_equal(paper.position_integral, [0.0, 0.0, 0.0])
+
+
+def test_the_integral_holds_while_a_limit_binds() -> None:
+    c = quadctl.Controller.for_vehicle(quadctl.Vehicle.paper())
+    r = quadctl.Reference.setpoint([0.0, 0.0, 0.0])
+    far = quadctl.State(position=[-20.0, 0.0, -20.0])  # the law asks for more than the limits
+    first = c.step(far, r, DT)
+    assert {"THRUST_LIMIT", "TILT_LIMIT"} & set(first.flag_names)
+    held = c.step(far, r, DT)
+    assert "POSITION_INTEGRAL_HELD" in held.flag_names
+    np.testing.assert_array_equal(c.position_integral, [0.0, 0.0, 0.0])
+    assert quadctl.FLAGS["POSITION_INTEGRAL_HELD"] == 1 << 10
+    assert quadctl.flag_names(1 << 10) == ["POSITION_INTEGRAL_HELD"]
+
+
+# The x500's rotors give yaw only 7.6 rad/s at hover (below), so the core refuses its attitude
+# loop; the other presets fly.
+FLYING_PRESETS = [n for n in quadctl.Vehicle.PRESETS if n != "x500"]
+
+
+@pytest.mark.parametrize("name", FLYING_PRESETS)
+def test_for_vehicle_is_the_vehicle_design_and_pid(name: str) -> None:
+    v = quadctl.Vehicle.preset(name)
+    c = quadctl.Controller.for_vehicle(v)
+    assert c.design == quadctl.Design.for_vehicle(v)
+    assert c.attitude == quadctl.AttitudePidConfig.for_vehicle(v)
+    # A controller built from those parts steps bit for bit like the Rust for_vehicle.
+    parts = quadctl.Controller(design=c.design, attitude=c.attitude)
+    rng = np.random.default_rng(7)
+    states = rng.normal(scale=0.02, size=(100, 12))  # near hover: the limits rarely bind
+    ref = quadctl.Reference.setpoint([0.05, -0.05, 0.05])
+    a, b = c.step_batch(states, ref, DT), parts.step_batch(states, ref, DT)
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+    assert np.isfinite(a["thrust"]).all() and np.abs(a["integral"]).max() > 0
+
+
+def test_x500_yaw_authority_is_below_the_attitude_bandwidth_floor() -> None:
+    """AttitudePidConfig.for_vehicle asks every axis for 10 rad/s within 0.1 rad of linear range:
+    yaw authority at hover 4 d min(W_h, W_max - W_h) = 0.233 N m against Izz = 0.04 kg m^2 gives
+    sqrt(0.233 / (0.04 * 0.1)) = 7.6 rad/s. Its Design.for_vehicle is feasible."""
+    v = quadctl.Vehicle.x500()
+    quadctl.Design.for_vehicle(v)
+    w_h = v.hover_thrust() / (4 * v.thrust_factor)
+    yaw = 4 * v.drag_factor * min(w_h, v.max_rotor_speed**2 - w_h)
+    for make in (quadctl.Controller.for_vehicle, quadctl.AttitudePidConfig.for_vehicle):
+        with pytest.raises(quadctl.InfeasibleError) as info:
+            make(v)
+        assert "attitude bandwidth (yaw)" in info.value.quantity
+        assert info.value.value == pytest.approx(np.sqrt(yaw / (v.inertia[2] * 0.1)), rel=1e-12)
+        assert (info.value.bound, info.value.relation) == (10.0, ">=")
+
+
+def test_for_vehicle_errors() -> None:
+    with pytest.raises(quadctl.InvalidArgumentTypeError, match="vehicle: expected a quadctl.Vehicle"):
+        quadctl.Controller.for_vehicle("paper")  # type: ignore[arg-type]
+    with pytest.raises(quadctl.InfeasibleError, match="hover thrust"):
+        quadctl.Controller.for_vehicle(quadctl.Vehicle.paper().replace(mass=5.0))

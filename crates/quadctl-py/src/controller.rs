@@ -1,23 +1,23 @@
 //! `State`, `Reference`, `Command` and the cascade `Controller` (position law -> reference
 //! attitude -> attitude PID -> mixer), one tick per `step`, or many per `step_batch`.
 
-use crate::convert::{arr1, arr2, float_array, real, string};
-use crate::design::{AttitudePidConfig, Design, PdGains};
+use crate::convert::{arr1, arr2, float_array, matrix, real, string, vector};
+use crate::design::{AttitudePidConfig, Design, PdGains, Vehicle};
 use crate::errors::{design, invalid, invalid_type};
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Quaternion, Vector3};
 use numpy::PyArray1;
 use numpy::prelude::*;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use quadctl_core::baseline_pd::PdPosition;
-use quadctl_core::pid::AttitudePidConfig as CoreAttitude;
+use quadctl_core::pid::{AttitudePidConfig as CoreAttitude, AttitudeSpec};
 use quadctl_core::{
     Command as CoreCommand, Controller as CoreController, Design as CoreDesign, Flags, LawKind,
     PositionController, Reference as CoreReference, State as CoreState,
 };
 
 /// Every flag bit by name, in bit order.
-pub(crate) const FLAG_NAMES: [(&str, Flags); 10] = [
+pub(crate) const FLAG_NAMES: [(&str, Flags); 11] = [
     ("NON_FINITE_INPUT", Flags::NON_FINITE_INPUT),
     ("INPUT_OUT_OF_BOUNDS", Flags::INPUT_OUT_OF_BOUNDS),
     ("BAD_DT", Flags::BAD_DT),
@@ -28,6 +28,7 @@ pub(crate) const FLAG_NAMES: [(&str, Flags); 10] = [
     ("ROTOR_SATURATED", Flags::ROTOR_SATURATED),
     ("INTEGRATOR_CLAMPED", Flags::INTEGRATOR_CLAMPED),
     ("SAFE_COMMAND", Flags::SAFE_COMMAND),
+    ("POSITION_INTEGRAL_HELD", Flags::POSITION_INTEGRAL_HELD),
 ];
 
 /// The names of the bits set in `flags`, in bit order.
@@ -75,6 +76,41 @@ fn opt_vec3(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Vector3<f64>
         Some(o) if !o.is_none() => Ok(Vector3::from(raw_vector::<3>(o, name)?)),
         _ => Ok(Vector3::zeros()),
     }
+}
+
+fn vec3_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
+    Ok(Vector3::from(raw_vector::<3>(obj, name)?))
+}
+
+/// How far from orthonormal (`|R^T R - I|`, entry-wise) and from `det R = 1` a rotation matrix
+/// argument may be: rounding of an estimator's float64 output is far inside; a scaled matrix or a
+/// reflection is far outside.
+const ROTATION_TOL: f64 = 1e-6;
+
+/// `obj` as a finite 3x3 rotation matrix (within [`ROTATION_TOL`]).
+fn rotation_arg(obj: &Bound<'_, PyAny>) -> PyResult<Matrix3<f64>> {
+    let m = matrix(obj, "rotation")?;
+    if m.rows != 3 || m.cols != 3 {
+        return Err(invalid(format!(
+            "rotation: expected shape (3, 3), got shape ({}, {})",
+            m.rows, m.cols
+        )));
+    }
+    if !m.is_finite() {
+        return Err(invalid(
+            "rotation: every entry must be finite (no NaN or Inf)".to_owned(),
+        ));
+    }
+    let r = Matrix3::from_row_slice(&m.data);
+    let off = (r.transpose() * r - Matrix3::identity()).amax();
+    let det = r.determinant();
+    if !(off <= ROTATION_TOL && (det - 1.0).abs() <= ROTATION_TOL) {
+        return Err(invalid(format!(
+            "rotation: expected a rotation matrix (R^T R = I and det R = +1 within {ROTATION_TOL}), \
+             got max |R^T R - I| = {off:e}, det R = {det}"
+        )));
+    }
+    Ok(r)
 }
 
 fn state_from_row(r: &[f64; 12]) -> CoreState<f64> {
@@ -148,6 +184,73 @@ impl State {
     fn from_array(a: &Bound<'_, PyAny>) -> PyResult<Self> {
         Ok(Self {
             inner: state_from_row(&raw_vector::<12>(a, "state")?),
+        })
+    }
+
+    /// From an estimator's attitude quaternion `q` (body to earth, any non-zero norm: it is
+    /// normalised) and body rates `(p, q, r)` [rad/s]: ZYX Euler angles from (2), Euler-angle
+    /// rates by (3). `order`: `"wxyz"` (scalar first, the default) or `"xyzw"` (scalar last, as
+    /// scipy's `Rotation.as_quat`). At pitch +-pi/2 the rates are not finite and the controller
+    /// answers with its flagged safe command.
+    #[staticmethod]
+    #[pyo3(signature = (position, velocity, q, body_rate, order=None),
+        text_signature = "(position, velocity, q, body_rate, order='wxyz')")]
+    fn from_quaternion(
+        position: &Bound<'_, PyAny>,
+        velocity: &Bound<'_, PyAny>,
+        q: &Bound<'_, PyAny>,
+        body_rate: &Bound<'_, PyAny>,
+        order: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let order = match order {
+            Some(o) if !o.is_none() => string(o, "order")?,
+            _ => "wxyz".to_owned(),
+        };
+        let v = vector::<4>(q, "q")?;
+        let quaternion = match order.as_str() {
+            "wxyz" => Quaternion::new(v[0], v[1], v[2], v[3]),
+            "xyzw" => Quaternion::new(v[3], v[0], v[1], v[2]),
+            _ => {
+                return Err(invalid(format!(
+                    "order: unknown quaternion order {order:?}; valid: \"wxyz\", \"xyzw\""
+                )));
+            }
+        };
+        let norm = quaternion.norm();
+        if !(norm.is_finite() && norm > f64::MIN_POSITIVE) {
+            return Err(invalid(format!(
+                "q: must have a finite, non-zero norm (it is normalised), got norm {norm}"
+            )));
+        }
+        Ok(Self {
+            inner: CoreState::from_quaternion(
+                vec3_arg(position, "position")?,
+                vec3_arg(velocity, "velocity")?,
+                &quaternion,
+                vec3_arg(body_rate, "body_rate")?,
+            ),
+        })
+    }
+
+    /// From an estimator's rotation matrix `R` (body to earth, (2); orthonormal with det +1
+    /// within 1e-6) and body rates `(p, q, r)` [rad/s]: ZYX Euler angles from (2), Euler-angle
+    /// rates by (3).
+    #[staticmethod]
+    #[pyo3(signature = (position, velocity, rotation, body_rate))]
+    fn from_rotation(
+        position: &Bound<'_, PyAny>,
+        velocity: &Bound<'_, PyAny>,
+        rotation: &Bound<'_, PyAny>,
+        body_rate: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
+        let r = rotation_arg(rotation)?;
+        Ok(Self {
+            inner: CoreState::from_rotation(
+                vec3_arg(position, "position")?,
+                vec3_arg(velocity, "velocity")?,
+                &r,
+                vec3_arg(body_rate, "body_rate")?,
+            ),
         })
     }
     /// Position [m].
@@ -370,6 +473,12 @@ impl Command {
     fn u_p<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         arr1(py, self.inner.diagnostics.position.u_p.as_slice())
     }
+    /// Position-error integrals `(int e_x, int e_y, int e_z)` [m s] the law used (zero without
+    /// integral action).
+    #[getter]
+    fn integral<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arr1(py, self.inner.diagnostics.position.integral.as_slice())
+    }
     /// `gamma_alt = T1^2 gamma_z` (19).
     #[getter]
     fn gamma_alt(&self) -> f64 {
@@ -422,6 +531,7 @@ impl Command {
         d.set_item("lyapunov_p", self.lyapunov_p())?;
         d.set_item("v1", self.v1())?;
         d.set_item("u_p", self.u_p(py))?;
+        d.set_item("integral", self.integral(py))?;
         d.set_item("gamma_alt", self.gamma_alt())?;
         d.set_item("gamma_pos", self.gamma_pos())?;
         d.set_item("attitude_ref", self.attitude_ref(py))?;
@@ -537,6 +647,7 @@ struct Batch {
     lyapunov_p: Vec<f64>,
     v1: Vec<f64>,
     u_p: Vec<f64>,
+    integral: Vec<f64>,
     attitude_ref: Vec<f64>,
     attitude_error: Vec<f64>,
     flags: Vec<u32>,
@@ -555,6 +666,8 @@ impl Batch {
         self.lyapunov_p.push(d.position.lyapunov_p);
         self.v1.push(d.position.v1);
         self.u_p.extend_from_slice(d.position.u_p.as_slice());
+        self.integral
+            .extend_from_slice(d.position.integral.as_slice());
         self.attitude_ref
             .extend_from_slice(d.attitude_ref.as_slice());
         self.attitude_error
@@ -652,6 +765,31 @@ impl Controller {
         })
     }
 
+    /// The cascade for flying `vehicle`: `Design.for_vehicle(vehicle)` (integral action and
+    /// feed-forward on, limits from the vehicle) and `AttitudePidConfig.for_vehicle(vehicle)`.
+    #[staticmethod]
+    fn for_vehicle(vehicle: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let v = vehicle
+            .cast::<Vehicle>()
+            .map_err(|_| invalid_type("vehicle: expected a quadctl.Vehicle".to_owned()))?
+            .get()
+            .inner;
+        let ctl = CoreController::for_vehicle(&v).map_err(design)?;
+        // The parts, for the getters: what `Controller::for_vehicle` is made of (a test checks
+        // that a controller built from them steps identically).
+        let design_ = CoreDesign::for_vehicle(&v).map_err(design)?;
+        let attitude =
+            CoreAttitude::for_vehicle(&v, design_.limits.max_thrust, &AttitudeSpec::default())
+                .map_err(design)?;
+        Ok(Self {
+            ctl,
+            kind: LawKind::InverseOptimal,
+            design: design_,
+            attitude,
+            pd: None,
+        })
+    }
+
     /// The position law's name: `"ioc"`, `"lqr"` or `"pd"`.
     #[getter]
     fn law(&self) -> &'static str {
@@ -680,7 +818,14 @@ impl Controller {
         }
     }
 
-    /// Clears the PID integrators and memory.
+    /// The position-error integrals `(int e_x, int e_y, int e_z)` [m s] (zero without integral
+    /// action).
+    #[getter]
+    fn position_integral<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arr1(py, self.ctl.position_integral().as_slice())
+    }
+
+    /// Clears the PID integrators, the position integrals and their memory.
     fn reset(&mut self) {
         self.ctl.reset();
     }
@@ -707,8 +852,8 @@ impl Controller {
     /// with repeated `step`), with the GIL released. `states`: (N, 12); `references`: (N, 10),
     /// or one (10,) / `Reference` for every tick; `dt` [s]. Returns a dict of arrays: thrust (N,),
     /// torque (N, 3), rotor_speed_sq (N, 4), chi_z (N, 2), chi_p (N, 4), lyapunov_z (N,),
-    /// lyapunov_p (N,), v1 (N,), u_p (N, 2), attitude_ref (N, 3), attitude_error (N, 3),
-    /// flags (N,) uint32.
+    /// lyapunov_p (N,), v1 (N,), u_p (N, 2), integral (N, 3), attitude_ref (N, 3),
+    /// attitude_error (N, 3), flags (N,) uint32.
     #[pyo3(signature = (states, references, dt))]
     fn step_batch<'py>(
         &mut self,
@@ -757,6 +902,7 @@ impl Controller {
         d.set_item("lyapunov_p", PyArray1::from_vec(py, b.lyapunov_p))?;
         d.set_item("v1", PyArray1::from_vec(py, b.v1))?;
         d.set_item("u_p", arr2(py, n, 2, b.u_p)?)?;
+        d.set_item("integral", arr2(py, n, 3, b.integral)?)?;
         d.set_item("attitude_ref", arr2(py, n, 3, b.attitude_ref)?)?;
         d.set_item("attitude_error", arr2(py, n, 3, b.attitude_error)?)?;
         d.set_item("flags", PyArray1::from_vec(py, b.flags))?;

@@ -1,24 +1,25 @@
-//! The design objects: `Vehicle`, `Limits`, `Design` (-> `Gains`), `PidGains`,
-//! `AttitudePidConfig` and `PdGains`. Each is frozen (immutable, like the `Copy` Rust structs),
+//! The design objects: `Limits`, `IntegralAction`, `Design` (-> `Gains`) and `PdGains`, and the
+//! helpers every design object shares (`Vehicle` is in [`crate::vehicle`], the attitude PID
+//! objects in [`crate::attitude`]). Each is frozen (immutable, like the `Copy` Rust structs),
 //! validated when it is made (the error names the field and its range), has `paper()`,
 //! `replace(**changes)`, `to_dict()`, `==` and pickles through `__reduce__`.
 
-use crate::convert::{arr1, arr2, boolean, is_number, matrix, real, string, vector};
+pub(crate) use crate::attitude::AttitudePidConfig;
+use crate::convert::{arr1, arr2, boolean, is_number, matrix, real, vector};
 use crate::errors::{design, invalid, invalid_type};
+pub(crate) use crate::vehicle::Vehicle;
 use nalgebra::{SMatrix, Vector3};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use quadctl_core::baseline_pd::PdGains as CorePdGains;
-use quadctl_core::pid::{
-    AttitudePidConfig as CoreAttitude, DerivativePolicy, PidGains as CorePidGains,
-};
 use quadctl_core::{
-    Design as CoreDesign, Gains as CoreGains, Limits as CoreLimits, Vehicle as CoreVehicle,
+    Design as CoreDesign, DesignError, Gains as CoreGains, IntegralAction as CoreIntegral,
+    Limits as CoreLimits,
 };
 
 /// The value of optional argument `obj`, or `default` when it is `None`/absent.
-fn or<T>(
+pub(crate) fn or<T>(
     obj: Option<&Bound<'_, PyAny>>,
     default: T,
     f: impl FnOnce(&Bound<'_, PyAny>) -> PyResult<T>,
@@ -30,7 +31,7 @@ fn or<T>(
 }
 
 /// A 3-vector, or one number for all three axes.
-fn vec3_or_scalar(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
+pub(crate) fn vec3_or_scalar(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
     if is_number(obj)? {
         return Ok(Vector3::repeat(real(obj, name)?));
     }
@@ -38,7 +39,7 @@ fn vec3_or_scalar(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> 
     Ok(Vector3::from(v))
 }
 
-fn vec3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
+pub(crate) fn vec3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
     Ok(Vector3::from(vector::<3>(obj, name)?))
 }
 
@@ -53,7 +54,7 @@ fn square<const N: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<SMatri
     Ok(SMatrix::<f64, N, N>::from_row_slice(&m.data))
 }
 
-fn mat_out<'py, const R: usize, const C: usize>(
+pub(crate) fn mat_out<'py, const R: usize, const C: usize>(
     py: Python<'py>,
     m: &SMatrix<f64, R, C>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
@@ -68,7 +69,7 @@ fn mat_out<'py, const R: usize, const C: usize>(
 
 /// `cls(**merged)` where `merged` is `current` updated with `changes`; unknown names are an
 /// `InvalidArgumentError` that lists the valid ones.
-fn replace_impl<'py>(
+pub(crate) fn replace_impl<'py>(
     cls: &Bound<'py, PyAny>,
     current: Bound<'py, PyDict>,
     changes: Option<&Bound<'py, PyDict>>,
@@ -90,12 +91,15 @@ fn replace_impl<'py>(
 }
 
 /// `(cls, tuple(to_dict().values()))`: the constructor's positional order is the dict's order.
-fn reduce<'py>(slf: &Bound<'py, PyAny>, d: Bound<'py, PyDict>) -> PyResult<Bound<'py, PyTuple>> {
+pub(crate) fn reduce<'py>(
+    slf: &Bound<'py, PyAny>,
+    d: Bound<'py, PyDict>,
+) -> PyResult<Bound<'py, PyTuple>> {
     let args = PyTuple::new(slf.py(), d.values().iter())?;
     PyTuple::new(slf.py(), [slf.get_type().into_any(), args.into_any()])
 }
 
-fn repr_of(name: &str, d: &Bound<'_, PyDict>) -> PyResult<String> {
+pub(crate) fn repr_of(name: &str, d: &Bound<'_, PyDict>) -> PyResult<String> {
     let mut parts = Vec::new();
     for (k, v) in d.iter() {
         parts.push(format!("{}={}", k, v.repr()?));
@@ -104,7 +108,10 @@ fn repr_of(name: &str, d: &Bound<'_, PyDict>) -> PyResult<String> {
 }
 
 /// Downcasts a design-object argument or raises `InvalidArgumentTypeError`.
-fn expect<'py, T: pyo3::PyClass<Frozen = pyo3::pyclass::boolean_struct::True> + Sync + Clone>(
+pub(crate) fn expect<
+    'py,
+    T: pyo3::PyClass<Frozen = pyo3::pyclass::boolean_struct::True> + Sync + Clone,
+>(
     obj: &Bound<'py, PyAny>,
     name: &str,
     class: &str,
@@ -118,145 +125,6 @@ fn expect<'py, T: pyo3::PyClass<Frozen = pyo3::pyclass::boolean_struct::True> + 
                 .map(|n| n.to_string())
                 .unwrap_or_default()
         ))),
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-
-/// Physical parameters of the quadrotor (paper Section 4.1; mixer constants from Bouabdallah &
-/// Siegwart 2007). `None` means the paper's default.
-#[pyclass(module = "quadctl._core", frozen, eq, from_py_object)]
-#[derive(Clone, PartialEq)]
-pub(crate) struct Vehicle {
-    pub(crate) inner: CoreVehicle<f64>,
-}
-
-#[pymethods]
-impl Vehicle {
-    #[new]
-    #[pyo3(signature = (mass=None, gravity=None, inertia=None, rotor_inertia=None, arm_length=None,
-        thrust_factor=None, drag_factor=None, max_rotor_speed=None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        mass: Option<&Bound<'_, PyAny>>,
-        gravity: Option<&Bound<'_, PyAny>>,
-        inertia: Option<&Bound<'_, PyAny>>,
-        rotor_inertia: Option<&Bound<'_, PyAny>>,
-        arm_length: Option<&Bound<'_, PyAny>>,
-        thrust_factor: Option<&Bound<'_, PyAny>>,
-        drag_factor: Option<&Bound<'_, PyAny>>,
-        max_rotor_speed: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
-        let p = CoreVehicle::<f64>::paper();
-        let inner = CoreVehicle {
-            mass: or(mass, p.mass, |o| real(o, "vehicle.mass"))?,
-            gravity: or(gravity, p.gravity, |o| real(o, "vehicle.gravity"))?,
-            inertia: or(inertia, p.inertia, |o| vec3(o, "vehicle.inertia"))?,
-            rotor_inertia: or(rotor_inertia, p.rotor_inertia, |o| {
-                real(o, "vehicle.rotor_inertia")
-            })?,
-            arm_length: or(arm_length, p.arm_length, |o| real(o, "vehicle.arm_length"))?,
-            thrust_factor: or(thrust_factor, p.thrust_factor, |o| {
-                real(o, "vehicle.thrust_factor")
-            })?,
-            drag_factor: or(drag_factor, p.drag_factor, |o| {
-                real(o, "vehicle.drag_factor")
-            })?,
-            max_rotor_speed: or(max_rotor_speed, p.max_rotor_speed, |o| {
-                real(o, "vehicle.max_rotor_speed")
-            })?,
-        };
-        inner.validate().map_err(design)?;
-        Ok(Self { inner })
-    }
-
-    /// The paper's vehicle.
-    #[staticmethod]
-    fn paper() -> Self {
-        Self {
-            inner: CoreVehicle::paper(),
-        }
-    }
-
-    /// Mass `m` [kg], > 0.
-    #[getter]
-    fn mass(&self) -> f64 {
-        self.inner.mass
-    }
-    /// Gravitational acceleration `g` [m/s^2], > 0.
-    #[getter]
-    fn gravity(&self) -> f64 {
-        self.inner.gravity
-    }
-    /// `(Ixx, Iyy, Izz)` [kg m^2], each > 0.
-    #[getter]
-    fn inertia<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        arr1(py, self.inner.inertia.as_slice())
-    }
-    /// Rotor inertia `J` [kg m^2], >= 0.
-    #[getter]
-    fn rotor_inertia(&self) -> f64 {
-        self.inner.rotor_inertia
-    }
-    /// Arm length `l` [m], > 0.
-    #[getter]
-    fn arm_length(&self) -> f64 {
-        self.inner.arm_length
-    }
-    /// Thrust factor `b` [N s^2], > 0.
-    #[getter]
-    fn thrust_factor(&self) -> f64 {
-        self.inner.thrust_factor
-    }
-    /// Drag factor `d` [N m s^2], > 0.
-    #[getter]
-    fn drag_factor(&self) -> f64 {
-        self.inner.drag_factor
-    }
-    /// Largest rotor speed [rad/s], > 0.
-    #[getter]
-    fn max_rotor_speed(&self) -> f64 {
-        self.inner.max_rotor_speed
-    }
-    /// Hover thrust `m g` [N].
-    fn hover_thrust(&self) -> f64 {
-        self.inner.hover_thrust()
-    }
-
-    /// The fields as a dict, in constructor order.
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        d.set_item("mass", self.inner.mass)?;
-        d.set_item("gravity", self.inner.gravity)?;
-        d.set_item("inertia", self.inertia(py))?;
-        d.set_item("rotor_inertia", self.inner.rotor_inertia)?;
-        d.set_item("arm_length", self.inner.arm_length)?;
-        d.set_item("thrust_factor", self.inner.thrust_factor)?;
-        d.set_item("drag_factor", self.inner.drag_factor)?;
-        d.set_item("max_rotor_speed", self.inner.max_rotor_speed)?;
-        Ok(d)
-    }
-
-    /// A copy with some fields changed (validated again).
-    #[pyo3(signature = (**changes))]
-    fn replace<'py>(
-        slf: &Bound<'py, Self>,
-        changes: Option<&Bound<'py, PyDict>>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        replace_impl(
-            slf.get_type().as_any(),
-            slf.get().to_dict(slf.py())?,
-            changes,
-            "Vehicle",
-        )
-    }
-
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        reduce(slf.as_any(), slf.get().to_dict(slf.py())?)
-    }
-
-    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        repr_of("Vehicle", &self.to_dict(py)?)
     }
 }
 
@@ -340,6 +208,19 @@ impl Limits {
         Self {
             inner: CoreLimits::paper(),
         }
+    }
+
+    /// Limits derived from `vehicle`: `max_thrust = 0.8 * 4 b Omega_max^2` (headroom for the
+    /// attitude loop), `min_thrust = 4 b Omega_min^2`, `max_tilt = min(acos(m g / max_thrust),
+    /// 60 deg)`, `min_vertical_accel = 0.1 g`, the rest as `Limits.paper()`. Raises
+    /// `InvalidParameterError` (`limits.max_tilt`) for a vehicle that cannot hover with that
+    /// thrust (`Design.for_vehicle` reports it as `InfeasibleError`).
+    #[staticmethod]
+    fn for_vehicle(vehicle: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let v = expect::<Vehicle>(vehicle, "vehicle", "Vehicle")?;
+        let inner = CoreLimits::for_vehicle(&v.inner);
+        inner.validate().map_err(design)?;
+        Ok(Self { inner })
     }
 
     /// Largest reference roll/pitch [rad], in (0, pi/2).
@@ -430,6 +311,135 @@ impl Limits {
 
 // ---------------------------------------------------------------------------------------------
 
+/// Integral action on the position errors (an extension of the paper; off in `Design.paper()`,
+/// on in `Design.for_vehicle`): the error states gain `int e_z` and `(int e_x, int e_y)`, and
+/// the augmented CAREs give the gains. `None` means the value of `IntegralAction.off()`.
+#[pyclass(module = "quadctl._core", frozen, eq, from_py_object)]
+#[derive(Clone, PartialEq)]
+pub(crate) struct IntegralAction {
+    pub(crate) inner: CoreIntegral<f64>,
+}
+
+impl IntegralAction {
+    /// Every field in range, whether enabled or not (the error names the field). The core checks
+    /// the same ranges, with the same names, only when a design with the integrals enabled is
+    /// built.
+    fn validate(a: &CoreIntegral<f64>) -> Result<(), DesignError> {
+        DesignError::positive("integral.q_z", a.q_z, "finite and > 0")?;
+        DesignError::positive("integral.q_p", a.q_p, "finite and > 0")?;
+        DesignError::positive(
+            "integral.max_accel_z",
+            a.max_accel_z,
+            "finite and > 0 [m/s^2]",
+        )?;
+        DesignError::positive(
+            "integral.max_accel_p",
+            a.max_accel_p,
+            "finite and > 0 [m/s^2]",
+        )
+    }
+}
+
+#[pymethods]
+impl IntegralAction {
+    #[new]
+    #[pyo3(signature = (enabled=None, q_z=None, q_p=None, max_accel_z=None, max_accel_p=None))]
+    fn new(
+        enabled: Option<&Bound<'_, PyAny>>,
+        q_z: Option<&Bound<'_, PyAny>>,
+        q_p: Option<&Bound<'_, PyAny>>,
+        max_accel_z: Option<&Bound<'_, PyAny>>,
+        max_accel_p: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let p = CoreIntegral::<f64>::off();
+        let inner = CoreIntegral {
+            enabled: or(enabled, p.enabled, |o| boolean(o, "integral.enabled"))?,
+            q_z: or(q_z, p.q_z, |o| real(o, "integral.q_z"))?,
+            q_p: or(q_p, p.q_p, |o| real(o, "integral.q_p"))?,
+            max_accel_z: or(max_accel_z, p.max_accel_z, |o| {
+                real(o, "integral.max_accel_z")
+            })?,
+            max_accel_p: or(max_accel_p, p.max_accel_p, |o| {
+                real(o, "integral.max_accel_p")
+            })?,
+        };
+        Self::validate(&inner).map_err(design)?;
+        Ok(Self { inner })
+    }
+
+    /// No integral action (the paper's law); the other fields as `on(9.806)`.
+    #[staticmethod]
+    fn off() -> Self {
+        Self {
+            inner: CoreIntegral::off(),
+        }
+    }
+    /// Integral action with weights 1 and bounds `0.5 g` (vertical), `0.3 g` (horizontal) for
+    /// gravity `g` [m/s^2], > 0.
+    #[staticmethod]
+    fn on(gravity: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let g = real(gravity, "gravity")?;
+        DesignError::positive("gravity", g, "finite and > 0 [m/s^2]").map_err(design)?;
+        Ok(Self {
+            inner: CoreIntegral::on(g),
+        })
+    }
+    /// Whether the integrals are part of the design.
+    #[getter]
+    fn enabled(&self) -> bool {
+        self.inner.enabled
+    }
+    /// Weight on `(int e_z)^2` in the augmented `Q_z`, > 0.
+    #[getter]
+    fn q_z(&self) -> f64 {
+        self.inner.q_z
+    }
+    /// Weight on `(int e_x)^2 + (int e_y)^2` in the augmented `Q_p`, > 0.
+    #[getter]
+    fn q_p(&self) -> f64 {
+        self.inner.q_p
+    }
+    /// Largest vertical acceleration the integral term may command [m/s^2], > 0 (anti-windup).
+    #[getter]
+    fn max_accel_z(&self) -> f64 {
+        self.inner.max_accel_z
+    }
+    /// Largest horizontal acceleration per axis the integral terms may command [m/s^2], > 0.
+    #[getter]
+    fn max_accel_p(&self) -> f64 {
+        self.inner.max_accel_p
+    }
+    /// The fields as a dict, in constructor order.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("enabled", self.inner.enabled)?;
+        d.set_item("q_z", self.inner.q_z)?;
+        d.set_item("q_p", self.inner.q_p)?;
+        d.set_item("max_accel_z", self.inner.max_accel_z)?;
+        d.set_item("max_accel_p", self.inner.max_accel_p)?;
+        Ok(d)
+    }
+    /// A copy with some fields changed (validated again).
+    #[pyo3(signature = (**changes))]
+    fn replace<'py>(
+        slf: &Bound<'py, Self>,
+        changes: Option<&Bound<'py, PyDict>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        replace_impl(
+            slf.get_type().as_any(),
+            slf.get().to_dict(slf.py())?,
+            changes,
+            "IntegralAction",
+        )
+    }
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        reduce(slf.as_any(), slf.get().to_dict(slf.py())?)
+    }
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        repr_of("IntegralAction", &self.to_dict(py)?)
+    }
+}
+
 /// Everything the inverse optimal controller is designed from (Table 1 defaults, `Q = I`).
 /// Construction validates every field and solves both Riccati equations (20).
 #[pyclass(module = "quadctl._core", frozen, eq, from_py_object)]
@@ -442,7 +452,8 @@ pub(crate) struct Design {
 impl Design {
     #[new]
     #[pyo3(signature = (vehicle=None, q_z=None, gamma_z=None, q_p=None, gamma_p=None, limits=None,
-        acceleration_feedforward=None))]
+        acceleration_feedforward=None, integral=None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         vehicle: Option<&Bound<'_, PyAny>>,
         q_z: Option<&Bound<'_, PyAny>>,
@@ -451,6 +462,7 @@ impl Design {
         gamma_p: Option<&Bound<'_, PyAny>>,
         limits: Option<&Bound<'_, PyAny>>,
         acceleration_feedforward: Option<&Bound<'_, PyAny>>,
+        integral: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let p = CoreDesign::<f64>::paper();
         let inner = CoreDesign {
@@ -469,6 +481,9 @@ impl Design {
                 p.acceleration_feedforward,
                 |o| boolean(o, "acceleration_feedforward"),
             )?,
+            integral: or(integral, p.integral, |o| {
+                expect::<IntegralAction>(o, "integral", "IntegralAction").map(|v| v.inner)
+            })?,
         };
         inner.build().map_err(design)?;
         Ok(Self { inner })
@@ -482,6 +497,18 @@ impl Design {
         }
     }
 
+    /// A design for flying `vehicle`: the paper's weights, limits from the vehicle
+    /// (`Limits.for_vehicle`), integral action and acceleration feed-forward on. Raises
+    /// `InfeasibleError` when the vehicle cannot hover with headroom or tilt enough.
+    #[staticmethod]
+    fn for_vehicle(vehicle: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let v = expect::<Vehicle>(vehicle, "vehicle", "Vehicle")?;
+        let inner = CoreDesign::for_vehicle(&v.inner).map_err(design)?;
+        // Also solvable (the core checks feasibility, not the Riccati equations).
+        inner.build().map_err(design)?;
+        Ok(Self { inner })
+    }
+
     /// The vehicle.
     #[getter]
     fn vehicle(&self) -> Vehicle {
@@ -489,7 +516,7 @@ impl Design {
             inner: self.inner.vehicle,
         }
     }
-    /// Altitude state weight `Q_z` (2x2), symmetric positive definite.
+    /// Altitude state weight `Q_z` (2x2) over `[e_z, de_z]`, symmetric positive definite.
     #[getter]
     fn q_z<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         mat_out(py, &self.inner.q_z)
@@ -499,7 +526,8 @@ impl Design {
     fn gamma_z(&self) -> f64 {
         self.inner.gamma_z
     }
-    /// Horizontal state weight `Q_p` (4x4), symmetric positive definite.
+    /// Horizontal state weight `Q_p` (4x4) over `[e_x, e_y, de_x, de_y]`, symmetric positive
+    /// definite.
     #[getter]
     fn q_p<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         mat_out(py, &self.inner.q_p)
@@ -520,6 +548,13 @@ impl Design {
     #[getter]
     fn acceleration_feedforward(&self) -> bool {
         self.inner.acceleration_feedforward
+    }
+    /// Integral action (extension, off by default).
+    #[getter]
+    fn integral(&self) -> IntegralAction {
+        IntegralAction {
+            inner: self.inner.integral,
+        }
     }
 
     /// Solves the Riccati equations and returns the gains.
@@ -543,6 +578,7 @@ impl Design {
             "acceleration_feedforward",
             self.inner.acceleration_feedforward,
         )?;
+        d.set_item("integral", self.integral())?;
         Ok(d)
     }
 
@@ -569,7 +605,10 @@ impl Design {
     }
 }
 
-/// The designed gains (immutable): the Riccati solutions and the per-tick constants.
+/// The designed gains (immutable): the Riccati solutions and the per-tick constants, over the
+/// augmented error states `chi_z = [int e_z, e_z, de_z]` and
+/// `chi_p = [int e_x, int e_y, e_x, e_y, de_x, de_y]`. Without integral action the integral rows
+/// and columns are zero and the rest is exactly the paper's.
 #[pyclass(module = "quadctl._core", frozen)]
 #[derive(Clone)]
 pub(crate) struct Gains {
@@ -578,39 +617,65 @@ pub(crate) struct Gains {
 
 #[pymethods]
 impl Gains {
-    /// Stabilizing solution `P_z` (2x2) of the altitude CARE (20).
+    /// Stabilizing solution `P_z` (3x3) of the altitude CARE (20), augmented.
     #[getter]
     fn p_z<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         mat_out(py, &self.inner.p_z)
     }
-    /// Stabilizing solution `P_p` (4x4) of the position CARE.
+    /// Stabilizing solution `P_p` (6x6) of the position CARE, augmented.
     #[getter]
     fn p_p<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         mat_out(py, &self.inner.p_p)
     }
-    /// `k_z = B_z0^T P_z / gamma_z` (1x2).
+    /// The augmented altitude state weight (3x3): `blockdiag(integral.q_z, Q_z)`, or
+    /// `blockdiag(0, Q_z)` without integral action.
+    #[getter]
+    fn q_z<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        mat_out(py, &self.inner.q_z)
+    }
+    /// The augmented horizontal state weight (6x6): `blockdiag(integral.q_p I, Q_p)`, or
+    /// `blockdiag(0, Q_p)` without integral action.
+    #[getter]
+    fn q_p<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        mat_out(py, &self.inner.q_p)
+    }
+    /// `k_z = B_z0^T P_z / gamma_z` (1x3).
     #[getter]
     fn k_z<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         mat_out(py, &self.inner.k_z)
     }
-    /// `k_p = B_p0^T P_p / gamma_p` (2x4).
+    /// `k_p = B_p0^T P_p / gamma_p` (2x6).
     #[getter]
     fn k_p<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         mat_out(py, &self.inner.k_p)
     }
-    /// Guaranteed decay rate of `V_z` [1/s]: `lambda_min(Q_z) / lambda_max(P_z)`.
+    /// Whether the design has integral action.
+    #[getter]
+    fn integral(&self) -> bool {
+        self.inner.integral
+    }
+    /// Bounds on `(|int e_x|, |int e_y|, |int e_z|)` [m s] (anti-windup), (3,); zero without
+    /// integral action.
+    #[getter]
+    fn integral_limit<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arr1(py, self.inner.integral_limit.as_slice())
+    }
+    /// Guaranteed decay rate of `V_z` [1/s]: `lambda_min(Q_z) / lambda_max(P_z)` over the active
+    /// states (`[e_z, de_z]` without integral action, all three with it).
     #[getter]
     fn alpha_z(&self) -> f64 {
         self.inner.alpha_z()
     }
-    /// Guaranteed decay rate of `V_p` [1/s]: `lambda_min(Q_p) / lambda_max(P_p)`.
+    /// Guaranteed decay rate of `V_p` [1/s]: `lambda_min(Q_p) / lambda_max(P_p)` over the active
+    /// states.
     #[getter]
     fn alpha_p(&self) -> f64 {
         self.inner.alpha_p()
     }
     fn __repr__(&self) -> String {
         format!(
-            "Gains(p_z={:?}, p_p={:?})",
+            "Gains(integral={}, p_z={:?}, p_p={:?})",
+            if self.inner.integral { "True" } else { "False" },
             self.inner.p_z.as_slice(),
             self.inner.p_p.as_slice()
         )
@@ -618,190 +683,6 @@ impl Gains {
 }
 
 // ---------------------------------------------------------------------------------------------
-
-/// Attitude PID gains per axis `(roll, pitch, yaw)` (Table 1: Kp = 3, Ki = 0.3, Kd = 0.2). Each
-/// argument is a 3-vector or one number for all axes.
-#[pyclass(module = "quadctl._core", frozen, eq, from_py_object)]
-#[derive(Clone, PartialEq)]
-pub(crate) struct PidGains {
-    pub(crate) inner: CorePidGains<f64>,
-}
-
-#[pymethods]
-impl PidGains {
-    #[new]
-    #[pyo3(signature = (kp=None, ki=None, kd=None))]
-    fn new(
-        kp: Option<&Bound<'_, PyAny>>,
-        ki: Option<&Bound<'_, PyAny>>,
-        kd: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
-        let p = CorePidGains::<f64>::paper();
-        let inner = CorePidGains {
-            kp: or(kp, p.kp, |o| vec3_or_scalar(o, "attitude_pid.gains.kp"))?,
-            ki: or(ki, p.ki, |o| vec3_or_scalar(o, "attitude_pid.gains.ki"))?,
-            kd: or(kd, p.kd, |o| vec3_or_scalar(o, "attitude_pid.gains.kd"))?,
-        };
-        CoreAttitude {
-            gains: inner,
-            ..CoreAttitude::paper()
-        }
-        .validate()
-        .map_err(design)?;
-        Ok(Self { inner })
-    }
-
-    /// Table 1.
-    #[staticmethod]
-    fn paper() -> Self {
-        Self {
-            inner: CorePidGains::paper(),
-        }
-    }
-    /// Proportional gains [N m/rad], each >= 0.
-    #[getter]
-    fn kp<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        arr1(py, self.inner.kp.as_slice())
-    }
-    /// Integral gains [N m/(rad s)], each >= 0.
-    #[getter]
-    fn ki<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        arr1(py, self.inner.ki.as_slice())
-    }
-    /// Derivative gains [N m s/rad], each >= 0.
-    #[getter]
-    fn kd<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        arr1(py, self.inner.kd.as_slice())
-    }
-    /// The fields as a dict, in constructor order.
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        d.set_item("kp", self.kp(py))?;
-        d.set_item("ki", self.ki(py))?;
-        d.set_item("kd", self.kd(py))?;
-        Ok(d)
-    }
-    /// A copy with some fields changed (validated again).
-    #[pyo3(signature = (**changes))]
-    fn replace<'py>(
-        slf: &Bound<'py, Self>,
-        changes: Option<&Bound<'py, PyDict>>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        replace_impl(
-            slf.get_type().as_any(),
-            slf.get().to_dict(slf.py())?,
-            changes,
-            "PidGains",
-        )
-    }
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        reduce(slf.as_any(), slf.get().to_dict(slf.py())?)
-    }
-    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        repr_of("PidGains", &self.to_dict(py)?)
-    }
-}
-
-/// The attitude PID of Section 4.1: gains, anti-windup bound on `|Ki int e|` [N m] per axis
-/// (default (0.1, 0.1, 0.02)), and what the derivative differentiates: `"on_measurement"`
-/// (default) or `"on_error"`.
-#[pyclass(module = "quadctl._core", frozen, eq, from_py_object)]
-#[derive(Clone, PartialEq)]
-pub(crate) struct AttitudePidConfig {
-    pub(crate) inner: CoreAttitude<f64>,
-}
-
-fn policy_name(p: DerivativePolicy) -> &'static str {
-    match p {
-        DerivativePolicy::OnMeasurement => "on_measurement",
-        DerivativePolicy::OnError => "on_error",
-    }
-}
-
-#[pymethods]
-impl AttitudePidConfig {
-    #[new]
-    #[pyo3(signature = (gains=None, integral_limit=None, derivative=None))]
-    fn new(
-        gains: Option<&Bound<'_, PyAny>>,
-        integral_limit: Option<&Bound<'_, PyAny>>,
-        derivative: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
-        let p = CoreAttitude::<f64>::paper();
-        let inner = CoreAttitude {
-            gains: or(gains, p.gains, |o| {
-                expect::<PidGains>(o, "gains", "PidGains").map(|g| g.inner)
-            })?,
-            integral_limit: or(integral_limit, p.integral_limit, |o| {
-                vec3_or_scalar(o, "attitude_pid.integral_limit")
-            })?,
-            derivative: or(derivative, p.derivative, |o| {
-                let s = string(o, "derivative")?;
-                match s.as_str() {
-                    "on_measurement" => Ok(DerivativePolicy::OnMeasurement),
-                    "on_error" => Ok(DerivativePolicy::OnError),
-                    _ => Err(invalid(format!(
-                        "derivative: unknown policy {s:?}; valid: \"on_measurement\", \"on_error\""
-                    ))),
-                }
-            })?,
-        };
-        inner.validate().map_err(design)?;
-        Ok(Self { inner })
-    }
-
-    /// Table 1 gains, derivative on measurement, integral limit (0.1, 0.1, 0.02) N m.
-    #[staticmethod]
-    fn paper() -> Self {
-        Self {
-            inner: CoreAttitude::paper(),
-        }
-    }
-    /// The per-axis gains.
-    #[getter]
-    fn gains(&self) -> PidGains {
-        PidGains {
-            inner: self.inner.gains,
-        }
-    }
-    /// Anti-windup bound on `|Ki int e|` [N m] per axis, each > 0.
-    #[getter]
-    fn integral_limit<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        arr1(py, self.inner.integral_limit.as_slice())
-    }
-    /// `"on_measurement"` or `"on_error"`.
-    #[getter]
-    fn derivative(&self) -> &'static str {
-        policy_name(self.inner.derivative)
-    }
-    /// The fields as a dict, in constructor order.
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        d.set_item("gains", self.gains())?;
-        d.set_item("integral_limit", self.integral_limit(py))?;
-        d.set_item("derivative", self.derivative())?;
-        Ok(d)
-    }
-    /// A copy with some fields changed (validated again).
-    #[pyo3(signature = (**changes))]
-    fn replace<'py>(
-        slf: &Bound<'py, Self>,
-        changes: Option<&Bound<'py, PyDict>>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        replace_impl(
-            slf.get_type().as_any(),
-            slf.get().to_dict(slf.py())?,
-            changes,
-            "AttitudePidConfig",
-        )
-    }
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        reduce(slf.as_any(), slf.get().to_dict(slf.py())?)
-    }
-    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        repr_of("AttitudePidConfig", &self.to_dict(py)?)
-    }
-}
 
 /// Gains of the PD position baseline (defaults: kp_xy = 16, kd_xy = 8, kp_z = 6.25, kd_z = 5).
 #[pyclass(module = "quadctl._core", frozen, eq, from_py_object)]

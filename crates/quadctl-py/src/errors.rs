@@ -9,7 +9,7 @@
 //! |   |   QNotPositiveSemidefiniteError, RNotPositiveDefiniteError
 //! |   +-- UnstabilizableError, UndetectableError, NoConvergenceError, NotStabilizingError
 //! +-- DesignError(QuadctlError, ValueError)                one subclass per `DesignError` variant
-//! |   +-- InvalidParameterError, InvalidWeightError, DesignRiccatiError
+//! |   +-- InvalidParameterError, InvalidWeightError, InfeasibleError, DesignRiccatiError
 //! +-- SimError(QuadctlError)                               one subclass per `SimError` variant
 //! |   +-- InvalidConfigError (also ValueError), SimDesignError (also ValueError), DivergedError
 //! +-- LogError(QuadctlError)                               one subclass per `LogError` variant
@@ -103,6 +103,8 @@ exceptions! {
     InvalidParameterError: [DESIGN]
         "A design parameter is outside its valid range (attributes: name, value, valid).",
     InvalidWeightError: [DESIGN] "A weight matrix is not what the design needs (attributes: name, valid).",
+    InfeasibleError: [DESIGN]
+        "The vehicle cannot fly the design: a derived quantity misses its bound (attributes: quantity, value, bound, relation).",
     DesignRiccatiError: [DESIGN]
         "A Riccati equation of the design has no stabilizing solution (attribute: equation; __cause__ is the RiccatiError).",
     SimError: [QUADCTL] "A simulation could not be configured or run.",
@@ -227,6 +229,19 @@ pub(crate) fn design(e: DesignError) -> PyErr {
             let pe = PyErr::from_type(class(py, Exc::InvalidWeightError), (e.to_string(),));
             set_attr(py, &pe, "name", name);
             set_attr(py, &pe, "valid", valid);
+            pe
+        }
+        DesignError::Infeasible {
+            quantity,
+            value,
+            bound,
+            relation,
+        } => {
+            let pe = PyErr::from_type(class(py, Exc::InfeasibleError), (e.to_string(),));
+            set_attr(py, &pe, "quantity", quantity);
+            set_attr(py, &pe, "value", value);
+            set_attr(py, &pe, "bound", bound);
+            set_attr(py, &pe, "relation", relation);
             pe
         }
         DesignError::Riccati { equation, error } => {

@@ -5,12 +5,14 @@
 //! class ([`errors`]), and returns trajectories as numpy arrays built in one go. Long runs
 //! release the GIL. Nothing here computes what the Rust crates already compute.
 
+mod attitude;
 mod care;
 mod controller;
 mod convert;
 mod design;
 mod errors;
 mod sim;
+mod vehicle;
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -31,12 +33,14 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(care::solve_care, m)?)?;
     m.add_function(wrap_pyfunction!(care::lqr, m)?)?;
     m.add_function(wrap_pyfunction!(controller::py_flag_names, m)?)?;
-    m.add_class::<design::Vehicle>()?;
+    m.add_class::<vehicle::Vehicle>()?;
     m.add_class::<design::Limits>()?;
+    m.add_class::<design::IntegralAction>()?;
     m.add_class::<design::Design>()?;
     m.add_class::<design::Gains>()?;
-    m.add_class::<design::PidGains>()?;
-    m.add_class::<design::AttitudePidConfig>()?;
+    m.add_class::<attitude::PidGains>()?;
+    m.add_class::<attitude::AttitudeSpec>()?;
+    m.add_class::<attitude::AttitudePidConfig>()?;
     m.add_class::<design::PdGains>()?;
     m.add_class::<controller::State>()?;
     m.add_class::<controller::Reference>()?;
