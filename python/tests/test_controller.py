@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -213,3 +215,79 @@ def test_for_vehicle_errors() -> None:
         quadctl.Controller.for_vehicle("paper")  # type: ignore[arg-type]
     with pytest.raises(quadctl.InfeasibleError, match="hover thrust"):
         quadctl.Controller.for_vehicle(quadctl.Vehicle.paper().replace(mass=5.0))
+
+
+# ----------------------------------------------------------------- estimator-style state inputs
+
+# Euler angles (phi, theta, psi) away from gimbal lock, and body rates.
+ATTITUDES = [(0.1, -0.2, 0.3), (-1.2, 0.9, -2.8), (0.0, 0.0, 3.1), (1.4, -1.3, 0.5), (2.9, 0.4, -0.7)]
+BODY_RATE = np.array([0.3, -0.7, 1.1])
+EULER_TOL = 1e-12  # [rad], [rad/s] relative to the rates' size
+
+
+def euler_rates(phi: float, theta: float, w: np.ndarray) -> np.ndarray:
+    """(3): Euler-angle rates from body rates, with trigonometry."""
+    sf, cf, tt, ct = np.sin(phi), np.cos(phi), np.tan(theta), np.cos(theta)
+    return np.array([w[0] + sf * tt * w[1] + cf * tt * w[2], cf * w[1] - sf * w[2], (sf * w[1] + cf * w[2]) / ct])
+
+
+@pytest.mark.parametrize("angles", ATTITUDES)
+def test_quaternion_and_rotation_give_the_euler_state(angles: tuple[float, float, float]) -> None:
+    spatial = pytest.importorskip("scipy.spatial.transform")
+    phi, theta, psi = angles
+    # (2) is R = Rz(psi) Ry(theta) Rx(phi), body to earth: scipy's intrinsic "ZYX".
+    rot = spatial.Rotation.from_euler("ZYX", [psi, theta, phi])
+    xyzw = rot.as_quat()  # scalar last
+    wxyz = np.r_[xyzw[3], xyzw[:3]]
+    p, v = [0.1, -0.2, 0.3], [0.5, 0.1, -0.2]
+    euler = quadctl.State(position=p, velocity=v, attitude=[phi, theta, psi], attitude_rate=euler_rates(phi, theta, BODY_RATE))
+    states = [
+        quadctl.State.from_quaternion(p, v, wxyz, BODY_RATE),
+        quadctl.State.from_quaternion(p, v, wxyz, BODY_RATE, order="wxyz"),
+        quadctl.State.from_quaternion(p, v, xyzw, BODY_RATE, order="xyzw"),
+        quadctl.State.from_quaternion(p, v, -3.0 * wxyz, BODY_RATE),  # not normalised, other sign
+        quadctl.State.from_rotation(p, v, rot.as_matrix(), BODY_RATE),
+    ]
+    scale = max(1.0, np.abs(euler.attitude_rate).max())
+    for s in states:
+        np.testing.assert_array_equal(s.position, p)
+        np.testing.assert_array_equal(s.velocity, v)
+        np.testing.assert_allclose(s.attitude, euler.attitude, rtol=0, atol=EULER_TOL)
+        np.testing.assert_allclose(s.attitude_rate, euler.attitude_rate, rtol=0, atol=EULER_TOL * scale)
+    # The wrong order is a different rotation, not the same one.
+    swapped = quadctl.State.from_quaternion(p, v, wxyz, BODY_RATE, order="xyzw")
+    assert np.abs(swapped.attitude - euler.attitude).max() > 1e-3
+    # And the controller's command from the quaternion state is the Euler one's.
+    ref = quadctl.Reference.setpoint([1.0, 1.0, 1.0])
+    a = quadctl.Controller.for_vehicle(quadctl.Vehicle.paper()).step(states[2], ref, DT)
+    b = quadctl.Controller.for_vehicle(quadctl.Vehicle.paper()).step(euler, ref, DT)
+    assert a.thrust == pytest.approx(b.thrust, rel=0, abs=EULER_TOL)
+    np.testing.assert_allclose(a.torque, b.torque, rtol=0, atol=EULER_TOL)
+    assert a.flags == b.flags
+
+
+@pytest.mark.parametrize(
+    ("call", "exc", "message"),
+    [
+        (lambda: quadctl.State.from_quaternion(np.zeros(3), np.zeros(3), np.zeros(4), np.zeros(3)), quadctl.InvalidArgumentError, "q: must have a finite, non-zero norm"),
+        (lambda: quadctl.State.from_quaternion(np.zeros(3), np.zeros(3), [1, 0, 0, np.nan], np.zeros(3)), quadctl.InvalidArgumentError, "q: every entry must be finite"),
+        (lambda: quadctl.State.from_quaternion(np.zeros(3), np.zeros(3), [1, 0, 0], np.zeros(3)), quadctl.InvalidArgumentError, r"q: expected shape \(4,\), got shape \(3,\)"),
+        (lambda: quadctl.State.from_quaternion(np.zeros(3), np.zeros(3), [1, 0, 0, 0], np.zeros(3), order="zyx"), quadctl.InvalidArgumentError, 'order: unknown quaternion order "zyx"; valid: "wxyz", "xyzw"'),
+        (lambda: quadctl.State.from_quaternion(np.zeros(3), np.zeros(3), [1, 0, 0, 0], np.zeros(2)), quadctl.InvalidArgumentError, r"body_rate: expected shape \(3,\)"),
+        (lambda: quadctl.State.from_rotation(np.zeros(3), np.zeros(3), 2 * np.eye(3), np.zeros(3)), quadctl.InvalidArgumentError, r"rotation: expected a rotation matrix \(R\^T R = I and det R = \+1 within 1e-6\)"),
+        (lambda: quadctl.State.from_rotation(np.zeros(3), np.zeros(3), np.diag([1.0, 1.0, -1.0]), np.zeros(3)), quadctl.InvalidArgumentError, "det R = -1"),
+        (lambda: quadctl.State.from_rotation(np.zeros(3), np.zeros(3), np.eye(2), np.zeros(3)), quadctl.InvalidArgumentError, r"rotation: expected shape \(3, 3\), got shape \(2, 2\)"),
+        (lambda: quadctl.State.from_rotation(np.zeros(3), np.zeros(3), np.full((3, 3), np.inf), np.zeros(3)), quadctl.InvalidArgumentError, "rotation: every entry must be finite"),
+    ],
+)
+def test_estimator_state_errors(call: Any, exc: type[Exception], message: str) -> None:
+    with pytest.raises(exc, match=message):
+        call()
+
+
+def test_gimbal_lock_gives_the_safe_command() -> None:
+    # Pitch +90 deg: the Euler rates of (3) are not finite; the tick answers with its safe command.
+    s = quadctl.State.from_rotation(np.zeros(3), np.zeros(3), [[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]], [0.0, 0.1, 0.0])
+    assert s.attitude[1] == pytest.approx(np.pi / 2)
+    cmd = quadctl.Controller.paper().step(s, quadctl.Reference(), DT)
+    assert {"SAFE_COMMAND", "NON_FINITE_INPUT"} <= set(cmd.flag_names)

@@ -36,7 +36,7 @@ def test_hierarchy() -> None:
         assert issubclass(e, quadctl.RiccatiError) and issubclass(e, ValueError)
     for e in riccati_other:
         assert issubclass(e, quadctl.RiccatiError) and not issubclass(e, ValueError)
-    for e in (quadctl.InvalidParameterError, quadctl.InvalidWeightError, quadctl.DesignRiccatiError):
+    for e in (quadctl.InvalidParameterError, quadctl.InvalidWeightError, quadctl.InfeasibleError, quadctl.DesignRiccatiError):
         assert issubclass(e, quadctl.DesignError) and issubclass(e, ValueError) and issubclass(e, q)
     assert issubclass(quadctl.InvalidConfigError, quadctl.SimError) and issubclass(quadctl.InvalidConfigError, ValueError)
     assert issubclass(quadctl.SimDesignError, quadctl.SimError) and issubclass(quadctl.SimDesignError, ValueError)
@@ -79,6 +79,21 @@ def test_hierarchy() -> None:
         (lambda: quadctl.Vehicle(inertia=[1, 2]), quadctl.InvalidArgumentError, r"vehicle.inertia: expected shape \(3,\), got shape \(2,\)"),
         (lambda: quadctl.Design(q_z=[[1, 0], [0, -1]]), quadctl.InvalidWeightError, "q_z must be finite, symmetric and positive definite"),
         (lambda: quadctl.Design(gamma_z=1e-300), quadctl.DesignRiccatiError, r"Riccati equation P_z \(20\)"),
+        (lambda: quadctl.Design(integral=quadctl.IntegralAction(enabled=True), gamma_z=1e-300), quadctl.DesignRiccatiError, r"Riccati equation P_z \(20\) with integral"),
+        (lambda: quadctl.Design(integral=True), quadctl.InvalidArgumentTypeError, "integral: expected a quadctl.IntegralAction, got bool"),
+        (lambda: quadctl.IntegralAction(enabled=1), quadctl.InvalidArgumentTypeError, "integral.enabled: expected a bool, got int"),
+        (
+            lambda: quadctl.Design.for_vehicle(quadctl.Vehicle(mass=5)),
+            quadctl.InfeasibleError,
+            r"the vehicle cannot fly this design: hover thrust m g \[N\] \(against 0.8 of the rotors' full thrust\) = 49.0299\d*, must be < 31.4101\d*",
+        ),
+        (lambda: quadctl.Design.for_vehicle("x500"), quadctl.InvalidArgumentTypeError, "vehicle: expected a quadctl.Vehicle, got str"),
+        (lambda: quadctl.Vehicle.preset("f450"), quadctl.InvalidArgumentError, 'unknown vehicle preset "f450"; valid: "paper", "crazyflie", "hummingbird", "x500"'),
+        (lambda: quadctl.Vehicle(rotors=np.eye(4, 3), frame="plus"), quadctl.InvalidArgumentError, "not both"),
+        (lambda: quadctl.Vehicle(rotors=[[0.2, 0, 1], [0, 0.2, 1], [-0.2, 0, 1], [0, -0.2, 1]]), quadctl.InvalidParameterError, r"airframe.rotors\[i\].spin = 4: must be two rotors clockwise and two counter-clockwise"),
+        (lambda: quadctl.AttitudeSpec(damping=-1), quadctl.InvalidParameterError, r"attitude_spec.damping\[0\] \(roll\) = -1"),
+        (lambda: quadctl.AttitudePidConfig.for_vehicle(quadctl.Vehicle(inertia=[1, 1, 1])), quadctl.InfeasibleError, r"attitude bandwidth \(roll\)"),
+        (lambda: quadctl.State.from_quaternion([0, 0, 0], [0, 0, 0], [0, 0, 0, 0], [0, 0, 0]), quadctl.InvalidArgumentError, "q: must have a finite, non-zero norm"),
         (lambda: quadctl.Controller(law="mpc"), quadctl.InvalidArgumentError, 'law: unknown law "mpc"; valid: "ioc", "lqr", "pd"'),
         (lambda: quadctl.Controller(law=3), quadctl.InvalidArgumentTypeError, "law: expected a str"),
         (lambda: quadctl.Controller(design=1), quadctl.InvalidArgumentTypeError, "design: expected a quadctl.Design"),
@@ -235,18 +250,55 @@ def test_fuzz_step_batch(states: Any, references: Any, dt: Any) -> None:
     only_documented(lambda: quadctl.Controller(law="lqr").step_batch(states, references, dt))
 
 
+VEHICLE_FIELDS = [
+    "mass", "gravity", "inertia", "rotor_inertia", "frame", "arm_length", "thrust_factor", "drag_factor",
+    "min_rotor_speed", "max_rotor_speed", "rotors",
+]
+layouts = st.one_of(
+    hnp.arrays(np.float64, (4, 3), elements=st.floats(allow_nan=True, allow_infinity=True, width=64)),
+    hnp.arrays(np.float64, (4, 3), elements=st.sampled_from([-1.0, 1.0, 0.0, 0.2, -0.2, 0.5])),
+)
+
+
 @FUZZ
-@given(st.dictionaries(
-    st.sampled_from(["mass", "gravity", "inertia", "rotor_inertia", "arm_length", "thrust_factor", "drag_factor", "max_rotor_speed"]),
-    anything,
-    max_size=3,
-))
-def test_fuzz_vehicle(kwargs: dict[str, Any]) -> None:
+@given(st.dictionaries(st.sampled_from(VEHICLE_FIELDS), st.one_of(anything, st.sampled_from(["plus", "x"])), max_size=3), st.one_of(st.none(), layouts))
+def test_fuzz_vehicle(kwargs: dict[str, Any], rotors: Any) -> None:
+    if rotors is not None:
+        kwargs["rotors"] = rotors
     only_documented(lambda: quadctl.Vehicle(**kwargs))
+    only_documented(lambda: quadctl.Vehicle.paper().replace(**kwargs))
+    try:
+        v = quadctl.Vehicle(**kwargs)
+    except quadctl.QuadctlError:
+        return
+    # Whatever was accepted round-trips and designs (or refuses to, with a typed error).
+    assert quadctl.Vehicle(**v.to_dict()) == v
+    only_documented(lambda: quadctl.Design.for_vehicle(v))
+    only_documented(lambda: quadctl.Controller.for_vehicle(v))
 
 
 @FUZZ
-@given(st.dictionaries(st.sampled_from(["q_z", "gamma_z", "q_p", "gamma_p", "limits", "acceleration_feedforward", "vehicle"]), anything, max_size=3))
+@given(anything, anything, anything, anything, anything)
+def test_fuzz_estimator_states(position: Any, velocity: Any, attitude: Any, body_rate: Any, order: Any) -> None:
+    only_documented(lambda: quadctl.State.from_quaternion(position, velocity, attitude, body_rate, order=order))
+    only_documented(lambda: quadctl.State.from_quaternion([0, 0, 0], [0, 0, 0], attitude, [0, 0, 0]))
+    only_documented(lambda: quadctl.State.from_rotation(position, velocity, attitude, body_rate))
+
+
+@FUZZ
+@given(
+    st.dictionaries(st.sampled_from(["enabled", "q_z", "q_p", "max_accel_z", "max_accel_p"]), st.one_of(anything, st.booleans()), max_size=3),
+    st.dictionaries(st.sampled_from(["bandwidth", "damping", "integral_rate"]), anything, max_size=2),
+    st.one_of(anything, st.floats(0.0, 50.0)),
+)
+def test_fuzz_integral_and_attitude_spec(integral: dict[str, Any], spec: dict[str, Any], max_thrust: Any) -> None:
+    only_documented(lambda: quadctl.Design(integral=quadctl.IntegralAction(**integral)))
+    only_documented(lambda: quadctl.IntegralAction.on(max_thrust))
+    only_documented(lambda: quadctl.AttitudePidConfig.for_vehicle(quadctl.Vehicle.paper(), max_thrust, quadctl.AttitudeSpec(**spec)))
+
+
+@FUZZ
+@given(st.dictionaries(st.sampled_from(["q_z", "gamma_z", "q_p", "gamma_p", "limits", "acceleration_feedforward", "vehicle", "integral"]), anything, max_size=3))
 def test_fuzz_design(kwargs: dict[str, Any]) -> None:
     only_documented(lambda: quadctl.Design(**kwargs))
     only_documented(lambda: quadctl.Controller(law="pd", design=kwargs.get("q_z")))

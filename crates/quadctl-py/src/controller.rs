@@ -106,7 +106,7 @@ fn rotation_arg(obj: &Bound<'_, PyAny>) -> PyResult<Matrix3<f64>> {
     let det = r.determinant();
     if !(off <= ROTATION_TOL && (det - 1.0).abs() <= ROTATION_TOL) {
         return Err(invalid(format!(
-            "rotation: expected a rotation matrix (R^T R = I and det R = +1 within {ROTATION_TOL}), \
+            "rotation: expected a rotation matrix (R^T R = I and det R = +1 within {ROTATION_TOL:e}), \
              got max |R^T R - I| = {off:e}, det R = {det}"
         )));
     }
