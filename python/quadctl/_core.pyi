@@ -87,7 +87,6 @@ _FloatArray: TypeAlias = NDArray[np.float64]
 _Real: TypeAlias = float | int | np.floating[Any] | np.integer[Any]
 _LawName: TypeAlias = Literal["ioc", "lqr", "pd"]
 _FrameName: TypeAlias = Literal["plus", "x"]
-_PresetName: TypeAlias = Literal["paper", "crazyflie", "hummingbird", "x500"]
 _DerivativePolicy: TypeAlias = Literal["on_error", "on_measurement"]
 _ScenarioName: TypeAlias = Literal["step", "circle"]
 _ModelName: TypeAlias = Literal["paper", "rigid"]
@@ -184,7 +183,7 @@ class Vehicle:
     @staticmethod
     def x500() -> Vehicle: ...
     @staticmethod
-    def preset(name: _PresetName) -> Vehicle: ...
+    def preset(name: str) -> Vehicle: ...
     @property
     def mass(self) -> float: ...
     @property
