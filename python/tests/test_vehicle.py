@@ -70,7 +70,7 @@ def test_paper_allocation_is_equation_52() -> None:
 def test_preset_names() -> None:
     assert quadctl.Vehicle.PRESETS == ("paper", "crazyflie", "hummingbird", "x500")
     with pytest.raises(quadctl.InvalidArgumentError) as info:
-        quadctl.Vehicle.preset("f450")  # type: ignore[arg-type]
+        quadctl.Vehicle.preset("f450")
     assert isinstance(info.value, ValueError)
     assert str(info.value) == 'name: unknown vehicle preset "f450"; valid: "paper", "crazyflie", "hummingbird", "x500"'
     with pytest.raises(quadctl.InvalidArgumentTypeError, match="name: expected a str"):
