@@ -41,9 +41,46 @@ fn bench_law<T: Real>(c: &mut Criterion, name: &str) {
     });
 }
 
+/// The estimator's path: a quaternion and body rates turned into the state
+/// ([`State::from_quaternion`]) and one tick, for the same attitude as [`inputs`].
+fn bench_quaternion<T: Real>(c: &mut Criterion, name: &str) {
+    let mut ctl = Controller::<T>::paper().expect("paper design");
+    let (state, reference) = inputs::<T>();
+    let a = state.attitude;
+    let q = nalgebra::UnitQuaternion::from_euler_angles(a.x, a.y, a.z).into_inner();
+    let body_rate = Vector3::new(T::c(0.1), T::c(0.0), T::c(-0.02));
+    let dt = T::c(1e-3);
+    c.bench_function(name, |b| {
+        b.iter(|| {
+            let s = State::from_quaternion(
+                black_box(state.position),
+                black_box(state.velocity),
+                black_box(&q),
+                black_box(body_rate),
+            );
+            ctl.step(&s, black_box(&reference), black_box(dt))
+        })
+    });
+}
+
+/// The cascade designed for a vehicle (integral action and feed-forward on, x frame).
+fn bench_vehicle<T: Real>(c: &mut Criterion, name: &str) {
+    let mut ctl =
+        Controller::<T>::for_vehicle(&quadctl_core::Vehicle::hummingbird()).expect("design");
+    let (state, reference) = inputs::<T>();
+    let dt = T::c(1e-3);
+    c.bench_function(name, |b| {
+        b.iter(|| ctl.step(black_box(&state), black_box(&reference), black_box(dt)))
+    });
+}
+
 fn benches(c: &mut Criterion) {
     bench_cascade::<f64>(c, "cascade tick f64");
     bench_cascade::<f32>(c, "cascade tick f32");
+    bench_quaternion::<f64>(c, "cascade tick f64, quaternion input");
+    bench_quaternion::<f32>(c, "cascade tick f32, quaternion input");
+    bench_vehicle::<f64>(c, "cascade tick f64, hummingbird, integral on");
+    bench_vehicle::<f32>(c, "cascade tick f32, hummingbird, integral on");
     bench_law::<f64>(c, "ioc law f64");
     bench_law::<f32>(c, "ioc law f32");
 }

@@ -35,6 +35,22 @@ impl Flags {
     /// tick hit a limit, or sat at its bound (anti-windup).
     pub const POSITION_INTEGRAL_HELD: Self = Self(1 << 10);
 
+    /// Every flag with its telemetry name (the constant's name in snake case), in bit order: the
+    /// one table the MCAP telemetry and the Python bindings name flags from.
+    pub const NAMED: [(&'static str, Self); 11] = [
+        ("non_finite_input", Self::NON_FINITE_INPUT),
+        ("input_out_of_bounds", Self::INPUT_OUT_OF_BOUNDS),
+        ("bad_dt", Self::BAD_DT),
+        ("tilt_guard", Self::TILT_GUARD),
+        ("thrust_guard", Self::THRUST_GUARD),
+        ("tilt_limit", Self::TILT_LIMIT),
+        ("thrust_limit", Self::THRUST_LIMIT),
+        ("rotor_saturated", Self::ROTOR_SATURATED),
+        ("integrator_clamped", Self::INTEGRATOR_CLAMPED),
+        ("safe_command", Self::SAFE_COMMAND),
+        ("position_integral_held", Self::POSITION_INTEGRAL_HELD),
+    ];
+
     /// True if every bit of `other` is set.
     #[inline]
     pub const fn contains(self, other: Self) -> bool {

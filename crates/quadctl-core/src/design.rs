@@ -160,7 +160,9 @@ impl<T: Real> Design<T> {
     pub fn for_vehicle(vehicle: &Vehicle<T>) -> Result<Self, DesignError> {
         vehicle.validate()?;
         let limits = Limits::for_vehicle(vehicle);
-        if !(vehicle.hover_thrust() < limits.max_thrust) {
+        // Written so that a NaN fails the check.
+        let hovers = vehicle.hover_thrust() < limits.max_thrust;
+        if !hovers {
             return Err(DesignError::Infeasible {
                 quantity: "hover thrust m g [N] (against 0.8 of the rotors' full thrust)",
                 value: vehicle.hover_thrust().to_f64(),
@@ -168,7 +170,8 @@ impl<T: Real> Design<T> {
                 relation: "<",
             });
         }
-        if !(limits.max_tilt >= T::c(MIN_DERIVED_TILT)) {
+        let tilts = limits.max_tilt >= T::c(MIN_DERIVED_TILT);
+        if !tilts {
             return Err(DesignError::Infeasible {
                 quantity: "tilt that holds altitude at the thrust limit, acos(m g / max_thrust) [rad]",
                 value: limits.max_tilt.to_f64(),

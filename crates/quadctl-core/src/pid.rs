@@ -261,7 +261,8 @@ impl<T: Real> AttitudePidConfig<T> {
             } else {
                 MIN_ATTITUDE_BANDWIDTH
             };
-            if !(reachable >= T::c(floor)) {
+            let fits = reachable >= T::c(floor); // NaN fails
+            if !fits {
                 return Err(DesignError::Infeasible {
                     quantity: NAMES[axis],
                     value: reachable.to_f64(),

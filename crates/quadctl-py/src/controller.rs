@@ -16,34 +16,26 @@ use quadctl_core::{
     PositionController, Reference as CoreReference, State as CoreState,
 };
 
-/// Every flag bit by name, in bit order.
-pub(crate) const FLAG_NAMES: [(&str, Flags); 11] = [
-    ("NON_FINITE_INPUT", Flags::NON_FINITE_INPUT),
-    ("INPUT_OUT_OF_BOUNDS", Flags::INPUT_OUT_OF_BOUNDS),
-    ("BAD_DT", Flags::BAD_DT),
-    ("TILT_GUARD", Flags::TILT_GUARD),
-    ("THRUST_GUARD", Flags::THRUST_GUARD),
-    ("TILT_LIMIT", Flags::TILT_LIMIT),
-    ("THRUST_LIMIT", Flags::THRUST_LIMIT),
-    ("ROTOR_SATURATED", Flags::ROTOR_SATURATED),
-    ("INTEGRATOR_CLAMPED", Flags::INTEGRATOR_CLAMPED),
-    ("SAFE_COMMAND", Flags::SAFE_COMMAND),
-    ("POSITION_INTEGRAL_HELD", Flags::POSITION_INTEGRAL_HELD),
-];
+/// Every flag bit by its Python name: `quadctl_core::Flags::NAMED` (the one table) in upper
+/// case, in bit order.
+pub(crate) fn flag_table() -> impl Iterator<Item = (String, Flags)> {
+    Flags::NAMED
+        .iter()
+        .map(|(name, f)| (name.to_uppercase(), *f))
+}
 
 /// The names of the bits set in `flags`, in bit order.
-pub(crate) fn flag_names(flags: u32) -> Vec<&'static str> {
-    FLAG_NAMES
-        .iter()
+pub(crate) fn flag_names(flags: u32) -> Vec<String> {
+    flag_table()
         .filter(|(_, f)| flags & f.0 != 0)
-        .map(|(n, _)| *n)
+        .map(|(n, _)| n)
         .collect()
 }
 
 /// Names of the flags set in `flags` (an int, e.g. `Command.flags`), in bit order.
 #[pyfunction]
 #[pyo3(name = "flag_names", signature = (flags))]
-pub(crate) fn py_flag_names(flags: &Bound<'_, PyAny>) -> PyResult<Vec<&'static str>> {
+pub(crate) fn py_flag_names(flags: &Bound<'_, PyAny>) -> PyResult<Vec<String>> {
     let v: i64 = flags.extract().map_err(|_| {
         invalid_type("flags: expected an int (a bit set of quadctl.FLAGS)".to_owned())
     })?;
@@ -516,7 +508,7 @@ impl Command {
     }
     /// The names of the flags set.
     #[getter]
-    fn flag_names(&self) -> Vec<&'static str> {
+    fn flag_names(&self) -> Vec<String> {
         flag_names(self.inner.diagnostics.flags.0)
     }
     /// Everything as a dict (arrays for vectors).

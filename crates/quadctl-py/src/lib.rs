@@ -27,7 +27,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MAX_INPUTS", care::MAX_M)?;
     errors::register(m)?;
     let flags = PyDict::new(py);
-    for (name, f) in controller::FLAG_NAMES {
+    for (name, f) in controller::flag_table() {
         flags.set_item(name, f.0)?;
     }
     m.add("FLAGS", flags)?;

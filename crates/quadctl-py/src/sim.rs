@@ -630,6 +630,7 @@ pub(crate) fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<
     d.set_item("overshoot", PyList::new(py, m.overshoot.iter())?)?;
     d.set_item("max_tilt", m.max_tilt)?;
     d.set_item("time_saturated", m.time_saturated)?;
+    d.set_item("time_rotor_saturated", m.time_rotor_saturated)?;
     d.set_item("thrust_effort", m.thrust_effort)?;
     d.set_item("torque_effort", m.torque_effort)?;
     d.set_item("cost_z", m.cost_z)?;
@@ -643,7 +644,7 @@ pub(crate) fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<
 }
 
 /// Names and widths of the trace arrays, in `SimResult` order.
-const FIELDS: [(&str, usize); 20] = [
+const FIELDS: [(&str, usize); 21] = [
     ("t", 1),
     ("position", 3),
     ("velocity", 3),
@@ -657,6 +658,7 @@ const FIELDS: [(&str, usize); 20] = [
     ("rotor_speed", 4),
     ("chi_z", 2),
     ("chi_p", 4),
+    ("integral", 3),
     ("lyapunov_z", 1),
     ("lyapunov_p", 1),
     ("v1", 1),
@@ -698,6 +700,7 @@ fn trace_arrays<'py>(py: Python<'py>, tr: &Trace) -> PyResult<Bound<'py, PyDict>
     d.set_item("rotor_speed", colk(py, &tr.rotor_speed)?)?;
     d.set_item("chi_z", colk(py, &tr.chi_z)?)?;
     d.set_item("chi_p", colk(py, &tr.chi_p)?)?;
+    d.set_item("integral", colk(py, &tr.integral)?)?;
     d.set_item("lyapunov_z", col1(py, &tr.lyapunov_z))?;
     d.set_item("lyapunov_p", col1(py, &tr.lyapunov_p))?;
     d.set_item("v1", col1(py, &tr.v1))?;
@@ -797,6 +800,7 @@ fn trace_from_arrays(d: &Bound<'_, PyDict>) -> PyResult<Trace> {
         rotor_speed: cols(d, "rotor_speed")?,
         chi_z: cols(d, "chi_z")?,
         chi_p: cols(d, "chi_p")?,
+        integral: cols(d, "integral")?,
         lyapunov_z: col(d, "lyapunov_z")?,
         lyapunov_p: col(d, "lyapunov_p")?,
         v1: col(d, "v1")?,
@@ -819,6 +823,7 @@ fn trace_from_arrays(d: &Bound<'_, PyDict>) -> PyResult<Trace> {
         tr.rotor_speed.len(),
         tr.chi_z.len(),
         tr.chi_p.len(),
+        tr.integral.len(),
         tr.lyapunov_z.len(),
         tr.lyapunov_p.len(),
         tr.v1.len(),
@@ -936,6 +941,11 @@ impl SimResult {
     #[getter]
     fn chi_p<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         Ok(self.get(py, "chi_p")?.cast_into::<PyArray2<f64>>()?)
+    }
+    /// (int e_x, int e_y, int e_z) [m s] of the integral action (zeros without), (N, 3).
+    #[getter]
+    fn integral<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        Ok(self.get(py, "integral")?.cast_into::<PyArray2<f64>>()?)
     }
     /// V_z = chi_z^T P_z chi_z, (N,).
     #[getter]

@@ -93,18 +93,7 @@ const MAX_TIME_S: f64 = 1.8e10;
 const NS_PER_S: u64 = 1_000_000_000;
 
 /// The guard and limit bits of [`Flags`], with the names the telemetry uses for them.
-const FLAG_NAMES: [(&str, Flags); 10] = [
-    ("non_finite_input", Flags::NON_FINITE_INPUT),
-    ("input_out_of_bounds", Flags::INPUT_OUT_OF_BOUNDS),
-    ("bad_dt", Flags::BAD_DT),
-    ("tilt_guard", Flags::TILT_GUARD),
-    ("thrust_guard", Flags::THRUST_GUARD),
-    ("tilt_limit", Flags::TILT_LIMIT),
-    ("thrust_limit", Flags::THRUST_LIMIT),
-    ("rotor_saturated", Flags::ROTOR_SATURATED),
-    ("integrator_clamped", Flags::INTEGRATOR_CLAMPED),
-    ("safe_command", Flags::SAFE_COMMAND),
-];
+const FLAG_NAMES: [(&str, Flags); 11] = Flags::NAMED;
 
 /// Channel ids of the topics (`/events` once its first message is written).
 #[derive(Debug, Clone, Copy)]
