@@ -22,6 +22,7 @@ cargo test --workspace --exclude quadctl-py --release
 
 step "no_std proof: bare-metal Cortex-M4F binary (tests/embedded)"
 (cd tests/embedded && cargo build --release)
+bash scripts/embedded-run.sh
 bash scripts/embedded-size.sh
 
 step "Python package: pip install, stubtest, pytest"
