@@ -29,10 +29,11 @@ fn describe<A: quadctl_core::Real, B: quadctl_core::Real>(
     want: &Output<B>,
 ) -> String {
     let mut parts = Vec::new();
-    for k in 0..golden::OUTPUT_LEN {
-        let (g, w) = (got.values[k].to_f64(), want.values[k].to_f64());
+    let pairs = got.values.iter().zip(want.values.iter());
+    for ((g, w), name) in pairs.zip(OUTPUT_NAMES.iter()) {
+        let (g, w) = (g.to_f64(), w.to_f64());
         if g.to_bits() != w.to_bits() {
-            parts.push(format!("{} {g:e} (file {w:e})", OUTPUT_NAMES[k]));
+            parts.push(format!("{name} {g:e} (file {w:e})"));
         }
     }
     if got.flags != want.flags {
@@ -101,7 +102,11 @@ fn f32_is_within_the_documented_precision_of_f64() {
         worst.merge(&c.worst);
     }
     // The tolerance must not be vacuous: f32 really differs from f64 on these inputs.
-    assert!(worst.scaled > 1e-8, "f32 and f64 agree to {:e}", worst.scaled);
+    assert!(
+        worst.scaled > 1e-8,
+        "f32 and f64 agree to {:e}",
+        worst.scaled
+    );
 }
 
 #[test]
@@ -109,7 +114,10 @@ fn the_table_covers_every_group_and_every_flag() {
     let bytes = bytes();
     let golden = Golden::parse(&bytes).expect("golden file");
     let records: Vec<_> = (0..golden.len()).map(|i| golden.record(i)).collect();
-    assert!(records[0].input.reset, "the first vector must start a sequence");
+    assert!(
+        records[0].input.reset,
+        "the first vector must start a sequence"
+    );
     for g in Group::ALL {
         let n = records.iter().filter(|r| r.input.group == g).count();
         assert!(n > 0, "no vector in group {}", g.name());
@@ -162,7 +170,10 @@ fn a_damaged_file_is_rejected() {
 #[test]
 fn ulps_count_float_steps() {
     assert_eq!(golden::ulps_f32(1.0, 1.0), 0);
-    assert_eq!(golden::ulps_f32(1.0, f32::from_bits(1.0f32.to_bits() + 3)), 3);
+    assert_eq!(
+        golden::ulps_f32(1.0, f32::from_bits(1.0f32.to_bits() + 3)),
+        3
+    );
     assert_eq!(golden::ulps_f32(0.0, -0.0), 0);
     assert_eq!(golden::ulps_f32(f32::from_bits(1), -f32::from_bits(1)), 2);
     assert_eq!(golden::ulps_f32(f32::NAN, 1.0), u32::MAX);

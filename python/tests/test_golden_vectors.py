@@ -83,7 +83,8 @@ def test_bad_inputs_come_back_as_the_flagged_safe_command() -> None:
     _, records = _load()
     bad = records[records["group"] == 3]
     non_finite = ~np.isfinite(np.column_stack((bad["state"], bad["reference"], bad["dt"]))).all(axis=1)
-    assert non_finite.sum() >= 30
+    # One NaN or infinity in each of the 22 state and reference values, and NaN, +Inf, -Inf dt.
+    assert non_finite.sum() >= 22 + 3
     for flags in bad["flags_f64"][non_finite]:
         names = quadctl.flag_names(int(flags))
         assert "SAFE_COMMAND" in names, names

@@ -45,6 +45,8 @@ HERE = Path(__file__).resolve().parent
 DEFAULT_ELF = HERE / "target/thumbv7em-none-eabihf/firmware/firmware"
 GOLDEN = HERE.parent / "data/golden_vectors.bin"
 GROUPS = ("step", "circle", "saturating", "bad input")
+# Software double-precision arithmetic (the M4F's FPU is single precision only).
+SOFT_F64 = re.compile(r"compiler_builtins::float::|__aeabi_d|__aeabi_f2d|__aeabi_d2f|df3$|df2$|sfdf2|dfsf2")
 CONDS = ("eq", "ne", "cs", "hs", "cc", "lo", "mi", "pl", "vs", "vc", "hi", "ls", "ge", "lt", "gt", "le", "al")
 BRANCHES = {"b", "bl", "blx", "bx", "cbz", "cbnz"}
 FP_3 = {"vmla", "vmls", "vnmla", "vnmls", "vfma", "vfms", "vfnma", "vfnms"}
@@ -164,11 +166,11 @@ def main() -> int:
     ]  # fmt: skip
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     assert proc.stderr is not None
-    ticks: list[tuple[int, int, int]] = []
+    ticks: list[tuple[int, int, int, int]] = []
     inside = False
     prev: tuple[str, str, int] | None = None
     prev_pc = 0
-    n = hi = lo = 0
+    n = hi = lo = soft = 0
     load = False
     pc_re = re.compile(r"\[[0-9a-f]+/([0-9a-f]+)/")
     for line in proc.stderr:
@@ -180,16 +182,19 @@ def main() -> int:
             taken = pc != prev_pc + prev[2]
             c_hi = cost(prev[0], prev[1], taken, 3, False)
             hi += c_hi
-            by_function[function[prev_pc]] = by_function.get(function[prev_pc], 0) + c_hi
+            name = function[prev_pc]
+            by_function[name] = by_function.get(name, 0) + c_hi
+            if SOFT_F64.search(name):
+                soft += c_hi
             lo += cost(prev[0], prev[1], taken, 1, load)
             b = base(prev[0])
             load = b.startswith(("ldr", "str")) and b not in ("ldrd", "strd")
         prev = None
         if pc == entry:
-            inside, n, hi, lo, load = True, 0, 0, 0, False
+            inside, n, hi, lo, soft, load = True, 0, 0, 0, 0, False
         elif inside and pc in returns:
             inside = False
-            ticks.append((n, lo, hi))
+            ticks.append((n, lo, hi, soft))
         elif pc == stop:
             break
         if inside:
@@ -208,18 +213,27 @@ def main() -> int:
     if len(groups) != len(ticks):
         raise SystemExit(f"{len(ticks)} ticks traced, the golden file has {len(groups)}")
     print(f"{len(ticks)} ticks traced in {elf}; cycles per tick on a Cortex-M4 (TRM, zero-wait memory)")
-    print("group        ticks | instructions mean   max | cycles low mean   max | high mean   max | CPI low-high")
+    print(
+        "group        ticks | instructions mean   max | cycles low mean   max | high mean   max | CPI low-high"
+        " | soft f64 share"
+    )
     for g, name in [*enumerate(GROUPS), (None, "all")]:
         sel = [t for t, k in zip(ticks, groups) if g is None or k == g]
         n = [t[0] for t in sel]
         lo = [t[1] for t in sel]
         hi = [t[2] for t in sel]
+        soft = [t[3] for t in sel]
         print(
             f"{name:<12} {len(sel):>5} | {sum(n) / len(n):>17.0f} {max(n):>5} | "
             f"{sum(lo) / len(lo):>15.0f} {max(lo):>5} | {sum(hi) / len(hi):>9.0f} {max(hi):>5} | "
-            f"{sum(lo) / sum(n):.2f}-{sum(hi) / sum(n):.2f}"
+            f"{sum(lo) / sum(n):.2f}-{sum(hi) / sum(n):.2f}      | {100 * sum(soft) / sum(hi):.0f} %"
         )
     worst_lo, worst_hi = max(t[1] for t in ticks), max(t[2] for t in ticks)
+    worst = max(range(len(ticks)), key=lambda i: ticks[i][2])
+    print(
+        f"worst tick: vector {worst} ({GROUPS[groups[worst]]}), {ticks[worst][0]} instructions, "
+        f"{ticks[worst][2]} cycles (high), {ticks[worst][3]} of them in soft f64"
+    )
     print(
         f"worst tick at 168 MHz: {worst_lo / 168:.1f}-{worst_hi / 168:.1f} us, "
         f"{worst_lo / 1680:.2f}-{worst_hi / 1680:.2f} % of a 1 kHz period (budget 5 %: 8,400 cycles)"

@@ -169,25 +169,97 @@ fn saturating() -> Vec<Input> {
     let z = [0.0; 3];
     let mut out = Vec::new();
     // Far target: tilt limit, rotor saturation.
-    hold(&mut out, 5, true, G, state(z, z, z, z), setpoint([30.0, -20.0, 15.0], 0.0), 1e-3);
+    hold(
+        &mut out,
+        5,
+        true,
+        G,
+        state(z, z, z, z),
+        setpoint([30.0, -20.0, 15.0], 0.0),
+        1e-3,
+    );
     // Hard climb: thrust limit.
-    hold(&mut out, 3, true, G, state(z, z, z, z), setpoint([0.0, 0.0, 500.0], 0.0), 1e-3);
+    hold(
+        &mut out,
+        3,
+        true,
+        G,
+        state(z, z, z, z),
+        setpoint([0.0, 0.0, 500.0], 0.0),
+        1e-3,
+    );
     // Hard descent: u1~ below its floor (thrust guard, (34)).
-    hold(&mut out, 3, true, G, state(z, [0.0, 0.0, 5.0], z, z), setpoint([0.5, 0.0, -50.0], 0.0), 1e-3);
+    hold(
+        &mut out,
+        3,
+        true,
+        G,
+        state(z, [0.0, 0.0, 5.0], z, z),
+        setpoint([0.5, 0.0, -50.0], 0.0),
+        1e-3,
+    );
     // Tilted 87 deg (tilt guard, (13)), then upside down (thrust cut).
-    hold(&mut out, 2, true, G, state(z, z, [1.52, 0.1, 0.0], z), setpoint([0.2, 0.1, 0.0], 0.0), 1e-3);
-    hold(&mut out, 2, false, G, state(z, z, [3.0, -0.2, 0.5], z), setpoint(z, 0.0), 1e-3);
+    hold(
+        &mut out,
+        2,
+        true,
+        G,
+        state(z, z, [1.52, 0.1, 0.0], z),
+        setpoint([0.2, 0.1, 0.0], 0.0),
+        1e-3,
+    );
+    hold(
+        &mut out,
+        2,
+        false,
+        G,
+        state(z, z, [3.0, -0.2, 0.5], z),
+        setpoint(z, 0.0),
+        1e-3,
+    );
     // Yaw wrap-around: +3.1 measured against -3.1 wanted is a 0.083 rad error, and a yaw of
     // 10 rad wraps to 10 - 4 pi.
-    hold(&mut out, 3, true, G, state([0.1, 0.0, 0.0], z, [0.0, 0.0, 3.1], z), setpoint(z, -3.1), 1e-3);
-    hold(&mut out, 2, false, G, state(z, z, [0.0, 0.0, 10.0], z), setpoint(z, 0.5), 1e-3);
+    hold(
+        &mut out,
+        3,
+        true,
+        G,
+        state([0.1, 0.0, 0.0], z, [0.0, 0.0, 3.1], z),
+        setpoint(z, -3.1),
+        1e-3,
+    );
+    hold(
+        &mut out,
+        2,
+        false,
+        G,
+        state(z, z, [0.0, 0.0, 10.0], z),
+        setpoint(z, 0.5),
+        1e-3,
+    );
     // Fast rotation: torque saturation from the rate terms.
-    hold(&mut out, 3, true, G, state(z, z, [0.1, -0.1, 0.0], [20.0, -20.0, 50.0]), setpoint(z, 0.0), 1e-3);
+    hold(
+        &mut out,
+        3,
+        true,
+        G,
+        state(z, z, [0.1, -0.1, 0.0], [20.0, -20.0, 50.0]),
+        setpoint(z, 0.0),
+        1e-3,
+    );
     // A small steady roll error at the setpoint with long ticks: the integrator reaches its
     // clamp (0.3 * 0.05 * 1.0 = 0.015 N m a tick against 0.1 N m) without saturating a rotor.
-    hold(&mut out, 10, true, G, state(z, z, [0.05, 0.0, 0.0], z), setpoint(z, 0.0), 1.0);
+    hold(
+        &mut out,
+        10,
+        true,
+        G,
+        state(z, z, [0.05, 0.0, 0.0], z),
+        setpoint(z, 0.0),
+        1.0,
+    );
     // A sweep over the valid range, consecutive ticks of one controller.
-    let mut rng = Lcg(0x5eed_0f_901d);
+    let mut rng = Lcg(0x005e_ed0f_901d);
     for i in 0..RANDOM_TICKS {
         let s = state(rng.v3(20.0), rng.v3(10.0), rng.v3(1.2), rng.v3(5.0));
         let r = Reference {
@@ -204,7 +276,12 @@ fn saturating() -> Vec<Input> {
 /// Bad inputs, each between good ticks near hover.
 fn bad() -> Vec<Input> {
     use Group::Bad as B;
-    let good_s = state([0.9, 1.1, 0.95], [0.1, -0.05, 0.02], [0.02, -0.03, 0.01], [0.1, 0.0, -0.1]);
+    let good_s = state(
+        [0.9, 1.1, 0.95],
+        [0.1, -0.05, 0.02],
+        [0.02, -0.03, 0.01],
+        [0.1, 0.0, -0.1],
+    );
     let good_r = setpoint([1.0, 1.0, 1.0], 0.0);
     let mut out = Vec::new();
     hold(&mut out, 2, true, B, good_s, good_r, 1e-3);
@@ -308,6 +385,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         record.encode(chunk.try_into()?);
     }
     std::fs::write(&path, &bytes)?;
+    let path = std::fs::canonicalize(&path)?;
 
     let mut worst = golden::Worst::default();
     let mut flag_differences = 0;

@@ -286,7 +286,11 @@ impl Worst {
 /// one is NaN). +0 and -0 are 0 apart.
 pub fn ulps_f32(a: f32, b: f32) -> u32 {
     if a.is_nan() || b.is_nan() {
-        return if a.is_nan() && b.is_nan() { 0 } else { u32::MAX };
+        return if a.is_nan() && b.is_nan() {
+            0
+        } else {
+            u32::MAX
+        };
     }
     // Map the sign-magnitude bits onto a monotonic integer line.
     let key = |x: f32| -> i64 {
@@ -314,6 +318,8 @@ pub struct Comparison {
 /// Compares `got` with `want`, value by value, against `tol` (a scaled difference, see
 /// [`FULL_SCALE`]); the flags must be equal. A NaN anywhere fails (the controller never
 /// returns one, so the file holds none).
+// `!(x <= tol)` is deliberate: it is true for NaN, which must fail.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 pub fn compare<A: Real, B: Real>(
     vector: usize,
     got: &Output<A>,
@@ -325,21 +331,24 @@ pub fn compare<A: Real, B: Real>(
         ..Worst::default()
     };
     let mut within = true;
-    for i in 0..OUTPUT_LEN {
-        let (g, w) = (got.values[i].to_f64(), want.values[i].to_f64());
+    let pairs = got.values.iter().zip(want.values.iter());
+    for (value, ((g, w), full_scale)) in pairs.zip(FULL_SCALE.iter()).enumerate() {
+        let (g, w) = (g.to_f64(), w.to_f64());
         let absolute = (g - w).abs();
-        let scaled = absolute / w.abs().max(FULL_SCALE[i]);
-        // Written so that a NaN fails: `!(x <= tol)` is true for NaN.
+        let scaled = absolute / w.abs().max(*full_scale);
         if !(scaled <= tol) {
             within = false;
         }
-        let ulps = ulps_f32(g as f32, w as f32);
         let this = Worst {
-            scaled: if scaled.is_nan() { f64::INFINITY } else { scaled },
+            scaled: if scaled.is_nan() {
+                f64::INFINITY
+            } else {
+                scaled
+            },
             absolute,
-            ulps,
+            ulps: ulps_f32(g as f32, w as f32),
             vector,
-            value: i,
+            value,
         };
         worst.merge(&this);
     }

@@ -37,12 +37,7 @@ pub fn closed_form_error(p: &P12) -> f64 {
     let mut worst = 0.0f64;
     for (pos, vel, gamma) in [(2, 8, v.mass * v.mass), (5, 11, v.inertia.z * v.inertia.z)] {
         let cf = double_integrator_care(1.0, 1.0, gamma);
-        let blk = Matrix2::new(
-            p[(pos, pos)],
-            p[(pos, vel)],
-            p[(vel, pos)],
-            p[(vel, vel)],
-        );
+        let blk = Matrix2::new(p[(pos, pos)], p[(pos, vel)], p[(vel, pos)], p[(vel, vel)]);
         worst = worst.max((blk - cf).norm() / cf.norm());
     }
     worst

@@ -102,9 +102,15 @@ pub fn dwt_counts() -> (u32, u32) {
     // SAFETY: architectural debug registers of every ARMv7-M core with a DWT; QEMU reads them as
     // zero and ignores writes.
     unsafe {
-        write_volatile(DEMCR as *mut u32, read_volatile(DEMCR as *const u32) | 1 << 24); // TRCENA
+        write_volatile(
+            DEMCR as *mut u32,
+            read_volatile(DEMCR as *const u32) | 1 << 24,
+        ); // TRCENA
         write_volatile(DWT_CYCCNT as *mut u32, 0);
-        write_volatile(DWT_CTRL as *mut u32, read_volatile(DWT_CTRL as *const u32) | 1); // CYCCNTENA
+        write_volatile(
+            DWT_CTRL as *mut u32,
+            read_volatile(DWT_CTRL as *const u32) | 1,
+        ); // CYCCNTENA
         let before = read_volatile(DWT_CYCCNT as *const u32);
         core::arch::asm!(".rept 10000", "nop", ".endr", options(nomem, nostack));
         let after = read_volatile(DWT_CYCCNT as *const u32);

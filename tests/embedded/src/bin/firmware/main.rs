@@ -48,10 +48,14 @@ const MAX_REPORTED: usize = 8;
 
 /// SysTick exceptions taken.
 static TICKS: AtomicU32 = AtomicU32::new(0);
+/// Lowest stack pointer seen inside the SysTick handler (after the hardware stacked the
+/// exception frame, with the FP context when lazy stacking applies).
+static ISR_MIN_SP: AtomicU32 = AtomicU32::new(u32::MAX);
 
 #[exception]
 fn SysTick() {
     TICKS.fetch_add(1, Ordering::Relaxed);
+    ISR_MIN_SP.fetch_min(cortex_m::register::msp::read(), Ordering::Relaxed);
 }
 
 #[exception]
@@ -187,8 +191,9 @@ fn main() -> ! {
         StackText(design_stack)
     );
     hprintln!(
-        "design vs host f32 design (P_z, P_p, k_z, k_p): {} ulp at most",
-        gains_ulps
+        "design vs host f32 design (P_z, P_p, k_z, k_p): {} ulp at most; Controller<f32> is {} bytes",
+        gains_ulps,
+        core::mem::size_of::<Controller<f32>>()
     );
 
     // 2. The 1 kHz loop.
@@ -208,15 +213,19 @@ fn main() -> ! {
     let mut matched = 0usize;
     let mut flags_equal = 0usize;
     let mut identical = 0usize;
-    let mut reported = [(0usize, Output {
-        values: [0.0f32; golden::OUTPUT_LEN],
-        flags: 0,
-    }); MAX_REPORTED];
+    let mut different = [0usize; MAX_REPORTED * 2];
+    let mut reported = [(
+        0usize,
+        Output {
+            values: [0.0f32; golden::OUTPUT_LEN],
+            flags: 0,
+        },
+    ); MAX_REPORTED];
     let mut mismatches = 0usize;
     let mut tick_stack: Option<stack::Usage> = None;
     let mut tick_stack_overflow = false;
     let mut overruns = 0u32;
-    let ((), loop_stack) = stack::measure(usize::MAX, || {
+    {
         syst.enable_counter();
         let mut seen = TICKS.load(Ordering::Relaxed);
         for i in 0..golden.len() {
@@ -239,14 +248,16 @@ fn main() -> ! {
             let c = golden::compare(i, &out, &record.out_f32, golden::TARGET_TOL);
             worst.merge(&c.worst);
             flags_equal += usize::from(c.flags_equal);
-            identical += usize::from(
-                c.flags_equal
-                    && out
-                        .values
-                        .iter()
-                        .zip(record.out_f32.values.iter())
-                        .all(|(a, b)| a.to_bits() == b.to_bits()),
-            );
+            let same_bits = c.flags_equal
+                && out
+                    .values
+                    .iter()
+                    .zip(record.out_f32.values.iter())
+                    .all(|(a, b)| a.to_bits() == b.to_bits());
+            if !same_bits && i - identical < different.len() {
+                different[i - identical] = i;
+            }
+            identical += usize::from(same_bits);
             if c.pass {
                 matched += 1;
             } else {
@@ -257,7 +268,7 @@ fn main() -> ! {
             }
         }
         syst.disable_counter();
-    });
+    }
 
     hprintln!(
         "loop: SysTick every {} core clocks ({} Hz at {} MHz), {} ticks, {} overrun(s)",
@@ -301,8 +312,8 @@ fn main() -> ! {
         }
     );
     hprintln!(
-        "whole loop stack (tick, golden decode and compare, SysTick frames): {}",
-        StackText(loop_stack)
+        "SysTick handler: stack pointer at most {} B below the top of the stack (exception frame included)",
+        stack::top().saturating_sub(ISR_MIN_SP.load(Ordering::Relaxed) as usize)
     );
 
     // 3. The 12-state f64 CARE.
@@ -343,16 +354,19 @@ fn main() -> ! {
         flags_equal,
         golden.len()
     );
+    let n_different = golden.len() - identical;
     hprintln!(
-        "bit-identical to the host's f32 output: {}/{} vectors",
+        "bit-identical to the host's f32 output: {}/{} vectors; the others: {:?}{}",
         identical,
-        golden.len()
+        golden.len(),
+        &different[..n_different.min(different.len())],
+        if n_different > different.len() {
+            " ..."
+        } else {
+            ""
+        }
     );
-    hprintln!(
-        "{}/{} golden vectors match",
-        matched,
-        golden.len()
-    );
+    hprintln!("{}/{} golden vectors match", matched, golden.len());
     let ok = matched == golden.len()
         && !golden.is_empty()
         && overruns == 0
