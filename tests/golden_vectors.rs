@@ -62,7 +62,8 @@ fn the_file_holds_todays_host_outputs_exactly() {
         let r = golden.record(i);
         let o32 = golden::run(&mut c32, &r.input);
         let o64 = golden::run(&mut c64, &r.input);
-        // Exact: same code, compiler and libm as the generator (same bits, see golden::HOST_TOL).
+        // Exact: the same code, compiler and libm on the same inputs give the same bits, so any
+        // difference means the controller changed.
         if o32 != r.out_f32 {
             mismatches.push(format!("f32 {}", describe(i, &o32, &r.out_f32)));
         }

@@ -103,9 +103,9 @@ def test_the_f32_design_in_the_header_agrees_with_the_f64_design() -> None:
         [np.asarray(m, dtype=np.float64).flatten(order="F") for m in (g.p_z, g.p_p, g.k_z, g.k_p)]
     )
     f32 = header["gains"].astype(np.float64)
-    # The f32 CARE solve stops at a relative residual of order 1e-6 (sqrt of f32's epsilon is
-    # 3.5e-4, the acceptance bound); P_p's condition number ~1e3 makes 1e-4 of the largest entry
-    # the scale of the error, not of each entry.
+    # Measured: at most 7.4e-7 relative (about 6 f32 epsilons). 84 f32 epsilons (1e-5) is the
+    # bound the core's own f32 CARE tests accept against the closed form; the zero entries of
+    # P_p and k_p must stay zero to within that of the largest entry.
     scale = np.abs(f64).max()
-    assert np.abs(f32 - f64).max() <= 1e-4 * scale
-    assert f32 == pytest.approx(f64, rel=1e-3, abs=1e-4 * scale)
+    np.testing.assert_allclose(f32, f64, rtol=84 * np.finfo(np.float32).eps, atol=84 * np.finfo(np.float32).eps * scale)
+    assert np.abs(f32 - f64).max() > 0, "the f32 design is not f32"

@@ -75,23 +75,21 @@ pub const FULL_SCALE: [f64; OUTPUT_LEN] = [
 /// Target f32 against host f32, scaled difference per value (see [`FULL_SCALE`]): 64 f32
 /// epsilons (7.6e-6). The firmware runs the same Rust code as the host; IEEE 754 makes `+ - * /`
 /// and `sqrt` bit-identical (rustc never contracts `a * b + c` into a fused multiply-add), so
-/// only the transcendental functions can differ: the host's `std` uses the platform libm
-/// (glibc), the target the `libm` crate (a port of musl), each within about 1 ulp. The design
-/// and the tick's `atan`, `sin`, `cos` each contribute at most a few ulps, amplified by the
-/// gains; the measured worst case is recorded in BENCHMARKS.md. Flags must match exactly.
+/// only the transcendental functions can differ: the host's `std` build calls the platform libm
+/// (glibc), the target the `libm` crate (a port of musl), each within about 1 ulp. Measured
+/// (BENCHMARKS.md): the f32 design is bit-identical, 949 of 957 ticks are, and the worst of the
+/// other 8 is 8.9e-7 (a 1-ulp `cosf`/`atanf` difference, amplified by the PID gains and the
+/// cancellation in `angle_d - angle`); a host build of the core without `std` reproduces exactly
+/// those 8. The tolerance keeps a margin of 8.5 over that. Flags must match exactly.
 pub const TARGET_TOL: f64 = 64.0 * f32::EPSILON as f64;
 
-/// Host f32 against host f64, scaled difference per value (see [`FULL_SCALE`]): 2e-4. f32
-/// carries 6e-8 relative precision; the design (P_p has a condition number ~ 1e3 and the f32
-/// CARE stops at a relative residual of ~ 1e-6) and up to a few hundred ticks of PID
-/// integration on top of it leave errors of order 1e-5 of full scale; 2e-4 keeps a margin of
-/// ten without hiding a wrong formula (those show up at the percent level and above).
+/// Host f32 against host f64, scaled difference per value (see [`FULL_SCALE`]): 2e-4. The f32
+/// design is within 7.4e-7 (relative) of the f64 one; f32's 6e-8 rounding of every tick, amplified
+/// through the cascade (the cancellation in `angle_d - angle` times the PID gains, the mixer's
+/// inversion) and carried by the PID integrator over up to 300 consecutive ticks, leaves a
+/// measured worst of 2.1e-5 (the end of the step's saturated transient). 2e-4 keeps a margin of
+/// ten without hiding a wrong formula (that shows up at the percent level and above).
 pub const PRECISION_TOL: f64 = 2e-4;
-
-/// Host f32 against the file's host f32: bit-exact. The same code, compiler and libm on the same
-/// inputs give the same bits; any change means the controller changed and the file must be
-/// regenerated.
-pub const HOST_TOL: f64 = 0.0;
 
 /// Which kind of input a vector is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -31,7 +31,7 @@ pub struct Counter {
 /// Current value of the down-counting timer.
 #[inline(always)]
 fn now() -> u32 {
-    // SAFETY: TIMER0 VALUE is a read-only-side-effect-free MMIO register of the AN386 board.
+    // SAFETY: TIMER0 VALUE is an MMIO register of the AN386 board; reading it has no side effect.
     unsafe { read_volatile(VALUE as *const u32) }
 }
 

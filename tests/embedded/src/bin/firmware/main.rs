@@ -11,6 +11,11 @@
 //! and reports instruction counts (QEMU `-icount`, see `counter`) and stack high-water marks
 //! (painting, see `stack`) over semihosting, then exits with 0 if every vector matched.
 //!
+//! On QEMU the SysTick counts the board's 25 MHz clock in virtual time (64 ns per instruction
+//! under `-icount shift=6`), so an emulated period is 168,000 counts = 105,000 instructions: the
+//! loop's mechanics (wake-up on SysTick, no overrun) are exercised, while the budget at 168 MHz
+//! comes from the instruction counts (and `tests/embedded/cycles.py`'s cycle estimate).
+//!
 //! Plain cortex-m-rt, not RTIC: there is one periodic task and nothing shared with the
 //! exception but a counter, so RTIC's scheduling buys nothing here, and it needs a peripheral
 //! access crate for its dispatchers, which the AN386 FPGA image does not have.
