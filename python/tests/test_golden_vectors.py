@@ -26,7 +26,7 @@ HEADER = np.dtype(
         ("version", "<u4"),
         ("count", "<u4"),
         ("record_size", "<u4"),
-        ("gains", "<f4", (30,)),
+        ("gains", "<f4", (60,)),
     ]
 )
 RECORD = np.dtype(

@@ -15,7 +15,7 @@
 //!   version  u32     = VERSION
 //!   count    u32     number of vectors
 //!   rec_size u32     = RECORD_SIZE
-//!   gains    30 x f32  the host's f32 design: P_z (2x2), P_p (4x4), k_z (1x2), k_p (2x4),
+//!   gains    60 x f32  the host's f32 design: P_z (3x3), P_p (6x6), k_z (1x3), k_p (2x6) (augmented),
 //!                      each column-major (nalgebra's storage order)
 //! count records (RECORD_SIZE = 240 bytes each)
 //!   reset    u32     1: `Controller::reset` before this vector (a new sequence starts), else 0
@@ -36,9 +36,9 @@ use quadctl_core::{Command, Controller, Gains, Real, Reference, State};
 /// First bytes of the file.
 pub const MAGIC: [u8; 8] = *b"QCGOLDEN";
 /// Layout version; bump it with any change of the layout above.
-pub const VERSION: u32 = 1;
+pub const VERSION: u32 = 2;
 /// f32 values of the design in the header: P_z 4, P_p 16, k_z 2, k_p 8.
-pub const GAINS_LEN: usize = 30;
+pub const GAINS_LEN: usize = 60;
 /// Bytes of the header.
 pub const HEADER_SIZE: usize = 8 + 3 * 4 + GAINS_LEN * 4;
 /// f32 values of one input: state 12, reference 10, dt 1.
@@ -72,24 +72,30 @@ pub const FULL_SCALE: [f64; OUTPUT_LEN] = [
     10.0, 0.1, 0.1, 0.1, 7.8e4, 7.8e4, 7.8e4, 7.8e4, 1.0, 1.0, 1.0,
 ];
 
-/// Target f32 against host f32, scaled difference per value (see [`FULL_SCALE`]): 64 f32
-/// epsilons (7.6e-6). The firmware runs the same Rust code as the host; IEEE 754 makes `+ - * /`
+/// Target f32 against host f32, scaled difference per value (see [`FULL_SCALE`]): 1024 f32
+/// epsilons (1.2e-4). The firmware runs the same Rust code as the host; IEEE 754 makes `+ - * /`
 /// and `sqrt` bit-identical (rustc never contracts `a * b + c` into a fused multiply-add), so
 /// only the transcendental functions can differ: the host's `std` build calls the platform libm
-/// (glibc), the target the `libm` crate (a port of musl), each within about 1 ulp. Measured
-/// (BENCHMARKS.md): the f32 design is bit-identical, 949 of 957 ticks are, and the worst of the
-/// other 8 is 8.9e-7 (a 1-ulp `cosf`/`atanf` difference, amplified by the PID gains and the
-/// cancellation in `angle_d - angle`); a host build of the core without `std` reproduces exactly
-/// those 8. The tolerance keeps a margin of 8.5 over that. Flags must match exactly.
-pub const TARGET_TOL: f64 = 64.0 * f32::EPSILON as f64;
+/// (glibc), the target the `libm` crate (a port of musl), each within about 1 ulp. The paper's
+/// PID differentiates the error, so a 1-ulp difference of a reference angle (`atanf`, about
+/// 6e-8 rad) reaches the torque multiplied by `Kd / dt = 200` N m/rad: 1.2e-5 N m, i.e. 1.2e-4 of
+/// the 0.1 N m torque scale, which is this tolerance. Measured (BENCHMARKS.md): the f32 design is
+/// bit-identical, 931 of 957 ticks are, the worst of the others is 6.05e-5 (with the derivative
+/// on the measured rate it was 8.9e-7, 949 bit-identical, under a tolerance of 64 epsilons).
+/// Flags must match exactly.
+pub const TARGET_TOL: f64 = 1024.0 * f32::EPSILON as f64;
 
-/// Host f32 against host f64, scaled difference per value (see [`FULL_SCALE`]): 2e-4. The f32
-/// design is within 7.4e-7 (relative) of the f64 one; f32's 6e-8 rounding of every tick, amplified
-/// through the cascade (the cancellation in `angle_d - angle` times the PID gains, the mixer's
-/// inversion) and carried by the PID integrator over up to 300 consecutive ticks, leaves a
-/// measured worst of 2.1e-5 (the end of the step's saturated transient). 2e-4 keeps a margin of
-/// ten without hiding a wrong formula (that shows up at the percent level and above).
-pub const PRECISION_TOL: f64 = 2e-4;
+/// Host f32 against host f64, scaled difference per value (see [`FULL_SCALE`]): 2e-3. The f32
+/// design is within 7.4e-7 (relative) of the f64 one; f32's 6e-8 rounding of every tick is
+/// amplified through the cascade (the cancellation in `angle_d - angle` times the PID gains, the
+/// mixer's inversion) and carried by the PID integrator over up to 300 consecutive ticks. With
+/// the derivative on the measured rate this left a worst of 2.1e-5 (and the tolerance was 2e-4).
+/// The paper's PID differentiates the error, i.e. the reference attitude: its backward
+/// difference multiplies the reference angle's f32 rounding (6e-8 rad) by `Kd / dt = 200` N m/rad,
+/// about 1.2e-5 N m per tick, 1.2e-4 of the 0.1 N m torque scale; measured worst 7.7e-4
+/// (`torque.y`, on the step's saturated transient). 2e-3 keeps a margin of 2.6 over that and stays
+/// five times below the percent level at which a wrong formula shows up.
+pub const PRECISION_TOL: f64 = 2e-3;
 
 /// Which kind of input a vector is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -244,10 +250,11 @@ pub fn run<T: Real>(controller: &mut Controller<T>, input: &Input) -> Output<T> 
 /// The design values of the header, in file order.
 pub fn gains_values<T: Real>(gains: &Gains<T>) -> [T; GAINS_LEN] {
     let mut v = [T::zero(); GAINS_LEN];
-    v[0..4].copy_from_slice(gains.p_z.as_slice());
-    v[4..20].copy_from_slice(gains.p_p.as_slice());
-    v[20..22].copy_from_slice(gains.k_z.as_slice());
-    v[22..30].copy_from_slice(gains.k_p.as_slice());
+    // The augmented matrices (3x3, 6x6, 1x3, 2x6), column-major.
+    v[0..9].copy_from_slice(gains.p_z.as_slice());
+    v[9..45].copy_from_slice(gains.p_p.as_slice());
+    v[45..48].copy_from_slice(gains.k_z.as_slice());
+    v[48..60].copy_from_slice(gains.k_p.as_slice());
     v
 }
 
