@@ -11,10 +11,12 @@ impl Flags {
     /// Nothing acted.
     pub const NONE: Self = Self(0);
     /// An input (state, reference or dt) was NaN or infinite: the safe command was returned.
+    /// A non-finite `dt` also raises [`Flags::BAD_DT`].
     pub const NON_FINITE_INPUT: Self = Self(1 << 0);
     /// An input exceeded the documented magnitude bounds ([`crate::Limits`]): safe command returned.
     pub const INPUT_OUT_OF_BOUNDS: Self = Self(1 << 1);
-    /// `dt` was not in `(0, max_dt]`: safe command returned.
+    /// `dt` was not in `(0, max_dt]` (NaN and infinities included, which also raise
+    /// [`Flags::NON_FINITE_INPUT`]): safe command returned.
     pub const BAD_DT: Self = Self(1 << 2);
     /// Assumption 2 guard: `cos(phi) cos(theta)` was below the guard and was clamped, so that
     /// `T1` (13) stays invertible.
