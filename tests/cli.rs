@@ -58,6 +58,17 @@ fn reproduce_writes_one_mcap_per_run_and_the_metrics_table() {
     let final_u1: f64 = step[12].parse().unwrap();
     assert!((3.0..6.0).contains(&settling), "settling {settling}");
     assert!((final_u1 - 9.806).abs() < 0.01, "u1 {final_u1}");
+    // No run of `reproduce` is the theorems' closed loop (attitude loop, baselines): no
+    // cost/V(0) ratio is printed, only why not.
+    for row in table.lines().skip(2) {
+        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+        let expected = if row.contains("ioc") {
+            "n/a: attitude loop"
+        } else {
+            "n/a: not IOC"
+        };
+        assert_eq!(&cells[13..15], [expected, expected], "{row}");
+    }
 }
 
 #[test]

@@ -41,11 +41,43 @@ def _exp(x: float) -> str:
     return f"{mantissa}e{int(exponent)}"
 
 
+def theorem_gap(run: SimResult, axes: slice) -> str | None:
+    """Why ``cost = V(chi(0))`` of Theorems 1-2 (ii) does not apply to the part of ``run`` on
+    ``axes`` (``slice(2, 3)``: altitude, (25); ``slice(0, 2)``: position, (48)), or ``None`` when
+    it does. The rule, in the order of the Rust CLI's ``report::theorem_gap``: the inverse optimal
+    law, ideal attitude (Assumption 3), the paper's plant, no disturbance or mismatch, a reference
+    whose velocity never changes on those axes ((16) and (37) leave out the reference
+    acceleration), and no limit or guard flag on any tick."""
+    c, nominal = run.config, quadctl.SimConfig()
+    if c.law != "ioc":
+        return "n/a: not IOC"
+    if not c.ideal_attitude:
+        return "n/a: attitude loop"
+    if c.model != "paper":
+        return "n/a: rotor lag"
+    if any(c.drag) or (c.wind, c.noise, c.mismatch) != (nominal.wind, nominal.noise, nominal.mismatch):
+        return "n/a: disturbed"
+    if (run.velocity_ref[1:, axes] != run.velocity_ref[:-1, axes]).any():
+        return "n/a: a_d != 0"
+    if run.flags.any():
+        return "n/a: limited"
+    return None
+
+
+def _ratio(run: SimResult, axes: slice, cost: float, v0: float) -> str:
+    """The table cell of one part: ``cost / V(chi(0))`` where the theorem applies, else why not."""
+    gap = theorem_gap(run, axes)
+    if gap is not None:
+        return gap
+    return f"{cost / v0:.6f}" if v0 > 0 else "-"
+
+
 def metrics_table(runs: Sequence[tuple[str, SimResult]]) -> str:
     """A markdown table of the runs' metrics, one row per ``(label, run)``: RMSE per axis and
     3-D, max and final error [m], 2 % settling time [s], largest overshoot over the axes [%], max
     tilt [deg], time with a limit or guard flag [s], final thrust [N] and the inverse-optimality
-    ratios ``cost / V(chi(0))`` (1 along the ideal-attitude closed loop, (25) and (48))."""
+    ratios ``cost / V(chi(0))`` (1 along the ideal-attitude closed loop, (25) and (48)), printed
+    only where the theorems apply (:func:`theorem_gap`); elsewhere the cell gives the reason."""
     lines = [
         "| run | RMSE x [m] | RMSE y [m] | RMSE z [m] | RMSE 3-D [m] | max err [m] | final err [m] "
         "| settling [s] | overshoot [%] | max tilt [deg] | limited [s] | final u1 [N] "
@@ -58,14 +90,12 @@ def metrics_table(runs: Sequence[tuple[str, SimResult]]) -> str:
         over = [o for o in m["overshoot"] if o is not None]
         overshoot = f"{100 * max(over):.2f}" if over else "-"
 
-        def ratio(cost: float, v0: float) -> str:
-            return f"{cost / v0:.4f}" if v0 > 0 else "-"
-
         lines.append(
             f"| {label} | {m['rmse'][0]:.4f} | {m['rmse'][1]:.4f} | {m['rmse'][2]:.4f} | {m['rmse_3d']:.4f} "
             f"| {m['max_error']:.4f} | {_exp(m['final_error'])} | {settling} | {overshoot} "
             f"| {math.degrees(m['max_tilt']):.1f} | {m['time_saturated']:.3f} | {m['final_thrust']:.4f} "
-            f"| {ratio(m['cost_z'], m['lyapunov_z0'])} | {ratio(m['cost_p'], m['lyapunov_p0'])} |"
+            f"| {_ratio(run, slice(2, 3), m['cost_z'], m['lyapunov_z0'])} "
+            f"| {_ratio(run, slice(0, 2), m['cost_p'], m['lyapunov_p0'])} |"
         )
     return "\n".join(lines) + "\n"
 

@@ -55,6 +55,33 @@ def test_metrics_table(out: Path) -> None:
     # The table is the metrics of the runs.
     step = quadctl.simulate("step")
     assert metrics_table([("step ioc", step)]).splitlines()[2] == lines[2]
+    # None of reproduce's runs is the theorems' closed loop (real attitude loop, LQR, PD).
+    for row in lines[2:]:
+        cells = [c.strip() for c in row.split("|")[-3:-1]]
+        assert cells in (["n/a: attitude loop"] * 2, ["n/a: not IOC"] * 2), row
+
+
+def _ratio_cells(run: quadctl.SimResult) -> list[str]:
+    return [c.strip() for c in metrics_table([("run", run)]).splitlines()[2].split("|")[-3:-1]]
+
+
+def test_theorem_ratios_only_where_they_apply() -> None:
+    """cost/V(0) is printed where Theorems 1-2 hold, and is 1 there (to the 1e-5 that
+    tests/paper_claims.rs demands at 1 ms); elsewhere the cell says why not (as the Rust CLI)."""
+    free = quadctl.Limits(max_thrust=100.0)
+    design = quadctl.Design(vehicle=quadctl.Vehicle(max_rotor_speed=1000.0), limits=free)
+    ideal = quadctl.simulate("step", ideal_attitude=True, design=design)
+    for cell in _ratio_cells(ideal):
+        assert float(cell) == pytest.approx(1.0, abs=2e-5) and len(cell.split(".")[1]) == 6
+    assert _ratio_cells(quadctl.simulate("step")) == ["n/a: attitude loop"] * 2
+    assert _ratio_cells(quadctl.simulate("step", controller="lqr", ideal_attitude=True, design=design)) == ["n/a: not IOC"] * 2
+    assert _ratio_cells(quadctl.simulate("step", ideal_attitude=True)) == ["n/a: limited"] * 2
+    assert _ratio_cells(quadctl.simulate("step", model="rigid", ideal_attitude=True, design=design)) == ["n/a: rotor lag"] * 2
+    assert _ratio_cells(quadctl.simulate("step", ideal_attitude=True, design=design, drag=0.1)) == ["n/a: disturbed"] * 2
+    tilt = quadctl.Limits(max_thrust=100.0, max_tilt=1.55, min_tilt_cosine=0.001)
+    circle = quadctl.simulate("circle", ideal_attitude=True, design=design.replace(limits=tilt))
+    z, p = _ratio_cells(circle)
+    assert float(z) == pytest.approx(1.0, abs=2e-5) and p == "n/a: a_d != 0"
 
 
 def test_version_and_usage() -> None:
