@@ -6,6 +6,7 @@ pub use quadctl_core as control;
 /// The simulator: plants, scenarios, metrics, Monte Carlo, MCAP.
 pub use quadctl_sim as sim;
 
+pub mod interrupt;
 pub mod progress;
 pub mod report;
 pub mod trace_csv;

@@ -6,14 +6,23 @@
 //!                  [--duration S] [--dt S] [--ideal-attitude] [--mcap FILE] [--trace FILE.csv]
 //! quadctl montecarlo --runs N --seed S [...]
 //! ```
+//!
+//! Output paths (`--mcap`, `--trace`, `--out`) are created before anything runs, so a bad path
+//! fails at once; every error names the path and the OS error. Ctrl-C stops a run at the next
+//! tick, finishes its MCAP file (footer included) and exits with 130 ([`quadctl::interrupt`]).
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use quadctl::interrupt::{self, StopSink, Stoppable};
 use quadctl::progress::Progress;
 use quadctl::{report, trace_csv};
 use quadctl_core::LawKind;
 use quadctl_sim::mcap_sink::McapSink;
 use quadctl_sim::sink::Tee;
-use quadctl_sim::{McConfig, ModelKind, Scenario, SimConfig, SimResult, monte_carlo, simulate};
+use quadctl_sim::{
+    LogError, McConfig, ModelKind, RunInfo, Scenario, SimConfig, SimResult, Sink, TickRecord,
+    monte_carlo, simulate,
+};
+use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -187,24 +196,79 @@ impl RunArgs {
     }
 }
 
-/// Runs `config` with a progress bar, optionally into an MCAP file.
+/// An MCAP file opened before its run. Keeps the message of a failed `finish`, which the runner
+/// does not return when the run already stopped with an error (a Ctrl-C stop is one).
+struct McapFile {
+    path: PathBuf,
+    sink: McapSink,
+    finish_error: Option<String>,
+}
+
+impl McapFile {
+    /// Creates the file (its errors name the path and the OS error).
+    fn create(flag: &str, path: &Path) -> Result<Self, String> {
+        let sink = McapSink::create(path).map_err(|e| format!("{flag}: {e}"))?;
+        Ok(Self {
+            path: path.to_owned(),
+            sink,
+            finish_error: None,
+        })
+    }
+}
+
+impl Sink for McapFile {
+    fn begin(&mut self, info: &RunInfo<'_>) -> Result<(), LogError> {
+        self.sink.begin(info)
+    }
+    fn record(&mut self, rec: &TickRecord<'_>) -> Result<(), LogError> {
+        self.sink.record(rec)
+    }
+    fn finish(&mut self) -> Result<(), LogError> {
+        let result = self.sink.finish();
+        if let Err(e) = &result {
+            self.finish_error = Some(e.to_string());
+        }
+        result
+    }
+}
+
+/// Runs `config` (validated by the caller) with a progress bar, into `mcap` if given. Ctrl-C
+/// stops it at the next tick; the MCAP file is finished and the error says so.
 fn run(
     label: &str,
     config: &SimConfig,
-    mcap: Option<&Path>,
+    mcap: Option<McapFile>,
 ) -> Result<SimResult, Box<dyn std::error::Error>> {
-    config.validate()?;
     let mut progress = Progress::new(label, config.ticks() as u64 + 1);
-    let result = match mcap {
-        Some(path) => {
-            let file =
-                McapSink::create(path).map_err(|e| format!("MCAP file {}: {e}", path.display()))?;
-            let mut sink = Tee(file, &mut progress);
-            simulate(config, &mut sink)
+    let stoppable = Stoppable::begin();
+    // The file records each tick before the stop check fails it.
+    let (result, mcap) = match mcap {
+        Some(file) => {
+            let mut sink = Tee(file, Tee(&mut progress, StopSink));
+            let result = simulate(config, &mut sink);
+            (result, Some(sink.0))
         }
-        None => simulate(config, &mut progress),
+        None => (simulate(config, &mut Tee(&mut progress, StopSink)), None),
     };
+    drop(stoppable);
     progress.done();
+    if interrupt::requested() {
+        let t = progress.ticks().saturating_sub(1) as f64 * config.control_period;
+        let file = match &mcap {
+            None => String::new(),
+            Some(McapFile {
+                path,
+                finish_error: None,
+                ..
+            }) => format!("; {} was finished and is readable", path.display()),
+            Some(McapFile {
+                path,
+                finish_error: Some(e),
+                ..
+            }) => format!("; {} could not be finished: {e}", path.display()),
+        };
+        return Err(format!("{label}: interrupted by Ctrl-C at t = {t:.3} s{file}").into());
+    }
     Ok(result?)
 }
 
@@ -212,15 +276,13 @@ fn reproduce(out: &Path) -> Result<(), Box<dyn std::error::Error>> {
     std::fs::create_dir_all(out).map_err(|e| format!("--out {}: {e}", out.display()))?;
     let mut results = Vec::new();
     let step = SimConfig::paper(Scenario::Step, LawKind::InverseOptimal);
-    results.push((
-        "step ioc".to_owned(),
-        run("step ioc", &step, Some(&out.join("step-ioc.mcap")))?,
-    ));
+    let file = McapFile::create("--out", &out.join("step-ioc.mcap"))?;
+    results.push(("step ioc".to_owned(), run("step ioc", &step, Some(file))?));
     for law in LawKind::ALL {
         let config = SimConfig::paper(Scenario::Circle, law);
         let label = format!("circle {}", law.name());
-        let file = out.join(format!("circle-{}.mcap", law.name()));
-        results.push((label.clone(), run(&label, &config, Some(&file))?));
+        let file = McapFile::create("--out", &out.join(format!("circle-{}.mcap", law.name())))?;
+        results.push((label.clone(), run(&label, &config, Some(file))?));
     }
     let rows: Vec<(&str, &SimResult)> = results.iter().map(|(l, r)| (l.as_str(), r)).collect();
     let table = report::metrics_table(&rows);
@@ -238,12 +300,42 @@ fn reproduce(out: &Path) -> Result<(), Box<dyn std::error::Error>> {
 
 fn simulate_cmd(args: &SimulateArgs) -> Result<(), Box<dyn std::error::Error>> {
     let config = args.run.config();
+    config.validate()?;
+    // Open every output before the run, the CSV first: a bad path fails in milliseconds, not
+    // after the run, and a failed MCAP open leaves no MCAP file behind.
+    let trace = match &args.trace {
+        Some(path) => {
+            let file =
+                File::create(path).map_err(|e| format!("--trace {}: {e}", path.display()))?;
+            Some((path, file))
+        }
+        None => None,
+    };
+    let remove_trace = || {
+        if let Some((path, _)) = &trace {
+            let _ = std::fs::remove_file(path);
+        }
+    };
+    let mcap = match args.mcap.as_deref().map(|p| McapFile::create("--mcap", p)) {
+        Some(Err(e)) => {
+            remove_trace();
+            return Err(e.into());
+        }
+        Some(Ok(file)) => Some(file),
+        None => None,
+    };
     let label = format!("{} {}", config.scenario.name(), config.law.name());
-    let result = run(&label, &config, args.mcap.as_deref())?;
-    if let Some(path) = &args.trace {
-        let file =
-            std::fs::File::create(path).map_err(|e| format!("--trace {}: {e}", path.display()))?;
-        trace_csv::write(&result.trace, file)?;
+    let result = match run(&label, &config, mcap) {
+        Ok(result) => result,
+        Err(e) => {
+            // A run that did not finish has no trace to write: leave no empty CSV.
+            remove_trace();
+            return Err(e);
+        }
+    };
+    if let Some((path, file)) = trace {
+        trace_csv::write(&result.trace, file)
+            .map_err(|e| format!("--trace {}: {e}", path.display()))?;
     }
     print!("{}", report::metrics_table(&[(&label, &result)]));
     Ok(())
@@ -296,6 +388,9 @@ fn montecarlo_cmd(args: &MonteCarloArgs) -> Result<(), Box<dyn std::error::Error
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Err(e) = interrupt::install() {
+        eprintln!("quadctl: warning: no Ctrl-C handler ({e}); Ctrl-C will not finish MCAP files");
+    }
     let result = match &cli.command {
         Command::Reproduce { out } => reproduce(out),
         Command::Simulate(args) => simulate_cmd(args),
@@ -303,6 +398,10 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if interrupt::requested() => {
+            eprintln!("quadctl: {e}");
+            ExitCode::from(interrupt::EXIT_CODE)
+        }
         Err(e) => {
             eprintln!("quadctl: error: {e}");
             ExitCode::FAILURE

@@ -8,6 +8,8 @@ use std::io::IsTerminal;
 /// Counts ticks into an indicatif bar.
 pub struct Progress {
     bar: ProgressBar,
+    /// Ticks recorded (the bar's own position jumps to its length when it is finished).
+    ticks: u64,
 }
 
 impl Progress {
@@ -27,7 +29,7 @@ impl Progress {
             bar.set_style(style.progress_chars("=> "));
         }
         bar.set_prefix(label.to_owned());
-        Self { bar }
+        Self { bar, ticks: 0 }
     }
 
     /// A spinner for work without a tick count (a Monte Carlo batch).
@@ -37,6 +39,11 @@ impl Progress {
         this.bar
             .enable_steady_tick(std::time::Duration::from_millis(200));
         this
+    }
+
+    /// Ticks recorded so far.
+    pub fn ticks(&self) -> u64 {
+        self.ticks
     }
 
     /// Ends the bar.
@@ -51,6 +58,7 @@ impl Sink for Progress {
     }
     fn record(&mut self, _rec: &TickRecord<'_>) -> Result<(), LogError> {
         self.bar.inc(1);
+        self.ticks += 1;
         Ok(())
     }
     fn finish(&mut self) -> Result<(), LogError> {

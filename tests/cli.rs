@@ -1,8 +1,9 @@
-//! The `quadctl` binary end to end: the README's main job, `simulate` outputs, and clear errors
-//! for bad arguments.
+//! The `quadctl` binary end to end: the README's main job, `simulate` outputs, clear errors for
+//! bad arguments and bad output paths (before the run), and Ctrl-C / SIGKILL during a run.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Output, Stdio};
+use std::time::{Duration, Instant};
 
 fn quadctl(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_quadctl"))
@@ -128,7 +129,10 @@ fn bad_arguments_give_clear_errors() {
     let run = quadctl(&["simulate", "--mcap", "/nonexistent-dir/run.mcap"]);
     assert!(!run.status.success());
     let err = String::from_utf8_lossy(&run.stderr);
-    assert!(err.contains("MCAP file /nonexistent-dir/run.mcap"), "{err}");
+    assert!(
+        err.contains("--mcap: log I/O: /nonexistent-dir/run.mcap: ") && err.contains("os error"),
+        "{err}"
+    );
 
     let run = quadctl(&["montecarlo", "--runs", "4", "--threads", "0"]);
     assert!(!run.status.success());
@@ -154,4 +158,281 @@ fn montecarlo_prints_its_summary() {
     let out = String::from_utf8_lossy(&run.stdout);
     assert!(out.contains("runs: 8"), "{out}");
     assert!(out.contains("| RMSE 3-D [m] |"), "{out}");
+}
+
+/// A limit on how long a child may take before the test gives up on it (and kills it): only a
+/// guard against a hanging test, far above any expected time, never a measurement.
+const HANG_GUARD: Duration = Duration::from_secs(120);
+
+/// Waits for `child` to exit by itself within [`HANG_GUARD`].
+fn wait(child: &mut Child) -> ExitStatus {
+    let start = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().expect("wait") {
+            return status;
+        }
+        if start.elapsed() > HANG_GUARD {
+            let _ = child.kill();
+            panic!("quadctl did not exit within {HANG_GUARD:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// `quadctl simulate --duration 600 --mcap FILE`, about 600,000 ticks (several seconds).
+fn spawn_long_run(mcap: &Path) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_quadctl"))
+        .args(["simulate", "--duration", "600", "--mcap"])
+        .arg(mcap)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary runs")
+}
+
+/// Waits until `file` holds at least `bytes` (the run is under way), within [`HANG_GUARD`].
+fn wait_for_size(file: &Path, bytes: u64, child: &mut Child) {
+    let start = Instant::now();
+    while std::fs::metadata(file).map_or(0, |m| m.len()) < bytes {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "quadctl exited before writing {bytes} bytes"
+        );
+        assert!(
+            start.elapsed() < HANG_GUARD,
+            "no output after {HANG_GUARD:?}"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+/// Sends `signal` (`"INT"`, `"KILL"`) with `kill(1)`.
+#[cfg(unix)]
+fn send(signal: &str, child: &Child) {
+    let ok = Command::new("kill")
+        .arg(format!("-{signal}"))
+        .arg(child.id().to_string())
+        .status()
+        .expect("kill(1) runs")
+        .success();
+    assert!(ok, "kill -{signal} failed");
+}
+
+fn stderr_of(child: &mut Child) -> String {
+    let mut err = String::new();
+    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut err).unwrap();
+    err
+}
+
+/// A Python interpreter with the official `mcap` package: `$QUADCTL_PYTHON`, the repository's
+/// `.venv` (made by `scripts/test-python.sh`), or `python3`; `None` if none has it.
+fn python_with_mcap() -> Option<PathBuf> {
+    let venv = Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/python");
+    std::env::var_os("QUADCTL_PYTHON")
+        .map(PathBuf::from)
+        .into_iter()
+        .chain([venv, PathBuf::from("python3")])
+        .find(|py| {
+            Command::new(py)
+                .args(["-c", "import mcap"])
+                .stderr(Stdio::null())
+                .status()
+                .is_ok_and(|s| s.success())
+        })
+}
+
+/// Messages a stream reader gets from `bytes` before the first error, and whether it hit one.
+fn stream_read(bytes: &[u8]) -> (usize, bool) {
+    let mut count = 0;
+    for message in mcap::MessageStream::new(bytes).expect("MCAP magic") {
+        match message {
+            Ok(_) => count += 1,
+            Err(_) => return (count, true),
+        }
+    }
+    (count, false)
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_full_disk_names_the_file_and_the_os_error() {
+    let run = quadctl(&["simulate", "--duration", "1", "--mcap", "/dev/full"]);
+    assert!(!run.status.success());
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        err.contains("/dev/full: No space left on device (os error 28)"),
+        "{err}"
+    );
+    assert!(run.stdout.is_empty(), "no metrics for a failed run");
+}
+
+/// A bad `--trace` or `--mcap` path fails before the 600 s run starts: nothing is printed, the
+/// other output is not left behind (the MCAP file is never made, the CSV is removed), and the
+/// error names the flag, the path and the OS error.
+#[test]
+fn a_missing_output_directory_fails_before_the_run() {
+    let dir = scratch("missing-dir");
+    let ok_mcap = dir.join("ok.mcap");
+    let ok_csv = dir.join("ok.csv");
+    let missing = dir.join("no-such-dir");
+    for (args, flag, bad, left) in [
+        (
+            ["--mcap", ok_mcap.to_str().unwrap(), "--trace"],
+            "--trace",
+            missing.join("x.csv"),
+            &ok_mcap,
+        ),
+        (
+            ["--trace", ok_csv.to_str().unwrap(), "--mcap"],
+            "--mcap",
+            missing.join("x.mcap"),
+            &ok_csv,
+        ),
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_quadctl"))
+            .args(["simulate", "--duration", "600"])
+            .args(args)
+            .arg(&bad)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let status = wait(&mut child);
+        let err = stderr_of(&mut child);
+        assert_eq!(status.code(), Some(1), "{err}");
+        assert!(
+            err.contains(flag) && err.contains(bad.to_str().unwrap()),
+            "{err}"
+        );
+        assert!(err.contains("No such file or directory"), "{err}");
+        let mut out = String::new();
+        std::io::Read::read_to_string(child.stdout.as_mut().unwrap(), &mut out).unwrap();
+        assert!(out.is_empty(), "{out}");
+        assert!(!left.exists(), "{} left behind", left.display());
+    }
+}
+
+/// Ctrl-C during a 600 s run: the run stops at the next tick, the MCAP file is finished
+/// (summary, indexes, footer), so the indexed readers open it, and the exit code is 130.
+#[cfg(unix)]
+#[test]
+fn sigint_finishes_the_mcap_file_and_exits_130() {
+    let dir = scratch("sigint");
+    let file = dir.join("run.mcap");
+    let mut child = spawn_long_run(&file);
+    // Past the header and the first chunks: the run is under way.
+    wait_for_size(&file, 1 << 20, &mut child);
+    send("INT", &child);
+    let status = wait(&mut child);
+    let err = stderr_of(&mut child);
+    assert_eq!(status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted by Ctrl-C at t = "), "{err}");
+    assert!(err.contains("was finished and is readable"), "{err}");
+
+    let bytes = std::fs::read(&file).unwrap();
+    assert_eq!(&bytes[bytes.len() - 8..], b"\x89MCAP0\r\n", "footer magic");
+    // The indexed reading: summary section (statistics, chunk indexes) found through the footer.
+    let summary = mcap::Summary::read(&bytes)
+        .expect("the summary parses")
+        .expect("the file has a summary");
+    let stats = summary.stats.expect("statistics record");
+    assert!(!summary.chunk_indexes.is_empty());
+    let (streamed, broken) = stream_read(&bytes);
+    assert!(!broken, "a finished file streams to its end");
+    assert_eq!(stats.message_count, streamed as u64);
+    // Cut short: 600 s would be 2 x 600,001 tick messages.
+    assert!(stats.message_count > 2 && stats.message_count < 2 * 600_001 + 2);
+    let per_topic: Vec<u64> = stats.channel_message_counts.values().copied().collect();
+    eprintln!(
+        "SIGINT: {} messages {per_topic:?}, stderr: {}",
+        stats.message_count,
+        err.trim()
+    );
+
+    match python_with_mcap() {
+        Some(py) => {
+            let script = "import sys\n\
+                from mcap.reader import make_reader\n\
+                with open(sys.argv[1], 'rb') as f:\n\
+                \x20   r = make_reader(f)\n\
+                \x20   s = r.get_summary()\n\
+                \x20   n = sum(1 for _ in r.iter_messages())\n\
+                print(s.statistics.message_count, n)\n";
+            let out = Command::new(&py)
+                .args(["-c", script])
+                .arg(&file)
+                .output()
+                .unwrap();
+            assert!(
+                out.status.success(),
+                "{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            let text = String::from_utf8_lossy(&out.stdout);
+            let counts: Vec<u64> = text
+                .split_whitespace()
+                .map(|v| v.parse().unwrap())
+                .collect();
+            assert_eq!(
+                counts,
+                [stats.message_count; 2],
+                "Python mcap reader ({})",
+                py.display()
+            );
+        }
+        None => eprintln!("no Python with `mcap`: checked with the Rust mcap crate only"),
+    }
+}
+
+/// SIGKILL cannot be caught: the file has no summary or footer, so the indexed reader fails, but
+/// a stream reader gets every message of the chunks written before the kill, and the recovery
+/// script of `crates/quadctl-sim/foxglove/` turns it into a finished file.
+#[cfg(unix)]
+#[test]
+fn a_killed_run_stays_readable_with_a_stream_reader() {
+    let dir = scratch("sigkill");
+    let file = dir.join("run.mcap");
+    let mut child = spawn_long_run(&file);
+    wait_for_size(&file, 1 << 20, &mut child);
+    send("KILL", &child);
+    let status = wait(&mut child);
+    assert_eq!(status.code(), None, "killed by a signal");
+
+    let bytes = std::fs::read(&file).unwrap();
+    assert!(
+        !matches!(mcap::Summary::read(&bytes), Ok(Some(_))),
+        "no summary after SIGKILL"
+    );
+    let (streamed, _) = stream_read(&bytes);
+    assert!(streamed > 1000, "{streamed} messages before the cut");
+
+    match python_with_mcap() {
+        Some(py) => {
+            let recovered = dir.join("recovered.mcap");
+            let script = Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("crates/quadctl-sim/foxglove/recover_mcap.py");
+            let out = Command::new(&py)
+                .arg(&script)
+                .arg(&file)
+                .arg(&recovered)
+                .output()
+                .unwrap();
+            assert!(
+                out.status.success(),
+                "{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            let fixed = std::fs::read(&recovered).unwrap();
+            let stats = mcap::Summary::read(&fixed).unwrap().unwrap().stats.unwrap();
+            assert_eq!(
+                stats.message_count, streamed as u64,
+                "every streamed message kept"
+            );
+            eprintln!(
+                "SIGKILL: {streamed} messages recovered with {}",
+                py.display()
+            );
+        }
+        None => eprintln!("no Python with `mcap`: recovery script not run"),
+    }
 }

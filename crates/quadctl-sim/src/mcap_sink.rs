@@ -46,7 +46,7 @@
 
 use crate::sink::{LogError, RunInfo, Sink, TickRecord};
 use mcap::records::{MessageHeader, Metadata};
-use mcap::{Compression, WriteOptions, Writer};
+use mcap::{Compression, McapError, WriteOptions, Writer};
 use nalgebra::{Vector3, Vector4};
 use quadctl_core::{Flags, State, Wrench};
 use serde::ser::SerializeStruct;
@@ -55,7 +55,7 @@ use serde_json::{Map, Value, json};
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufWriter, Seek, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Topic of the `world` -> `body` transform, one per tick.
 pub const TOPIC_TF: &str = "/tf";
@@ -122,7 +122,18 @@ struct Channels {
 ///
 /// A `record` that fails validation ([`LogError::BadTime`], [`LogError::TimeWentBackwards`],
 /// [`LogError::NotStarted`]) writes nothing, so the file stays valid. After an I/O error inside
-/// the MCAP writer every later write fails too.
+/// the MCAP writer every later write fails too. The I/O errors of a sink made by
+/// [`McapSink::create`] name the file and keep the operating system's message, e.g.
+/// `log: MCAP: I/O error from writing, or reading a compression stream: /dev/full: No space left
+/// on device (os error 28)`, whether they happen at `create`, mid-run or at `finish`.
+///
+/// # A run that is killed
+///
+/// A process killed before `finish` (SIGKILL, power loss) leaves a file without summary and
+/// footer: the indexed readers (Foxglove's file open, `mcap.reader.make_reader(f).get_summary()`)
+/// reject it, but every chunk that reached the disk is complete and CRC-checked, so a stream
+/// reader still gets its messages, and `mcap recover` (the `mcap` CLI) rewrites it as a finished
+/// file. See `crates/quadctl-sim/foxglove/README.md`.
 pub struct McapSink<W: Write + Seek = BufWriter<File>> {
     /// The MCAP writer; `None` once finished.
     writer: Option<Writer<W>>,
@@ -136,13 +147,32 @@ pub struct McapSink<W: Write + Seek = BufWriter<File>> {
     sequence: u32,
     /// Reused serialization buffer.
     buf: Vec<u8>,
+    /// The file written, named in I/O errors (`None` for a sink over any stream).
+    path: Option<PathBuf>,
 }
 
 impl McapSink<BufWriter<File>> {
     /// Creates (or truncates) the file at `path` and writes the MCAP header, schemas and channels.
+    /// Its I/O errors, now and later, name `path`.
     pub fn create(path: impl AsRef<Path>) -> Result<Self, LogError> {
-        let file = File::create(path)?;
-        Self::new(BufWriter::new(file))
+        let path = path.as_ref();
+        let file = File::create(path).map_err(|e| in_file(Some(path), e.into()))?;
+        Self::named(BufWriter::new(file), path)
+    }
+}
+
+/// `e` with the file's name put in front of the operating system's message of an I/O error
+/// (also one inside the MCAP writer), so that a message names both; other errors unchanged.
+fn in_file(path: Option<&Path>, e: LogError) -> LogError {
+    let Some(path) = path else {
+        return e;
+    };
+    let named =
+        |io: std::io::Error| std::io::Error::new(io.kind(), format!("{}: {io}", path.display()));
+    match e {
+        LogError::Io(io) => LogError::Io(named(io)),
+        LogError::Mcap(McapError::Io(io)) => LogError::Mcap(McapError::Io(named(io))),
+        other => other,
     }
 }
 
@@ -150,6 +180,15 @@ impl<W: Write + Seek> McapSink<W> {
     /// Writes the MCAP header, schemas and channels to `writer` (any `Write + Seek`: a buffered
     /// file, a `Cursor<Vec<u8>>`).
     pub fn new(writer: W) -> Result<Self, LogError> {
+        Self::start(writer, None)
+    }
+
+    /// [`McapSink::new`] whose I/O errors name `path` (the file behind `writer`).
+    pub(crate) fn named(writer: W, path: &Path) -> Result<Self, LogError> {
+        Self::start(writer, Some(path)).map_err(|e| in_file(Some(path), e))
+    }
+
+    fn start(writer: W, path: Option<&Path>) -> Result<Self, LogError> {
         let options = WriteOptions::new()
             .compression(Some(Compression::Zstd))
             // Compress on the calling thread: batch runs already use every core.
@@ -185,6 +224,7 @@ impl<W: Write + Seek> McapSink<W> {
             last_t: None,
             sequence: 0,
             buf: Vec::with_capacity(4096),
+            path: path.map(Path::to_owned),
         })
     }
 
@@ -225,6 +265,24 @@ impl<W: Write + Seek> McapSink<W> {
 
 impl<W: Write + Seek> Sink for McapSink<W> {
     fn begin(&mut self, info: &RunInfo<'_>) -> Result<(), LogError> {
+        self.begin_run(info)
+            .map_err(|e| in_file(self.path.as_deref(), e))
+    }
+
+    fn record(&mut self, rec: &TickRecord<'_>) -> Result<(), LogError> {
+        self.record_tick(rec)
+            .map_err(|e| in_file(self.path.as_deref(), e))
+    }
+
+    fn finish(&mut self) -> Result<(), LogError> {
+        self.finish_file()
+            .map_err(|e| in_file(self.path.as_deref(), e))
+    }
+}
+
+impl<W: Write + Seek> McapSink<W> {
+    /// [`Sink::begin`]: the metadata record and the two scene updates.
+    fn begin_run(&mut self, info: &RunInfo<'_>) -> Result<(), LogError> {
         let writer = self.writer.as_mut().ok_or(LogError::Finished)?;
         if self.started {
             return Err(LogError::AlreadyStarted);
@@ -255,7 +313,8 @@ impl<W: Write + Seek> Sink for McapSink<W> {
         self.write_json(self.channels.vehicle, 0, &vehicle)
     }
 
-    fn record(&mut self, rec: &TickRecord<'_>) -> Result<(), LogError> {
+    /// [`Sink::record`]: `/tf` and `/telemetry`.
+    fn record_tick(&mut self, rec: &TickRecord<'_>) -> Result<(), LogError> {
         if self.writer.is_none() {
             return Err(LogError::Finished);
         }
@@ -283,7 +342,8 @@ impl<W: Write + Seek> Sink for McapSink<W> {
         Ok(())
     }
 
-    fn finish(&mut self) -> Result<(), LogError> {
+    /// [`Sink::finish`]: the summary, the footer, a flush.
+    fn finish_file(&mut self) -> Result<(), LogError> {
         let Some(mut writer) = self.writer.take() else {
             return Ok(());
         };
@@ -1851,6 +1911,65 @@ mod tests {
             "{result:?}"
         );
         drop(sink); // must not panic either
+    }
+
+    /// A disk that fills mid-run: the error of the failing `record`, and of the `finish` after
+    /// it, names the file and keeps the OS message, whatever layer (BufWriter, the MCAP writer's
+    /// chunk) it came through.
+    #[test]
+    fn io_errors_name_the_file_mid_run_and_at_finish() {
+        let path = Path::new("/data/run.mcap");
+        let mut sink = McapSink::named(
+            FailAfter {
+                inner: Cursor::new(Vec::new()),
+                budget: 20_000,
+            },
+            path,
+        )
+        .unwrap();
+        sink.begin(&info(&[])).unwrap();
+        let failed = (0..2000).find_map(|i| {
+            let (t, state, reference, command, rotor_speed) = tick(i);
+            sink.record(&TickRecord {
+                t,
+                state: &state,
+                measured: &state,
+                reference: &reference,
+                command: &command,
+                rotor_speed: &rotor_speed,
+            })
+            .err()
+            .map(|e| (i, e))
+        });
+        let (at, error) = failed.expect("2000 ticks overflow the 20 kB budget");
+        assert!(at > 0, "the first tick fits");
+        for e in [error, sink.finish().unwrap_err()] {
+            let text = e.to_string();
+            assert!(text.contains("/data/run.mcap: disk full"), "{text}");
+            assert!(
+                matches!(e, LogError::Mcap(McapError::Io(_)) | LogError::Io(_)),
+                "{e:?}"
+            );
+        }
+        // A sink over a bare stream has no name to add; the OS message is still there.
+        let e = in_file(
+            None,
+            LogError::Mcap(McapError::Io(std::io::Error::other("x"))),
+        );
+        assert!(e.to_string().ends_with("stream: x"), "{e}");
+    }
+
+    #[test]
+    fn create_names_the_file_and_the_os_error() {
+        let e = McapSink::create("/nonexistent-quadctl-dir/run.mcap")
+            .err()
+            .expect("no such directory");
+        let text = e.to_string();
+        assert!(
+            text.starts_with("log I/O: /nonexistent-quadctl-dir/run.mcap: "),
+            "{text}"
+        );
+        assert!(text.contains("os error"), "{text}");
     }
 
     #[test]

@@ -58,8 +58,9 @@ pub enum LogError {
     /// Writing or flushing the underlying file or stream failed.
     #[error("log I/O: {0}")]
     Io(#[from] std::io::Error),
-    /// The MCAP writer failed (it wraps I/O errors that happen inside a compressed chunk).
-    #[error("MCAP: {0}")]
+    /// The MCAP writer failed (it wraps I/O errors that happen inside a compressed chunk; the
+    /// message then ends with the I/O error's own, e.g. the file and the OS error).
+    #[error("MCAP: {}", mcap_message(.0))]
     Mcap(#[from] mcap::McapError),
     /// A message or schema could not be serialized to JSON.
     #[error("JSON serialization: {0}")]
@@ -88,6 +89,15 @@ pub enum LogError {
         /// The previous tick's time [s].
         previous: f64,
     },
+}
+
+/// The MCAP error's message, followed by the wrapped I/O error's, which `McapError`'s own
+/// message leaves out ("I/O error from writing, or reading a compression stream").
+fn mcap_message(e: &mcap::McapError) -> String {
+    match e {
+        mcap::McapError::Io(io) => format!("{e}: {io}"),
+        other => other.to_string(),
+    }
 }
 
 /// Receives a run: [`begin`](Sink::begin) once, [`record`](Sink::record) every tick,
@@ -339,6 +349,11 @@ mod tests {
     fn errors_display_their_cause() {
         let e = LogError::from(std::io::Error::other("disk full"));
         assert_eq!(e.to_string(), "log I/O: disk full");
+        let e = LogError::from(mcap::McapError::Io(std::io::Error::other("disk full")));
+        assert_eq!(
+            e.to_string(),
+            "MCAP: I/O error from writing, or reading a compression stream: disk full"
+        );
         let e = LogError::TimeWentBackwards {
             t: 0.5,
             previous: 1.0,
