@@ -11,12 +11,11 @@
 //! augmented `Q`, `P`, and (ii) the accumulated augmented cost equals `V(chi(0))`.
 
 use nalgebra::{Matrix3, SMatrix, Vector3};
-use quadctl_core::pid::DerivativePolicy;
 use quadctl_core::{IntegralAction, LawKind};
 use quadctl_sim::{NullSink, Scenario, SimConfig, SimResult, simulate};
 
 /// The step under ideal attitude with integral action, no limits acting (see paper_claims.rs
-/// for why the thrust and rotor limits are raised and the PID derivative is on measurement).
+/// for why the thrust and rotor limits are raised).
 fn augmented(dt: f64) -> SimConfig {
     let mut c = SimConfig {
         ideal_attitude: true,
@@ -33,7 +32,6 @@ fn augmented(dt: f64) -> SimConfig {
     };
     c.design.limits.max_thrust = 100.0;
     c.design.vehicle.airframe.max_rotor_speed = 1000.0;
-    c.attitude_pid.derivative = DerivativePolicy::OnMeasurement;
     c
 }
 

@@ -143,7 +143,8 @@ pub struct SimConfig {
     /// attitude the law computes and held over the tick (attitude dynamics off). Because the
     /// inverse optimal law computes `u1` from the current attitude (21), the tick is iterated to
     /// a fixed point (see [`crate::runner`]). Attitude and rate noise are not applied in this
-    /// mode. Default false.
+    /// mode, and the PID's derivative acts on the measurement (its torque is never applied).
+    /// Default false.
     pub ideal_attitude: bool,
     /// Rotor time constant of the rigid model [s], finite, in `[1e-3, 1]`. Default
     /// [`DEFAULT_ROTOR_TIME_CONSTANT`] (5 ms). Ignored by the paper model.

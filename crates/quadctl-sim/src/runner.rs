@@ -100,7 +100,14 @@ pub struct SimResult {
 /// ```
 pub fn simulate<S: Sink + ?Sized>(config: &SimConfig, sink: &mut S) -> Result<SimResult, SimError> {
     config.validate()?;
-    let controller = Controller::with_law(config.law, &config.design, config.attitude_pid)?;
+    let mut attitude_pid = config.attitude_pid;
+    if config.ideal_attitude {
+        // The attitude is imposed (Assumption 3), so the PID's torque never acts; a derivative
+        // on the error would still difference the jumping reference attitude and flag the rotor
+        // saturation of torques that are never applied.
+        attitude_pid.derivative = quadctl_core::pid::DerivativePolicy::OnMeasurement;
+    }
+    let controller = Controller::with_law(config.law, &config.design, attitude_pid)?;
     let trace = run_controller(config, controller, sink)?;
     let metrics = Metrics::from_trace(&trace, &config.design.q_z, &config.design.q_p);
     Ok(SimResult {
@@ -511,9 +518,6 @@ mod tests {
         };
         config.design.limits.max_thrust = 100.0;
         config.design.vehicle.airframe.max_rotor_speed = 1000.0;
-        // The imposed attitude makes the PID's torque moot; its derivative on the error would
-        // still difference the jumping reference attitude and flag rotor saturation.
-        config.attitude_pid.derivative = quadctl_core::pid::DerivativePolicy::OnMeasurement;
         let run = simulate(&config, &mut NullSink).unwrap();
         let tr = &run.trace;
         for k in 0..tr.len() {
