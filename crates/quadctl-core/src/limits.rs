@@ -6,12 +6,15 @@ use crate::vehicle::Vehicle;
 
 /// Limits the cascade enforces every tick. `Copy`; validated by [`Limits::validate`].
 ///
-/// The defaults ([`Limits::paper`]) do not bind on the paper's scenarios, so the paper is
-/// reproduced; tighten them for a real vehicle.
+/// The paper states no limits. The defaults ([`Limits::paper`]) bind briefly on its scenarios:
+/// the tilt limit on the circle's start from rest (about 0.1 s for the inverse optimal law,
+/// longer for LQR and PD) and the thrust limit on the step's first ticks; the time any limit
+/// acted is reported (`Metrics::time_saturated` in the simulator, "limited [s]" in the CLI's
+/// table). [`Limits::for_vehicle`] derives them from a vehicle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Limits<T> {
     /// Largest reference roll and pitch `|phi_d|, |theta_d|` [rad], in `(0, pi/2)`.
-    /// Default 80 deg (1.3963 rad).
+    /// Default 80 deg (1.3963 rad); applied by the cascade ([`crate::Controller`]).
     pub max_tilt: T,
     /// Assumption 2 guard: the smallest `cos(phi) cos(theta)` the laws divide by, in `(0, 1)`.
     /// Below it `T1` (13) is clamped and [`crate::Flags::TILT_GUARD`] is raised; at or below zero
@@ -19,8 +22,8 @@ pub struct Limits<T> {
     pub min_tilt_cosine: T,
     /// Smallest collective thrust `u1` [N], finite and >= 0. Default 0.
     pub min_thrust: T,
-    /// Largest collective thrust `u1` [N], finite and > `min_thrust`. Default 39.3 N
-    /// (`4 b Omega_max^2` of [`crate::Vehicle::paper`]).
+    /// Largest collective thrust `u1` [N], finite and > `min_thrust`. Default 31.4 N
+    /// ([`THRUST_HEADROOM`] of `4 b Omega_max^2 = 39.3 N` of [`crate::Vehicle::paper`]).
     pub max_thrust: T,
     /// Positive floor on the vertical specific force `u1~` (30) [m/s^2] used to invert `T2`
     /// (34); the paper never states `u1~ > 0` but (34) is singular without it. Default 0.98

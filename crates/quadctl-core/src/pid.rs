@@ -227,8 +227,10 @@ impl<T: Real> AttitudePidConfig<T> {
     /// term is bounded by 10 % of the torque authority at hover, as [`AttitudePidConfig::paper`]
     /// bounds the paper's. Derivative on measurement (no kick on reference jumps).
     ///
-    /// For the paper's vehicle, [`AttitudeSpec::default`] gives `Kp = (2.98, 2.98, 2.93)`,
-    /// `Kd = (0.199, 0.199, 0.196)`, `Ki = 0.1 Kp`: within 2.5 % of Table 1's 3, 0.2 and 0.3.
+    /// For the paper's vehicle, [`AttitudeSpec::default`] gives roll and pitch `Kp = 2.98`,
+    /// `Kd = 0.199`, `Ki = 0.298`, within 0.7 % of Table 1's 3, 0.2 and 0.3; yaw is capped by the
+    /// yaw authority at hover (0.235 N m) to 21.5 rad/s: `Kp = 2.35`, `Kd = 0.175` (Table 1: 3,
+    /// 0.2, which saturates yaw for errors above 0.08 rad).
     ///
     /// Errors: [`DesignError::Infeasible`] when the rotors cannot support even
     /// `MIN_ATTITUDE_BANDWIDTH`, naming the quantity and the bound.
@@ -863,6 +865,37 @@ mod tests {
         let mut zero_gains = AttitudePidConfig::<T>::paper();
         zero_gains.gains.ki = Vector3::zeros();
         assert_eq!(zero_gains.validate(), Ok(()));
+    }
+
+    /// The vehicle-derived gains of the paper's vehicle against Table 1, and their limits.
+    #[test]
+    fn vehicle_derived_gains_of_the_papers_vehicle_are_table_1() {
+        let v = Vehicle::<f64>::paper();
+        let max_thrust = crate::Limits::for_vehicle(&v).max_thrust;
+        let c = AttitudePidConfig::for_vehicle(&v, max_thrust, &AttitudeSpec::default()).unwrap();
+        let g = &c.gains;
+        for axis in 0..2 {
+            assert!((g.kp[axis] - 3.0).abs() < 0.007 * 3.0, "{g:?}");
+            assert!((g.kd[axis] - 0.2).abs() < 0.007 * 0.2, "{g:?}");
+            assert!((g.ki[axis] - 0.3).abs() < 0.007 * 0.3, "{g:?}");
+        }
+        // Yaw: wn = sqrt(0.235 N m / (Izz 0.1 rad)) = 21.5 rad/s < 24.
+        let tau = v.airframe.yaw_torque_authority(v.hover_thrust());
+        let wn = (tau / (v.inertia.z * LINEAR_ATTITUDE_RANGE)).sqrt();
+        assert!(
+            (tau - 0.235).abs() < 1e-3 && (wn - 21.5).abs() < 0.05,
+            "{tau} {wn}"
+        );
+        assert!((g.kp.z - v.inertia.z * wn * wn).abs() < 1e-12);
+        assert!((g.kd.z - 2.0 * 0.8 * wn * v.inertia.z).abs() < 1e-12);
+        assert_eq!(c.derivative, DerivativePolicy::OnMeasurement);
+        // A vehicle with too little torque is refused, naming the quantity.
+        let mut weak = v;
+        weak.airframe = crate::Airframe::plus(0.002, 3.13e-5, 7.5e-7, 0.0, 560.0);
+        assert!(matches!(
+            AttitudePidConfig::for_vehicle(&weak, max_thrust, &AttitudeSpec::default()),
+            Err(DesignError::Infeasible { quantity, .. }) if quantity.contains("roll")
+        ));
     }
 
     macro_rules! both {
