@@ -75,6 +75,8 @@ enum ControllerArg {
     Ioc,
     Lqr,
     Pd,
+    /// LQR with the thrust divided by cos(phi) cos(theta) (not in the paper).
+    LqrTilt,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -298,6 +300,7 @@ impl RunArgs {
             ControllerArg::Ioc => LawKind::InverseOptimal,
             ControllerArg::Lqr => LawKind::Lqr,
             ControllerArg::Pd => LawKind::Pd,
+            ControllerArg::LqrTilt => LawKind::LqrTilt,
         };
         let vehicle = match self.vehicle {
             VehicleArg::Paper => Vehicle::paper(),
@@ -453,7 +456,9 @@ fn reproduce(out: &Path) -> Result<(), Box<dyn std::error::Error>> {
     let step = SimConfig::paper(Scenario::Step, LawKind::InverseOptimal);
     let file = McapFile::create("--out", &out.join("step-ioc.mcap"))?;
     results.push(("step ioc".to_owned(), run("step ioc", &step, Some(file))?));
-    for law in LawKind::ALL {
+    // The paper's comparison, plus the tilt-compensated LQR (how much of the inverse optimal
+    // law's lead is its division by cos(phi) cos(theta)).
+    for law in LawKind::WITH_TILT_COMPENSATED_LQR {
         let config = SimConfig::paper(Scenario::Circle, law);
         let label = format!("circle {}", law.name());
         let file = McapFile::create("--out", &out.join(format!("circle-{}.mcap", law.name())))?;

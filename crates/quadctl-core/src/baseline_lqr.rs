@@ -38,6 +38,9 @@ pub struct LqrPosition<T> {
     gains: Gains<T>,
     /// LQR gain `K` (3x6): `a = -K x`.
     k: SMatrix<T, 3, 6>,
+    /// Divide the thrust by `cos(phi) cos(theta)` (not in the paper's comparison; see
+    /// [`LqrPosition::tilt_compensated`]).
+    tilt_compensation: bool,
 }
 
 impl<T: Real> LqrPosition<T> {
@@ -73,7 +76,27 @@ impl<T: Real> LqrPosition<T> {
                 error,
             })?
             .k;
-        Ok(Self { gains, k })
+        Ok(Self {
+            gains,
+            k,
+            tilt_compensation: false,
+        })
+    }
+
+    /// The same LQR with its thrust divided by `cos(phi) cos(theta)`, the one ingredient of the
+    /// inverse optimal law's (21) the hover linearisation lacks. Not one of the paper's laws: it
+    /// shows how much of the inverse optimal law's advantage on the circle (Figures 11-15) comes
+    /// from that compensation, which keeps the lift of a tilted vehicle.
+    pub fn tilt_compensated(design: &Design<T>) -> Result<Self, DesignError> {
+        Ok(Self {
+            tilt_compensation: true,
+            ..Self::new(design)?
+        })
+    }
+
+    /// Whether the thrust is tilt-compensated.
+    pub fn is_tilt_compensated(&self) -> bool {
+        self.tilt_compensation
     }
 
     /// The paper's weights.
@@ -106,7 +129,7 @@ impl<T: Real> PositionLaw<T> for LqrPosition<T> {
             err.chi_z[1],
         );
         let accel = -(self.k * x) + feedforward(&self.gains, reference);
-        hover_output(&self.gains, &err, state, accel)
+        hover_output(&self.gains, &err, state, accel, self.tilt_compensation)
     }
     fn vehicle(&self) -> &Vehicle<T> {
         &self.gains.vehicle

@@ -96,7 +96,7 @@ impl<T: Real> PositionLaw<T> for PdPosition<T> {
             -(pd.kp_xy * p[1] + pd.kd_xy * p[3]),
             -(pd.kp_z * z[0] + pd.kd_z * z[1]),
         ) + feedforward(&self.gains, reference);
-        hover_output(&self.gains, &err, state, accel)
+        hover_output(&self.gains, &err, state, accel, false)
     }
     fn vehicle(&self) -> &Vehicle<T> {
         &self.gains.vehicle

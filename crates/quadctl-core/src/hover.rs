@@ -5,7 +5,7 @@
 use crate::chi::ErrorState;
 use crate::command::{Flags, PositionOutput};
 use crate::design::Gains;
-use crate::ioc::{clamp_thrust, clamp_tilt};
+use crate::ioc::{clamp_thrust, clamp_tilt, guarded_tilt_cosine};
 use crate::real::Real;
 use crate::state::{Reference, State};
 use nalgebra::{Vector2, Vector3};
@@ -23,11 +23,16 @@ use nalgebra::{Vector2, Vector3};
 /// diagnostics a position law returns, with the Lyapunov values of the inverse optimal design
 /// `gains` so that the three laws' `V` are comparable; `v1` is reported as `u1 - m g` and `u_p` as
 /// `(tan theta_d, sec theta_d tan phi_d)` of (42).
+///
+/// With `tilt_compensation` the thrust is divided by the guarded `cos(phi) cos(theta)`, as the
+/// inverse optimal law's (21) does (cut to `min_thrust` past 90 deg of tilt), so the vertical
+/// acceleration survives a tilt; without it the thrust is the hover linearisation's.
 pub(crate) fn hover_output<T: Real>(
     gains: &Gains<T>,
     err: &ErrorState<T>,
     state: &State<T>,
     accel: Vector3<T>,
+    tilt_compensation: bool,
 ) -> PositionOutput<T> {
     let vehicle = &gains.vehicle;
     let mut flags = Flags::NONE;
@@ -45,11 +50,16 @@ pub(crate) fn hover_output<T: Real>(
         max,
         &mut flags,
     );
-    let thrust = clamp_thrust(
-        vehicle.mass * (vehicle.gravity + accel.z),
-        &gains.limits,
-        &mut flags,
-    );
+    let mut thrust = vehicle.mass * (vehicle.gravity + accel.z);
+    if tilt_compensation {
+        let (raw, c) = guarded_tilt_cosine(state, &gains.limits, &mut flags);
+        thrust = if raw <= T::zero() {
+            gains.limits.min_thrust
+        } else {
+            thrust / c
+        };
+    }
+    let thrust = clamp_thrust(thrust, &gains.limits, &mut flags);
     // |angles| <= max_tilt < pi/2, so tan and sec are finite.
     let u_p = Vector2::new(pitch_ref.tan(), roll_ref.tan() / pitch_ref.cos());
     let c = vehicle.mass.recip();

@@ -35,7 +35,7 @@ pub trait PositionLaw<T: Real> {
     fn limits(&self) -> &Limits<T>;
 }
 
-/// Which position law, by name (`"ioc" | "lqr" | "pd"`).
+/// Which position law, by name (`"ioc" | "lqr" | "pd" | "lqr_tilt"`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum LawKind {
     /// The paper's inverse optimal law ([`InverseOptimal`]).
@@ -44,6 +44,9 @@ pub enum LawKind {
     Lqr,
     /// PD on the hover linearisation ([`PdPosition`]).
     Pd,
+    /// LQR on the hover linearisation with the thrust divided by `cos(phi) cos(theta)`
+    /// ([`LqrPosition::tilt_compensated`]); not in the paper.
+    LqrTilt,
 }
 
 impl LawKind {
@@ -53,21 +56,28 @@ impl LawKind {
             Self::InverseOptimal => "ioc",
             Self::Lqr => "lqr",
             Self::Pd => "pd",
+            Self::LqrTilt => "lqr_tilt",
         }
     }
 
-    /// Parses `"ioc"`, `"lqr"` or `"pd"`.
+    /// Parses `"ioc"`, `"lqr"`, `"pd"` or `"lqr_tilt"`.
     pub fn from_name(name: &str) -> Option<Self> {
         match name {
             "ioc" => Some(Self::InverseOptimal),
             "lqr" => Some(Self::Lqr),
             "pd" => Some(Self::Pd),
+            "lqr_tilt" => Some(Self::LqrTilt),
             _ => None,
         }
     }
 
-    /// Every law, in the paper's order of comparison (Figures 11-15).
+    /// The paper's laws, in its order of comparison (Figures 11-15).
     pub const ALL: [Self; 3] = [Self::InverseOptimal, Self::Lqr, Self::Pd];
+
+    /// The paper's laws and the tilt-compensated LQR, which shows what the inverse optimal law's
+    /// tilt compensation alone is worth.
+    pub const WITH_TILT_COMPENSATED_LQR: [Self; 4] =
+        [Self::InverseOptimal, Self::Lqr, Self::Pd, Self::LqrTilt];
 }
 
 /// Any of the three laws behind one type, so a caller swaps them with one line.
@@ -87,6 +97,7 @@ impl<T: Real> PositionController<T> {
         Ok(match kind {
             LawKind::InverseOptimal => Self::InverseOptimal(InverseOptimal::new(design.build()?)),
             LawKind::Lqr => Self::Lqr(LqrPosition::new(design)?),
+            LawKind::LqrTilt => Self::Lqr(LqrPosition::tilt_compensated(design)?),
             LawKind::Pd => Self::Pd(PdPosition::new(
                 design,
                 crate::baseline_pd::PdGains::paper(),
@@ -98,6 +109,7 @@ impl<T: Real> PositionController<T> {
     pub fn kind(&self) -> LawKind {
         match self {
             Self::InverseOptimal(_) => LawKind::InverseOptimal,
+            Self::Lqr(l) if l.is_tilt_compensated() => LawKind::LqrTilt,
             Self::Lqr(_) => LawKind::Lqr,
             Self::Pd(_) => LawKind::Pd,
         }
