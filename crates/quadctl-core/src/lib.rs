@@ -18,6 +18,7 @@
 //! | [`airframe`] | rotor geometry, the allocation matrix; (52) is the `+` frame |
 //! | [`mixer`] | the allocator: (52) both ways, attitude-first desaturation |
 //! | [`reference`] | setpoint, ascending circle (Figures 3-15) |
+//! | [`waypoints`], [`lemniscate`], [`sampled`], [`hover_reference`] | references beyond the paper |
 //! | [`baseline_lqr`], [`baseline_pd`] | the comparison of Figures 11-15 |
 //! | [`controller`] | the cascade of Figure 2 |
 #![no_std]
@@ -33,17 +34,23 @@ pub mod design;
 pub mod error;
 pub mod guard;
 pub(crate) mod hover;
+pub mod hover_reference;
 pub mod integral;
 pub mod ioc;
+pub mod lemniscate;
 pub mod limits;
 pub mod mixer;
 pub mod pid;
 pub mod position;
+pub(crate) mod quintic;
 pub mod real;
 pub mod reference;
 pub mod riccati;
+pub mod sampled;
 pub mod state;
+pub mod trajectory_error;
 pub mod vehicle;
+pub mod waypoints;
 
 pub use airframe::{Airframe, Rotor, Spin};
 pub use baseline_lqr::LqrPosition;
@@ -53,12 +60,17 @@ pub use command::{Command, Diagnostics, Flags, PositionOutput, Wrench};
 pub use controller::Controller;
 pub use design::{Design, Gains, IntegralAction};
 pub use error::{DesignError, RiccatiError};
+pub use hover_reference::Hover;
 pub use ioc::InverseOptimal;
+pub use lemniscate::Lemniscate;
 pub use limits::Limits;
 pub use position::{LawKind, PositionController, PositionLaw};
 pub use real::Real;
+pub use sampled::Sampled;
 pub use state::{Reference, State};
+pub use trajectory_error::TrajectoryError;
 pub use vehicle::Vehicle;
+pub use waypoints::{Waypoint, Waypoints};
 
 #[cfg(test)]
 mod test_util;
