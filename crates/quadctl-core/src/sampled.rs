@@ -113,38 +113,38 @@ impl<'a, T: Real> Sampled<'a, T> {
             }
             previous = Some(tk);
         }
-        let arrays: [(&[&'static str; 3], &[[T; 3]], &'static str); 3] = [
+        let xyz = |x, y, z| [x, y, z];
+        for (names, array, valid) in [
             (
-                &[
+                xyz(
                     "sampled.position (x)",
                     "sampled.position (y)",
                     "sampled.position (z)",
-                ],
+                ),
                 position,
                 "finite [m]",
             ),
             (
-                &[
+                xyz(
                     "sampled.velocity (x)",
                     "sampled.velocity (y)",
                     "sampled.velocity (z)",
-                ],
+                ),
                 velocity,
                 "finite [m/s]",
             ),
             (
-                &[
+                xyz(
                     "sampled.acceleration (x)",
                     "sampled.acceleration (y)",
                     "sampled.acceleration (z)",
-                ],
+                ),
                 acceleration,
                 "finite [m/s^2]",
             ),
-        ];
-        for (names, array, valid) in arrays {
+        ] {
             for (k, v) in array.iter().enumerate() {
-                TrajectoryError::finite3(names, k, v.map(T::to_f64), valid)?;
+                TrajectoryError::finite3(&names, k, v.map(T::to_f64), valid)?;
             }
         }
         for (k, y) in yaw.iter().enumerate() {
@@ -417,17 +417,17 @@ mod tests {
             let tt = 0.05 * k as f64;
             let r = s.sample(T::c(tt));
             let tt = T::c(tt).to_f64();
-            for i in 0..3 {
+            for (i, sc) in sc.iter().enumerate() {
                 assert!(
-                    (r.position[i].to_f64() - sc[i] * q(tt, 0)).abs() <= tol,
+                    (r.position[i].to_f64() - sc * q(tt, 0)).abs() <= tol,
                     "p t = {tt}"
                 );
                 assert!(
-                    (r.velocity[i].to_f64() - sc[i] * q(tt, 1)).abs() <= tol,
+                    (r.velocity[i].to_f64() - sc * q(tt, 1)).abs() <= tol,
                     "v t = {tt}"
                 );
                 assert!(
-                    (r.acceleration[i].to_f64() - sc[i] * q(tt, 2)).abs() <= tol,
+                    (r.acceleration[i].to_f64() - sc * q(tt, 2)).abs() <= tol,
                     "a t = {tt}"
                 );
             }

@@ -345,10 +345,10 @@ mod tests {
             (0.5, 0.103515625, 135.0 / 128.0, 45.0 / 8.0),
         ] {
             let r = path.sample(T::c(t));
-            for i in 0..3 {
-                check(r.position[i], dp[i] * s);
-                check(r.velocity[i], dp[i] * ds / 2.0);
-                check(r.acceleration[i], dp[i] * dds / 4.0);
+            for (i, dp) in dp.iter().enumerate() {
+                check(r.position[i], dp * s);
+                check(r.velocity[i], dp * ds / 2.0);
+                check(r.acceleration[i], dp * dds / 4.0);
             }
             check(r.yaw, s);
         }
