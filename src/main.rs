@@ -68,6 +68,10 @@ replaces the previous one. Example:
 enum ScenarioArg {
     Step,
     Circle,
+    /// A figure-8 (not in the paper).
+    Figure8,
+    /// A waypoint mission (not in the paper).
+    Mission,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -107,7 +111,7 @@ enum Switch {
 
 #[derive(Args)]
 struct RunArgs {
-    /// The scenario: step (Figures 3-7) or circle (Figures 8-15).
+    /// The scenario: step (Figures 3-7), circle (Figures 8-15), figure8 or mission (not in the paper).
     #[arg(long, value_enum, default_value = "step")]
     scenario: ScenarioArg,
     /// The position law.
@@ -295,6 +299,8 @@ impl RunArgs {
         let scenario = match self.scenario {
             ScenarioArg::Step => Scenario::Step,
             ScenarioArg::Circle => Scenario::Circle,
+            ScenarioArg::Figure8 => Scenario::Figure8,
+            ScenarioArg::Mission => Scenario::Mission,
         };
         let law = match self.controller {
             ControllerArg::Ioc => LawKind::InverseOptimal,

@@ -263,9 +263,32 @@ fn monte_carlo_of_the_vehicle_derived_design() {
             100.0 * w03
         );
         assert_eq!((s.lost_control, s.diverged), (0, 0), "{}", scenario.name());
-        match scenario {
-            Scenario::Step => assert!(w01 >= 0.99, "step within 0.1 m: {w01}"),
-            Scenario::Circle => assert!(w03 >= 0.95, "circle within 0.3 m: {w03}"),
+        if scenario == Scenario::Step {
+            assert!(w01 >= 0.99, "step within 0.1 m: {w01}");
+        } else {
+            assert!(w03 >= 0.95, "circle within 0.3 m: {w03}");
         }
+    }
+}
+
+/// Beyond the paper's references: a figure-8 and a waypoint mission (minimum-jerk segments)
+/// flown on the rigid body with the vehicle-derived design of the paper's vehicle.
+#[test]
+fn the_figure8_and_the_waypoint_mission_are_flown() {
+    for (scenario, rmse_bound) in [(Scenario::Figure8, 0.05), (Scenario::Mission, 0.01)] {
+        let r = run(
+            &SimConfig::for_vehicle(scenario, LawKind::InverseOptimal, &Vehicle::paper()).unwrap(),
+        );
+        let m = &r.metrics;
+        eprintln!(
+            "| {} | RMSE {:.4} m | max {:.4} m | final {:.2e} m | max tilt {:.1} deg |",
+            scenario.name(),
+            m.rmse_3d,
+            m.max_error,
+            m.final_error,
+            m.max_tilt.to_degrees()
+        );
+        assert!(m.rmse_3d < rmse_bound, "{}: {:?}", scenario.name(), m);
+        assert!(m.max_error < 10.0 * rmse_bound);
     }
 }

@@ -205,7 +205,14 @@ pub enum Path<T> {
     Setpoint(Setpoint<T>),
     /// Fly an ascending circle.
     Circle(AscendingCircle<T>),
+    /// Fly a figure-8 ([`crate::Lemniscate`]).
+    Lemniscate(crate::Lemniscate<T>),
+    /// Fly a waypoint mission of up to [`PATH_WAYPOINTS`] points ([`crate::Waypoints`]).
+    Waypoints(crate::Waypoints<T, PATH_WAYPOINTS>),
 }
+
+/// Capacity of the waypoint missions a [`Path`] holds.
+pub const PATH_WAYPOINTS: usize = 8;
 
 impl<T: Real> Path<T> {
     /// Validates the inner trajectory.
@@ -213,6 +220,9 @@ impl<T: Real> Path<T> {
         match self {
             Self::Setpoint(s) => s.validate(),
             Self::Circle(c) => c.validate(),
+            Self::Lemniscate(l) => l.validate(),
+            // Checked when it was built (`Waypoints::new`).
+            Self::Waypoints(_) => Ok(()),
         }
     }
 }
@@ -236,6 +246,8 @@ impl<T: Real> Trajectory<T> for Path<T> {
         match self {
             Self::Setpoint(s) => s.sample(t),
             Self::Circle(c) => c.sample(t),
+            Self::Lemniscate(l) => l.sample(t),
+            Self::Waypoints(w) => w.sample(t),
         }
     }
 }

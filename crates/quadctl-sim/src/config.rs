@@ -9,8 +9,9 @@ use crate::integrator::IntegratorKind;
 use crate::plant::DEFAULT_ROTOR_TIME_CONSTANT;
 use nalgebra::Vector3;
 use quadctl_core::pid::AttitudePidConfig;
-use quadctl_core::reference::{AscendingCircle, Path, Setpoint};
+use quadctl_core::reference::{AscendingCircle, PATH_WAYPOINTS, Path, Setpoint, Trajectory};
 use quadctl_core::{Design, LawKind, State};
+use quadctl_core::{Lemniscate, Waypoint, Waypoints};
 
 /// Longest simulated time a configuration may ask for [s].
 pub const MAX_DURATION: f64 = 3600.0;
@@ -27,7 +28,8 @@ pub const MAX_TICKS: usize = 2_000_000;
 /// control_period` are taken as integers when within this of one (relative to the integer).
 pub const MULTIPLE_TOL: f64 = 1e-9;
 
-/// The paper's scenarios (Section 4.2), by name (`"step" | "circle"`).
+/// The scenarios: the paper's (Section 4.2) and two missions beyond it, by name
+/// (`"step" | "circle" | "figure8" | "mission"`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Scenario {
     /// Figures 3-7: from rest at `(0, 0, 0)` to the setpoint `(1, 1, 1)` m, yaw 0
@@ -36,27 +38,55 @@ pub enum Scenario {
     /// Figures 8-15: the ascending circle [`AscendingCircle::paper`] from rest at `(0, 1, 0)`
     /// (the circle's point at `t = 0`). Default duration 20 s (about nine laps).
     Circle,
+    /// A figure-8 ([`Lemniscate::figure_eight`]: centre `(0, 0, 1)`, 2 m by 1 m, 8 s a lap),
+    /// from rest at its centre. Default duration 16 s (two laps). Not in the paper.
+    Figure8,
+    /// A waypoint mission joined by minimum-jerk segments ([`Scenario::mission_waypoints`]):
+    /// up to 1.5 m, round a square with yaw turns, and back. Default duration 15 s. Not in the
+    /// paper.
+    Mission,
 }
 
 impl Scenario {
-    /// Both scenarios.
-    pub const ALL: [Self; 2] = [Self::Step, Self::Circle];
+    /// Every scenario.
+    pub const ALL: [Self; 4] = [Self::Step, Self::Circle, Self::Figure8, Self::Mission];
 
-    /// The short name: `"step"` or `"circle"`.
+    /// The short name: `"step"`, `"circle"`, `"figure8"` or `"mission"`.
     pub const fn name(self) -> &'static str {
         match self {
             Self::Step => "step",
             Self::Circle => "circle",
+            Self::Figure8 => "figure8",
+            Self::Mission => "mission",
         }
     }
 
-    /// Parses `"step"` or `"circle"`.
+    /// Parses `"step"`, `"circle"`, `"figure8"` or `"mission"`.
     pub fn from_name(name: &str) -> Option<Self> {
         match name {
             "step" => Some(Self::Step),
             "circle" => Some(Self::Circle),
+            "figure8" => Some(Self::Figure8),
+            "mission" => Some(Self::Mission),
             _ => None,
         }
+    }
+
+    /// The mission's waypoints `(position [m], yaw [rad], arrival time [s])`: take off to
+    /// `(0, 0, 1)` by 3 s, then `(1.5, 0, 1.5)`, `(1.5, 1.5, 1.5)` facing +y, `(0, 1.5, 1)` facing
+    /// -x, and back to `(0, 0, 1)` facing +x by 13 s.
+    pub fn mission_waypoints() -> Waypoints<f64, PATH_WAYPOINTS> {
+        let pi = core::f64::consts::PI;
+        let w = |x, y, z, yaw, t| Waypoint::new(Vector3::new(x, y, z), yaw, t);
+        Waypoints::new(&[
+            w(0.0, 0.0, 0.0, 0.0, 0.0),
+            w(0.0, 0.0, 1.0, 0.0, 3.0),
+            w(1.5, 0.0, 1.5, 0.0, 5.5),
+            w(1.5, 1.5, 1.5, 0.5 * pi, 8.0),
+            w(0.0, 1.5, 1.0, pi, 10.5),
+            w(0.0, 0.0, 1.0, 0.0, 13.0),
+        ])
+        .expect("the mission's waypoints are valid")
     }
 
     /// The reference trajectory.
@@ -64,22 +94,28 @@ impl Scenario {
         match self {
             Self::Step => Path::Setpoint(Setpoint::paper_step()),
             Self::Circle => Path::Circle(AscendingCircle::paper()),
+            Self::Figure8 => Path::Lemniscate(Lemniscate::figure_eight()),
+            Self::Mission => Path::Waypoints(Self::mission_waypoints()),
         }
     }
 
-    /// The initial state: at rest, level, at `(0, 0, 0)` (step) or `(0, 1, 0)` (circle).
+    /// The initial state: at rest, level, at the reference's position at `t = 0` (the origin for
+    /// the step and the mission, `(0, 1, 0)` for the circle, `(0, 0, 1)` for the figure-8).
     pub fn start(self) -> State<f64> {
         match self {
             Self::Step => State::at_rest(Vector3::zeros()),
-            Self::Circle => State::at_rest(Vector3::new(0.0, 1.0, 0.0)),
+            _ => State::at_rest(self.path().sample(0.0).position),
         }
     }
 
-    /// The default duration [s]: 10 (step, as Figures 4-7) or 20 (circle).
+    /// The default duration [s]: 10 (step, as Figures 4-7), 20 (circle), 16 (figure-8), 15
+    /// (mission).
     pub const fn default_duration(self) -> f64 {
         match self {
             Self::Step => 10.0,
             Self::Circle => 20.0,
+            Self::Figure8 => 16.0,
+            Self::Mission => 15.0,
         }
     }
 }

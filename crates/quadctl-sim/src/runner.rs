@@ -176,7 +176,7 @@ where
 fn reference_path(path: &Path<f64>, duration: f64) -> Vec<Vector3<f64>> {
     match path {
         Path::Setpoint(s) => vec![s.position],
-        Path::Circle(_) => {
+        Path::Circle(_) | Path::Lemniscate(_) | Path::Waypoints(_) => {
             let points =
                 ((duration / PATH_SAMPLE_PERIOD).ceil() as usize + 1).clamp(2, PATH_MAX_POINTS);
             let step = duration / (points - 1) as f64;
