@@ -53,6 +53,16 @@ impl<T: Real> ErrorState<T> {
     /// Lyapunov functions of Theorems 1 and 2.
     #[inline]
     pub fn lyapunov(&self, gains: &Gains<T>) -> (T, T) {
+        if !gains.integral {
+            // The integral rows and columns are zero: the paper's 2x2 and 4x4 forms, at their
+            // cost (this runs every tick).
+            let pz = gains.p_z.fixed_view::<2, 2>(1, 1);
+            let pp = gains.p_p.fixed_view::<4, 4>(2, 2);
+            return (
+                self.chi_z.dot(&(pz * self.chi_z)),
+                self.chi_p.dot(&(pp * self.chi_p)),
+            );
+        }
         let z = self.chi_z_augmented();
         let p = self.chi_p_augmented();
         (z.dot(&(gains.p_z * z)), p.dot(&(gains.p_p * p)))

@@ -162,7 +162,20 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
         // Altitude (11)-(21).
         let (raw_c, c) = guarded_tilt_cosine(state, &g.limits, &mut flags);
         let t1 = c / vehicle.mass;
-        let v1 = -(g.k_z * err.chi_z_augmented())[0] / t1;
+        // Without integral action the integral columns of the gains are zero: use the paper's
+        // 1x2 and 2x4 gains directly (the paper's arithmetic, and fewer operations per tick).
+        let (kz_chi, kp_chi) = if g.integral {
+            (
+                (g.k_z * err.chi_z_augmented())[0],
+                g.k_p * err.chi_p_augmented(),
+            )
+        } else {
+            (
+                (g.k_z.fixed_columns::<2>(1) * err.chi_z)[0],
+                g.k_p.fixed_columns::<4>(2) * err.chi_p,
+            )
+        };
+        let v1 = -kz_chi / t1;
         let mut gravity = vehicle.gravity;
         if g.acceleration_feedforward {
             gravity += reference.acceleration.z;
@@ -175,7 +188,7 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
         };
 
         // Position (30)-(41).
-        let mut accel = -(g.k_p * err.chi_p_augmented());
+        let mut accel = -kp_chi;
         if g.acceleration_feedforward {
             accel.x += reference.acceleration.x;
             accel.y += reference.acceleration.y;
