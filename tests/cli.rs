@@ -28,7 +28,13 @@ fn reproduce_writes_one_mcap_per_run_and_the_metrics_table() {
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
-    for name in ["step-ioc", "circle-ioc", "circle-lqr", "circle-pd"] {
+    for name in [
+        "step-ioc",
+        "circle-ioc",
+        "circle-lqr",
+        "circle-pd",
+        "circle-lqr_tilt",
+    ] {
         let file = out.join(format!("{name}.mcap"));
         let bytes = std::fs::read(&file).expect("MCAP written");
         // MCAP magic at both ends: the file was finished (summary and footer written).
@@ -41,10 +47,11 @@ fn reproduce_writes_one_mcap_per_run_and_the_metrics_table() {
         stdout.starts_with(&table),
         "the printed table is the saved one"
     );
+    // The paper's four runs and the tilt-compensated LQR.
     assert_eq!(
         table.lines().count(),
-        2 + 4,
-        "header, rule, four runs:\n{table}"
+        2 + 5,
+        "header, rule, five runs:\n{table}"
     );
     // The step row: settles near 4 s with u1 -> m g.
     let step: Vec<&str> = table
