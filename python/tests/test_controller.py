@@ -112,7 +112,7 @@ def test_lqr_and_pd_and_custom_design() -> None:
 
 
 def test_controller_argument_errors() -> None:
-    with pytest.raises(quadctl.InvalidArgumentError, match='law: unknown law "mpc"; valid: "ioc", "lqr", "pd"'):
+    with pytest.raises(quadctl.InvalidArgumentError, match='law: unknown law "mpc"; valid: "ioc", "lqr", "pd", "lqr_tilt"'):
         quadctl.Controller(law="mpc")  # type: ignore[arg-type]
     with pytest.raises(quadctl.InvalidArgumentError, match='pd: PD gains apply only to law="pd"'):
         quadctl.Controller(law="ioc", pd=quadctl.PdGains())

@@ -548,7 +548,7 @@ impl Command {
 pub(crate) fn law_kind(name: &str, arg: &str) -> PyResult<LawKind> {
     LawKind::from_name(name).ok_or_else(|| {
         invalid(format!(
-            "{arg}: unknown law {name:?}; valid: \"ioc\", \"lqr\", \"pd\""
+            "{arg}: unknown law {name:?}; valid: \"ioc\", \"lqr\", \"pd\", \"lqr_tilt\""
         ))
     })
 }

@@ -83,7 +83,7 @@ fn usize_arg(obj: &Bound<'_, PyAny>, name: &str, max: usize) -> PyResult<usize> 
 fn scenario_kind(name: &str, arg: &str) -> PyResult<Scenario> {
     Scenario::from_name(name).ok_or_else(|| {
         invalid(format!(
-            "{arg}: unknown scenario {name:?}; valid: \"step\", \"circle\""
+            "{arg}: unknown scenario {name:?}; valid: \"step\", \"circle\", \"figure8\", \"mission\""
         ))
     })
 }
