@@ -172,9 +172,9 @@ def test_the_integral_holds_while_a_limit_binds() -> None:
     assert quadctl.flag_names(1 << 10) == ["POSITION_INTEGRAL_HELD"]
 
 
-# The x500's rotors give yaw only 7.6 rad/s at hover (below), so the core refuses its attitude
-# loop; the other presets fly.
-FLYING_PRESETS = [n for n in quadctl.Vehicle.PRESETS if n != "x500"]
+# Every preset flies (the x500's yaw, 7.6 rad/s of authority at hover, is above the 2 rad/s yaw
+# floor; roll and pitch keep the 10 rad/s floor).
+FLYING_PRESETS = list(quadctl.Vehicle.PRESETS)
 
 
 @pytest.mark.parametrize("name", FLYING_PRESETS)
@@ -194,20 +194,25 @@ def test_for_vehicle_is_the_vehicle_design_and_pid(name: str) -> None:
     assert np.isfinite(a["thrust"]).all() and np.abs(a["integral"]).max() > 0
 
 
-def test_x500_yaw_authority_is_below_the_attitude_bandwidth_floor() -> None:
-    """AttitudePidConfig.for_vehicle asks every axis for 10 rad/s within 0.1 rad of linear range:
-    yaw authority at hover 4 d min(W_h, W_max - W_h) = 0.233 N m against Izz = 0.04 kg m^2 gives
-    sqrt(0.233 / (0.04 * 0.1)) = 7.6 rad/s. Its Design.for_vehicle is feasible."""
+def test_x500_yaw_bandwidth_is_capped_by_its_authority() -> None:
+    """Yaw authority at hover 4 d min(W_h, W_max - W_h) = 0.233 N m against Izz = 0.04 kg m^2
+    supports sqrt(0.233 / (0.04 * 0.1)) = 7.6 rad/s, below the spec's 24: the yaw gains follow
+    that bandwidth (Kp = Izz wn^2)."""
     v = quadctl.Vehicle.x500()
-    quadctl.Design.for_vehicle(v)
     w_h = v.hover_thrust() / (4 * v.thrust_factor)
     yaw = 4 * v.drag_factor * min(w_h, v.max_rotor_speed**2 - w_h)
-    for make in (quadctl.Controller.for_vehicle, quadctl.AttitudePidConfig.for_vehicle):
-        with pytest.raises(quadctl.InfeasibleError) as info:
-            make(v)
-        assert "attitude bandwidth (yaw)" in info.value.quantity
-        assert info.value.value == pytest.approx(np.sqrt(yaw / (v.inertia[2] * 0.1)), rel=1e-12)
-        assert (info.value.bound, info.value.relation) == (10.0, ">=")
+    wn = np.sqrt(yaw / (v.inertia[2] * 0.1))
+    assert 7.5 < wn < 7.7
+    att = quadctl.AttitudePidConfig.for_vehicle(v)
+    assert att.gains.kp[2] == pytest.approx(v.inertia[2] * wn**2, rel=1e-12)
+
+
+def test_a_vehicle_without_roll_authority_is_infeasible() -> None:
+    v = quadctl.Vehicle.paper().replace(arm_length=0.002)
+    with pytest.raises(quadctl.InfeasibleError) as info:
+        quadctl.AttitudePidConfig.for_vehicle(v)
+    assert "attitude bandwidth (roll)" in info.value.quantity
+    assert (info.value.bound, info.value.relation) == (10.0, ">=")
 
 
 def test_for_vehicle_errors() -> None:

@@ -48,7 +48,7 @@ def _load() -> tuple[np.void, npt.NDArray[np.void]]:
     raw = GOLDEN.read_bytes()
     header = np.frombuffer(raw, dtype=HEADER, count=1)[0]
     assert header["magic"] == b"QCGOLDEN"
-    assert header["version"] == 1, REGENERATE
+    assert header["version"] == 2, REGENERATE
     assert header["record_size"] == RECORD.itemsize == 240
     records = np.frombuffer(raw, dtype=RECORD, offset=HEADER.itemsize)
     assert len(records) == header["count"]

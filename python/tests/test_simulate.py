@@ -43,7 +43,7 @@ def test_arrays_shapes_and_dtypes(step: quadctl.SimResult) -> None:
     expected = {
         "t": (n,), "position": (n, 3), "velocity": (n, 3), "attitude": (n, 3), "attitude_rate": (n, 3),
         "attitude_ref": (n, 3), "position_ref": (n, 3), "velocity_ref": (n, 3), "thrust": (n,),
-        "torque": (n, 3), "rotor_speed": (n, 4), "chi_z": (n, 2), "chi_p": (n, 4), "lyapunov_z": (n,),
+        "torque": (n, 3), "rotor_speed": (n, 4), "chi_z": (n, 2), "chi_p": (n, 4), "integral": (n, 3), "lyapunov_z": (n,),
         "lyapunov_p": (n,), "v1": (n,), "gamma_alt": (n,), "u_p": (n, 2), "gamma_pos": (n,), "flags": (n,),
     }
     for name, shape in expected.items():
@@ -61,7 +61,7 @@ def test_metrics_have_the_rust_names(step: quadctl.SimResult) -> None:
     m = step.metrics
     assert set(m) == {
         "rmse", "rmse_3d", "max_error", "final_error", "settling_time", "settling_time_axis", "overshoot",
-        "max_tilt", "time_saturated", "thrust_effort", "torque_effort", "cost_z", "cost_p", "lyapunov_z0",
+        "max_tilt", "time_saturated", "time_rotor_saturated", "thrust_effort", "torque_effort", "cost_z", "cost_p", "lyapunov_z0",
         "lyapunov_p0", "lyapunov_z_final", "lyapunov_p_final", "final_thrust",
     }
     err = np.linalg.norm(step.error, axis=1)
