@@ -26,9 +26,18 @@
 //!
 //! The rigid body's rotors produce `b Omega^2`, so a thrust-factor step scales the collective
 //! thrust and the roll and pitch torques `l b (W_i - W_j)` of (52) by `f` and leaves the yaw
-//! torque `d (...)` alone. The paper model has no rotors and applies the commanded wrench; it
-//! applies the same scaling to the commanded `u1`, `u2`, `u3` (see
-//! [`crate::PlantParams::thrust_scale`]).
+//! torque `d (...)` alone. The paper model has no rotors and applies the commanded wrench; under
+//! a thrust-factor step it applies the commanded `u1`, `u2`, `u3` times `f` and `u4` as is, the
+//! same scaling.
+//!
+//! # How the plant changes
+//!
+//! A run with events drives [`EventedPlant`]: the plant model rebuilt from the changed
+//! parameters ([`EventEffects::plant_params`]: mass, inertia, thrust factor `b`) at each event,
+//! plus what a parameter cannot say: the external force `F / m` added to the acceleration and
+//! the commanded wrench scaled as above (only the paper model reads it; the rigid body's rotors
+//! use the scaled `b`). A run without events drives the bare model, so its hot path is the same
+//! code as before events existed.
 //!
 //! # Steady-state effect at hover (no integral action)
 //!
@@ -46,9 +55,13 @@
 //! with `Q = I`). The tests in this crate assert these.
 
 use crate::config::{MULTIPLE_TOL, SimConfig};
-use crate::error::SimError;
-use crate::plant::PlantParams;
-use nalgebra::Vector3;
+use crate::error::{Quantity, SimError};
+use crate::integrator::Dynamics;
+use crate::paper_model::PaperState;
+use crate::plant::{Plant, PlantInput, PlantParams};
+use crate::rigid_body::RigidState;
+use nalgebra::{Vector3, Vector4};
+use quadctl_core::State;
 
 /// Largest number of events of one run.
 pub const MAX_EVENTS: usize = 8;
@@ -382,16 +395,120 @@ impl EventEffects {
         }
     }
 
-    /// The plant parameters `initial` (those at `t = 0`) with these changes: mass and inertia
-    /// scaled, [`PlantParams::thrust_scale`] scaled, the external force set. (The wind is an
-    /// input, not a parameter.)
+    /// The plant parameters `initial` (those at `t = 0`) with these changes: mass, inertia and
+    /// thrust factor `b` scaled. (The force and the wrench scale are [`EventedPlant`]'s, the
+    /// wind is an input.)
     pub fn plant_params(&self, initial: &PlantParams) -> PlantParams {
         let mut p = *initial;
         p.vehicle.mass *= self.mass_scale;
         p.vehicle.inertia *= self.inertia_scale;
-        p.thrust_scale *= self.thrust_scale;
-        p.external_force = Vector3::from(self.external_force);
+        p.vehicle.thrust_factor *= self.thrust_scale;
         p
+    }
+}
+
+/// A state whose derivative has a velocity rate to which an extra acceleration can be added.
+pub trait AddAcceleration {
+    /// Adds `a` [m/s^2] (earth frame) to the velocity rate of this derivative.
+    fn add_acceleration(&mut self, a: &Vector3<f64>);
+}
+
+impl AddAcceleration for PaperState {
+    #[inline]
+    fn add_acceleration(&mut self, a: &Vector3<f64>) {
+        self.velocity += a;
+    }
+}
+
+impl AddAcceleration for RigidState {
+    #[inline]
+    fn add_acceleration(&mut self, a: &Vector3<f64>) {
+        self.velocity += a;
+    }
+}
+
+/// A plant model `P` under the events applied so far (see the [module documentation](self)):
+///
+/// ```text
+/// x' = f_P(x, u~) + (0, F / m, 0, ...)      u~ = u with (u1, u2, u3) scaled by s
+/// ```
+///
+/// `F` the external force [N], `m` the current mass, `s` the thrust-factor scale. The model
+/// itself is built from [`EventEffects::plant_params`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EventedPlant<P> {
+    model: P,
+    /// `F / m` [m/s^2].
+    force_accel: Vector3<f64>,
+    /// `s`.
+    wrench_scale: f64,
+}
+
+impl<P: Plant> EventedPlant<P> {
+    /// `model` (already built from `effects.plant_params(..)`) under `effects`.
+    pub fn new(model: P, effects: &EventEffects) -> Self {
+        let mass = model.params().vehicle.mass;
+        Self {
+            force_accel: Vector3::from(effects.external_force) / mass,
+            wrench_scale: effects.thrust_scale,
+            model,
+        }
+    }
+
+    /// The plant model inside.
+    pub fn model(&self) -> &P {
+        &self.model
+    }
+}
+
+impl<P> Dynamics for EventedPlant<P>
+where
+    P: Plant,
+    P::State: AddAcceleration,
+{
+    type State = P::State;
+    type Input = PlantInput;
+
+    #[inline]
+    fn derivative(&self, t: f64, x: &Self::State, u: &PlantInput) -> Self::State {
+        let s = self.wrench_scale;
+        let mut scaled = *u;
+        scaled.wrench.thrust *= s;
+        scaled.wrench.torque.x *= s;
+        scaled.wrench.torque.y *= s;
+        let mut rate = self.model.derivative(t, x, &scaled);
+        rate.add_acceleration(&self.force_accel);
+        rate
+    }
+}
+
+impl<P> Plant for EventedPlant<P>
+where
+    P: Plant,
+    P::State: AddAcceleration,
+{
+    const NAME: &'static str = P::NAME;
+
+    fn params(&self) -> &PlantParams {
+        self.model.params()
+    }
+    fn initial_state(&self, start: &State<f64>) -> Self::State {
+        self.model.initial_state(start)
+    }
+    #[inline]
+    fn observe(&self, x: &Self::State) -> State<f64> {
+        self.model.observe(x)
+    }
+    #[inline]
+    fn rotor_speed(&self, x: &Self::State, u: &PlantInput) -> Vector4<f64> {
+        self.model.rotor_speed(x, u)
+    }
+    fn impose_attitude(&self, x: &mut Self::State, attitude: &Vector3<f64>) {
+        self.model.impose_attitude(x, attitude);
+    }
+    #[inline]
+    fn check_finite(&self, x: &Self::State) -> Result<(), Quantity> {
+        self.model.check_finite(x)
     }
 }
 
@@ -585,8 +702,8 @@ mod tests {
         let v = PlantParams::paper().vehicle;
         assert_eq!(p.vehicle.mass, 3.0 * v.mass);
         assert_eq!(p.vehicle.inertia, v.inertia * 1.5);
-        assert_eq!(p.thrust_scale, 0.5);
-        assert_eq!(p.vehicle.thrust_factor, v.thrust_factor);
+        assert_eq!(p.vehicle.thrust_factor, 0.5 * v.thrust_factor);
+        assert_eq!(p.vehicle.drag_factor, v.drag_factor);
     }
 
     #[test]
@@ -599,7 +716,58 @@ mod tests {
             force: [0.0, 0.0, -2.0],
         });
         assert_eq!(e.external_force, [0.0, 0.0, -2.0]);
-        let p = e.plant_params(&PlantParams::paper());
-        assert_eq!(p.external_force, Vector3::new(0.0, 0.0, -2.0));
+        assert_eq!(e.plant_params(&PlantParams::paper()), PlantParams::paper());
+    }
+
+    /// The wrapper adds `F / m` to the velocity rate and scales `u1`, `u2`, `u3` (not `u4`) of
+    /// what the paper model applies; with no effects it is the bare model, bit for bit.
+    #[test]
+    fn evented_plant_adds_the_force_and_scales_the_wrench() {
+        use crate::paper_model::PaperModel;
+        use quadctl_core::Wrench;
+        let u = PlantInput {
+            wrench: Wrench {
+                thrust: 10.0,
+                torque: Vector3::new(1e-3, 2e-3, 3e-3),
+            },
+            rotor_speed_cmd: Vector4::zeros(),
+            wind: Vector3::zeros(),
+        };
+        let x = PaperState {
+            attitude: Vector3::new(0.1, -0.2, 0.3),
+            ..Default::default()
+        };
+        let mut fx = EventEffects::initial([0.0; 3]);
+        let initial = PlantParams::paper();
+        let bare = PaperModel::new(initial);
+        let plain = EventedPlant::new(bare, &fx);
+        assert_eq!(plain.derivative(0.0, &x, &u), bare.derivative(0.0, &x, &u));
+        fx.apply(&EventKind::MassStep {
+            factor: 2.0,
+            scale_inertia: false,
+        });
+        fx.apply(&EventKind::ThrustFactorStep { factor: 0.8 });
+        fx.apply(&EventKind::ExternalForce {
+            force: [1.0, -2.0, 4.0],
+        });
+        let model = PaperModel::new(fx.plant_params(&initial));
+        let evented = EventedPlant::new(model, &fx);
+        let d = evented.derivative(0.0, &x, &u);
+        let scaled = PlantInput {
+            wrench: Wrench {
+                thrust: 8.0,
+                torque: Vector3::new(0.8e-3, 1.6e-3, 3e-3),
+            },
+            ..u
+        };
+        let want = model.derivative(0.0, &x, &scaled);
+        assert_eq!(d.attitude_rate, want.attitude_rate);
+        let extra = d.velocity - want.velocity;
+        assert!(
+            (extra - Vector3::new(0.5, -1.0, 2.0)).norm() < 1e-15,
+            "{extra}"
+        );
+        assert_eq!(evented.params().vehicle.mass, 2.0);
+        assert_eq!(Plant::observe(&evented, &x), model.observe(&x));
     }
 }

@@ -45,7 +45,7 @@ pub mod trace;
 pub use config::{ModelKind, Scenario, SimConfig};
 pub use disturbance::{Mismatch, Options, SensorNoise, Wind};
 pub use error::{Quantity, SimError};
-pub use events::{AppliedEvent, Event, EventEffects, EventKind, Events};
+pub use events::{AppliedEvent, Event, EventEffects, EventKind, EventedPlant, Events};
 pub use integrator::{Dynamics, Euler, Integrator, IntegratorKind, Rk4, StateVector};
 pub use metrics::{Metrics, Percentiles};
 pub use monte_carlo::{ControlLoss, McConfig, McOutcome, McRun, McSummary, Within, monte_carlo};

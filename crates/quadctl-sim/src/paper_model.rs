@@ -40,18 +40,16 @@ impl StateVector for PaperState {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PaperModel {
     params: PlantParams,
-    /// `(s/Ixx, s/Iyy, 1/Izz)` [1/(kg m^2)], `s` = [`PlantParams::thrust_scale`].
-    torque_gain: Vector3<f64>,
+    /// `(1/Ixx, 1/Iyy, 1/Izz)` [1/(kg m^2)].
+    inv_inertia: Vector3<f64>,
 }
 
 impl PaperModel {
     /// The model with parameters `params` (`params.vehicle` should pass `Vehicle::validate`).
     pub fn new(params: PlantParams) -> Self {
-        let s = params.thrust_scale;
-        let i = params.vehicle.inertia;
         Self {
             params,
-            torque_gain: Vector3::new(s / i.x, s / i.y, 1.0 / i.z),
+            inv_inertia: params.vehicle.inertia.map(|i| 1.0 / i),
         }
     }
 }
@@ -62,24 +60,23 @@ impl Dynamics for PaperModel {
 
     /// ```text
     /// P'     = V
-    /// V'     = R e3 s u1 / m - g e3 - (c / m)(V - w) + F_ext / m   (5), drag, force optional
+    /// V'     = R e3 u1 / m - g e3 - (c / m)(V - w)         (5), drag optional
     /// Theta' = Thetadot
-    /// Thetadot' = (s u2 / Ixx, s u3 / Iyy, u4 / Izz)              Section 4.1
+    /// Thetadot' = (u2 / Ixx, u3 / Iyy, u4 / Izz)          Section 4.1
     /// ```
     ///
-    /// `s` = [`PlantParams::thrust_scale`] (1 in the paper). With
-    /// [`PlantParams::freeze_attitude`] the last two are zero.
+    /// With [`PlantParams::freeze_attitude`] the last two are zero.
     #[inline]
     fn derivative(&self, _t: f64, x: &PaperState, u: &PlantInput) -> PaperState {
         let trig = EulerTrig::new(&x.attitude);
-        let thrust = u.wrench.thrust * self.params.thrust_scale;
-        let accel = translational_acceleration(&self.params, &trig, thrust, &x.velocity, &u.wind);
+        let accel =
+            translational_acceleration(&self.params, &trig, u.wrench.thrust, &x.velocity, &u.wind);
         let (attitude, attitude_rate) = if self.params.freeze_attitude {
             (Vector3::zeros(), Vector3::zeros())
         } else {
             (
                 x.attitude_rate,
-                u.wrench.torque.component_mul(&self.torque_gain),
+                u.wrench.torque.component_mul(&self.inv_inertia),
             )
         };
         PaperState {
@@ -204,26 +201,6 @@ mod tests {
         );
         // The roll tilts the thrust towards -y (R e3 has -sin(phi) along y at psi = 0).
         assert!(x.position.y < 0.0);
-    }
-
-    /// A thrust scale `s` scales thrust and roll/pitch torque, not the yaw torque.
-    #[test]
-    fn thrust_scale_scales_thrust_and_roll_pitch_torque() {
-        let s = 0.8;
-        let m = PaperModel::new(PlantParams {
-            thrust_scale: s,
-            ..PlantParams::paper()
-        });
-        let v = Vehicle::<f64>::paper();
-        let u = input(10.0, Vector3::new(1e-3, 2e-3, 3e-3));
-        let d = m.derivative(0.0, &PaperState::default(), &u);
-        assert!((d.velocity.z - (s * 10.0 / v.mass - v.gravity)).abs() < ROUNDING);
-        let want = Vector3::new(
-            s * 1e-3 / v.inertia.x,
-            s * 2e-3 / v.inertia.y,
-            3e-3 / v.inertia.z,
-        );
-        assert!((d.attitude_rate - want).norm() < ROUNDING * want.norm());
     }
 
     #[test]

@@ -49,16 +49,6 @@ pub struct PlantParams {
     /// attitude imposed by the runner at each tick ([`Plant::impose_attitude`]) is held. Default
     /// false.
     pub freeze_attitude: bool,
-    /// Thrust factor of the rotors relative to `vehicle.thrust_factor` (battery sag: < 1),
-    /// finite and > 0. Default 1. The paper model, which has no rotors, multiplies the commanded
-    /// `u1`, `u2`, `u3` by it (what rotors of thrust factor `thrust_scale b` give for the
-    /// commanded speeds: (52) scales thrust and roll/pitch torque with `b`, not the yaw torque).
-    /// [`crate::RigidBody`] takes `b` from `vehicle` alone: hand it
-    /// [`PlantParams::fold_thrust_scale`].
-    pub thrust_scale: f64,
-    /// Constant external force on the centre of mass in the earth frame (z up) [N], finite.
-    /// Default 0.
-    pub external_force: Vector3<f64>,
 }
 
 impl PlantParams {
@@ -69,17 +59,7 @@ impl PlantParams {
             drag: Vector3::zeros(),
             rotor_time_constant: DEFAULT_ROTOR_TIME_CONSTANT,
             freeze_attitude: false,
-            thrust_scale: 1.0,
-            external_force: Vector3::zeros(),
         }
-    }
-
-    /// These parameters with [`PlantParams::thrust_scale`] moved into `vehicle.thrust_factor`
-    /// (and `thrust_scale = 1`): for models whose rotors take `b` from the vehicle.
-    pub fn fold_thrust_scale(mut self) -> Self {
-        self.vehicle.thrust_factor *= self.thrust_scale;
-        self.thrust_scale = 1.0;
-        self
     }
 }
 
@@ -200,11 +180,10 @@ impl EulerTrig {
     }
 }
 
-/// The translational dynamics (5), plus linear drag and the external force when they are
-/// non-zero:
+/// The translational dynamics (5), plus linear drag when `drag` is non-zero:
 ///
 /// ```text
-/// [Xddot, Yddot, Zddot] = R e3 u1 / m - g e3 - (c / m) (v - w) + F_ext / m
+/// [Xddot, Yddot, Zddot] = R e3 u1 / m - g e3 - (c / m) (v - w)
 /// ```
 ///
 /// (5) is the earth-frame form of the Newton-Euler equation (4): `m Vdot^B + w^B x m V^B = F^B`
@@ -223,9 +202,6 @@ pub(crate) fn translational_acceleration(
     a.z -= vehicle.gravity;
     if params.drag != Vector3::zeros() {
         a -= params.drag.component_mul(&(velocity - wind)) * inv_m;
-    }
-    if params.external_force != Vector3::zeros() {
-        a += params.external_force * inv_m;
     }
     a
 }
@@ -279,21 +255,6 @@ mod tests {
         let a = translational_acceleration(&p, &trig, p.vehicle.hover_thrust(), &v, &w);
         // -c (v - w) / m = -0.5 * (1 - 3) / 1 = +1 m/s^2 along x.
         assert!((a - Vector3::new(1.0, 0.0, 0.0)).norm() < TIGHT, "{a}");
-    }
-
-    #[test]
-    fn external_force_adds_f_over_m_and_folding_moves_the_thrust_scale() {
-        let mut p = PlantParams::paper();
-        p.vehicle.mass = 2.0;
-        p.external_force = Vector3::new(1.0, -2.0, 4.0);
-        let trig = EulerTrig::new(&Vector3::zeros());
-        let z = Vector3::zeros();
-        let a = translational_acceleration(&p, &trig, p.vehicle.hover_thrust(), &z, &z);
-        assert!((a - Vector3::new(0.5, -1.0, 2.0)).norm() < TIGHT, "{a}");
-        p.thrust_scale = 0.8;
-        let f = p.fold_thrust_scale();
-        assert_eq!(f.thrust_scale, 1.0);
-        assert_eq!(f.vehicle.thrust_factor, 0.8 * p.vehicle.thrust_factor);
     }
 
     #[test]

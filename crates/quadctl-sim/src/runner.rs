@@ -11,9 +11,10 @@
 //! ```
 //!
 //! Timed events ([`crate::events`]) act at the top of the first tick at or after their time,
-//! before `observe`: the plant is rebuilt from the changed parameters (mass, inertia, thrust
-//! factor, external force; the state carries over) or the mean wind is set. A run without
-//! events builds its plant once and pays one comparison per tick.
+//! before `observe`: the plant ([`crate::events::EventedPlant`]) is rebuilt from the changed
+//! parameters and effects (mass, inertia, thrust factor, external force; the state carries
+//! over) and the mean wind is set. A run without events drives the bare plant model, built
+//! once, and pays one comparison per tick.
 //!
 //! # Ideal-attitude mode (Assumption 3)
 //!
@@ -41,7 +42,7 @@
 use crate::config::{ModelKind, SimConfig};
 use crate::disturbance::WindProcess;
 use crate::error::SimError;
-use crate::events::{self, AppliedEvent};
+use crate::events::{self, AppliedEvent, EventEffects, EventedPlant};
 use crate::integrator::{Euler, Integrator, IntegratorKind, Rk4};
 use crate::metrics::Metrics;
 use crate::paper_model::PaperModel;
@@ -129,7 +130,6 @@ pub fn plant_params(config: &SimConfig) -> PlantParams {
         drag: Vector3::from(config.options.drag),
         rotor_time_constant: config.rotor_time_constant,
         freeze_attitude: config.ideal_attitude,
-        ..PlantParams::paper()
     }
 }
 
@@ -146,20 +146,37 @@ where
     L: PositionLaw<f64> + Copy,
     S: Sink + ?Sized,
 {
-    let paper = PaperModel::new;
-    let rigid = |p: PlantParams| RigidBody::new(p.fold_thrust_scale());
-    match (config.model, config.integrator) {
-        (ModelKind::Paper, IntegratorKind::Rk4) => {
-            run_loop(config, controller, paper, Rk4::new(), sink)
+    let initial = plant_params(config);
+    // The plant after the effects `fx` of the events so far: the bare model when there are none.
+    let paper = |fx: &EventEffects| PaperModel::new(fx.plant_params(&initial));
+    let rigid = |fx: &EventEffects| RigidBody::new(fx.plant_params(&initial));
+    let evented_paper = |fx: &EventEffects| EventedPlant::new(paper(fx), fx);
+    let evented_rigid = |fx: &EventEffects| EventedPlant::new(rigid(fx), fx);
+    let (c, s) = (controller, sink);
+    match (config.model, config.integrator, config.events.is_empty()) {
+        (ModelKind::Paper, IntegratorKind::Rk4, true) => {
+            run_loop::<false, _, _, _, _, _>(config, c, paper, Rk4::new(), s)
         }
-        (ModelKind::Paper, IntegratorKind::Euler) => {
-            run_loop(config, controller, paper, Euler::new(), sink)
+        (ModelKind::Paper, IntegratorKind::Euler, true) => {
+            run_loop::<false, _, _, _, _, _>(config, c, paper, Euler::new(), s)
         }
-        (ModelKind::Rigid, IntegratorKind::Rk4) => {
-            run_loop(config, controller, rigid, Rk4::new(), sink)
+        (ModelKind::Rigid, IntegratorKind::Rk4, true) => {
+            run_loop::<false, _, _, _, _, _>(config, c, rigid, Rk4::new(), s)
         }
-        (ModelKind::Rigid, IntegratorKind::Euler) => {
-            run_loop(config, controller, rigid, Euler::new(), sink)
+        (ModelKind::Rigid, IntegratorKind::Euler, true) => {
+            run_loop::<false, _, _, _, _, _>(config, c, rigid, Euler::new(), s)
+        }
+        (ModelKind::Paper, IntegratorKind::Rk4, false) => {
+            run_loop::<true, _, _, _, _, _>(config, c, evented_paper, Rk4::new(), s)
+        }
+        (ModelKind::Paper, IntegratorKind::Euler, false) => {
+            run_loop::<true, _, _, _, _, _>(config, c, evented_paper, Euler::new(), s)
+        }
+        (ModelKind::Rigid, IntegratorKind::Rk4, false) => {
+            run_loop::<true, _, _, _, _, _>(config, c, evented_rigid, Rk4::new(), s)
+        }
+        (ModelKind::Rigid, IntegratorKind::Euler, false) => {
+            run_loop::<true, _, _, _, _, _>(config, c, evented_rigid, Euler::new(), s)
         }
     }
 }
@@ -181,16 +198,19 @@ fn reference_path(path: &Path<f64>, duration: f64) -> Vec<Vector3<f64>> {
 }
 
 /// The sink protocol around the loop: `begin`, the loop, `finish` exactly once. `make_plant`
-/// builds the plant from its parameters (at the start and after each event).
-fn run_loop<P, I, L, S>(
+/// builds the plant under the events' effects so far (at the start and after each event);
+/// `EVENTS` false (no events configured) compiles the event handling out, so that the plant is
+/// never reassigned and the loop is the one without events.
+fn run_loop<const EVENTS: bool, P, F, I, L, S>(
     config: &SimConfig,
     controller: Controller<f64, L>,
-    make_plant: impl Fn(PlantParams) -> P,
+    make_plant: F,
     integrator: I,
     sink: &mut S,
 ) -> Result<Trace, SimError>
 where
     P: Plant,
+    F: Fn(&EventEffects) -> P,
     I: Integrator<P::State>,
     L: PositionLaw<f64> + Copy,
     S: Sink + ?Sized,
@@ -207,7 +227,9 @@ where
         reference_path: &points,
     };
     let result = match sink.begin(&info) {
-        Ok(()) => closed_loop(config, &path, controller, make_plant, integrator, sink),
+        Ok(()) => closed_loop::<EVENTS, P, F, I, L, S>(
+            config, &path, controller, make_plant, integrator, sink,
+        ),
         Err(e) => Err(e.into()),
     };
     let finished = sink.finish();
@@ -220,16 +242,17 @@ where
 
 /// The loop itself (no `begin`/`finish`). Allocates only the trace and the event schedule,
 /// once.
-fn closed_loop<P, I, L, S>(
+fn closed_loop<const EVENTS: bool, P, F, I, L, S>(
     config: &SimConfig,
     path: &Path<f64>,
     mut controller: Controller<f64, L>,
-    make_plant: impl Fn(PlantParams) -> P,
+    make_plant: F,
     mut integrator: I,
     sink: &mut S,
 ) -> Result<Trace, SimError>
 where
     P: Plant,
+    F: Fn(&EventEffects) -> P,
     I: Integrator<P::State>,
     L: PositionLaw<f64> + Copy,
     S: Sink + ?Sized,
@@ -242,10 +265,16 @@ where
     let noisy = noise.is_active();
     let ideal = config.ideal_attitude;
 
-    let initial = plant_params(config);
-    let mut plant = make_plant(initial);
+    let mut plant = make_plant(&EventEffects::initial(config.options.wind.mean));
     let schedule = events::schedule(config);
-    let mut pending = schedule.iter().peekable();
+    // Index of the next event to apply and its tick (`usize::MAX`: none left).
+    let mut next_event = 0;
+    let tick_of = |i: usize| {
+        schedule
+            .get(i)
+            .map_or(usize::MAX, |e: &AppliedEvent| e.tick)
+    };
+    let mut event_tick = tick_of(0);
     let mut x = plant.initial_state(&config.scenario.start());
     let mut wind = WindProcess::new(&config.options.wind, tc, Rng::new(config.seed, STREAM_WIND));
     let mut noise_rng = Rng::new(config.seed, STREAM_NOISE);
@@ -257,10 +286,14 @@ where
         if k > 0 {
             wind.advance();
         }
-        while let Some(event) = pending.next_if(|e| e.tick == k) {
-            plant = make_plant(event.effects.plant_params(&initial));
-            wind.set_mean(event.effects.wind_mean);
-            sink.event(event)?;
+        if EVENTS && k == event_tick {
+            while let Some(event) = schedule.get(next_event).filter(|e| e.tick == k) {
+                plant = make_plant(&event.effects);
+                wind.set_mean(event.effects.wind_mean);
+                sink.event(event)?;
+                next_event += 1;
+            }
+            event_tick = tick_of(next_event);
         }
         let truth = plant.observe(&x);
         let mut measured = truth;
@@ -464,7 +497,14 @@ mod tests {
         };
         let controller = Controller::paper().unwrap();
         let mut probe = Probe::default();
-        let err = run_loop(&config, controller, |_| Blowup, Rk4::new(), &mut probe).unwrap_err();
+        let err = run_loop::<false, _, _, _, _, _>(
+            &config,
+            controller,
+            |_| Blowup,
+            Rk4::new(),
+            &mut probe,
+        )
+        .unwrap_err();
         match err {
             SimError::NonFinite { t, quantity } => {
                 // The exact blow-up is at 0.5 s; RK4 at 1 ms overflows within a few steps of it.
