@@ -12,7 +12,7 @@
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use quadctl::progress::Progress;
 use quadctl::{report, trace_csv};
-use quadctl_core::LawKind;
+use quadctl_core::{LawKind, Vehicle};
 use quadctl_sim::mcap_sink::McapSink;
 use quadctl_sim::sink::Tee;
 use quadctl_sim::{
@@ -77,6 +77,26 @@ enum ModelArg {
     Rigid,
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum VehicleArg {
+    Paper,
+    Crazyflie,
+    Hummingbird,
+    X500,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum DesignArg {
+    Paper,
+    Vehicle,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Switch {
+    On,
+    Off,
+}
+
 #[derive(Args)]
 struct RunArgs {
     /// The scenario: step (Figures 3-7) or circle (Figures 8-15).
@@ -85,9 +105,23 @@ struct RunArgs {
     /// The position law.
     #[arg(long, value_enum, default_value = "ioc")]
     controller: ControllerArg,
-    /// The plant model.
+    /// The vehicle: the paper's, or a preset flown with a design derived from it.
     #[arg(long, value_enum, default_value = "paper")]
-    model: ModelArg,
+    vehicle: VehicleArg,
+    /// The design: the paper's (Table 1, no integral, no feed-forward) or one derived from the
+    /// vehicle (integral action, feed-forward, limits and attitude gains from the vehicle).
+    /// Default: paper for the paper's vehicle, vehicle for the others.
+    #[arg(long, value_enum)]
+    design: Option<DesignArg>,
+    /// Integral action on the position errors (default: as the design).
+    #[arg(long, value_enum)]
+    integral: Option<Switch>,
+    /// Reference acceleration feed-forward (default: as the design).
+    #[arg(long, value_enum)]
+    feedforward: Option<Switch>,
+    /// The plant model (default: paper for the paper's vehicle, rigid for the others).
+    #[arg(long, value_enum)]
+    model: Option<ModelArg>,
     /// Simulated time [s] (default: 10 for step, 20 for circle).
     #[arg(long)]
     duration: Option<f64>,
@@ -246,8 +280,9 @@ fn parse_wind_step(s: &str) -> Result<Event, String> {
 }
 
 impl RunArgs {
-    /// The configuration; an error if there are more than 8 events or one is invalid (named by
-    /// its option; the other fields are checked by `SimConfig::validate`).
+    /// The configuration; an error if the vehicle cannot fly the design, if there are more than
+    /// 8 events or one is invalid (named by its option; the other fields are checked by
+    /// `SimConfig::validate`).
     fn config(&self) -> Result<SimConfig, Box<dyn std::error::Error>> {
         let scenario = match self.scenario {
             ScenarioArg::Step => Scenario::Step,
@@ -258,11 +293,41 @@ impl RunArgs {
             ControllerArg::Lqr => LawKind::Lqr,
             ControllerArg::Pd => LawKind::Pd,
         };
-        let mut c = SimConfig::paper(scenario, law);
-        c.model = match self.model {
-            ModelArg::Paper => ModelKind::Paper,
-            ModelArg::Rigid => ModelKind::Rigid,
+        let vehicle = match self.vehicle {
+            VehicleArg::Paper => Vehicle::paper(),
+            VehicleArg::Crazyflie => Vehicle::crazyflie(),
+            VehicleArg::Hummingbird => Vehicle::hummingbird(),
+            VehicleArg::X500 => Vehicle::x500(),
         };
+        let derived = match self.design {
+            Some(DesignArg::Vehicle) => true,
+            Some(DesignArg::Paper) => false,
+            None => !matches!(self.vehicle, VehicleArg::Paper),
+        };
+        let mut c = if derived {
+            SimConfig::for_vehicle(scenario, law, &vehicle)?
+        } else {
+            let mut c = SimConfig::paper(scenario, law);
+            c.design.vehicle = vehicle;
+            c.model = if matches!(self.vehicle, VehicleArg::Paper) {
+                ModelKind::Paper
+            } else {
+                ModelKind::Rigid
+            };
+            c
+        };
+        if let Some(model) = self.model {
+            c.model = match model {
+                ModelArg::Paper => ModelKind::Paper,
+                ModelArg::Rigid => ModelKind::Rigid,
+            };
+        }
+        if let Some(s) = self.integral {
+            c.design.integral.enabled = matches!(s, Switch::On);
+        }
+        if let Some(s) = self.feedforward {
+            c.design.acceleration_feedforward = matches!(s, Switch::On);
+        }
         c.duration = self.duration.unwrap_or(c.duration);
         c.dt = self.dt;
         c.control_period = self.control_period.unwrap_or(self.dt);

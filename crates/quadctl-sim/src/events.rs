@@ -402,7 +402,7 @@ impl EventEffects {
         let mut p = *initial;
         p.vehicle.mass *= self.mass_scale;
         p.vehicle.inertia *= self.inertia_scale;
-        p.vehicle.thrust_factor *= self.thrust_scale;
+        p.vehicle.airframe.thrust_factor *= self.thrust_scale;
         p
     }
 }
@@ -702,8 +702,8 @@ mod tests {
         let v = PlantParams::paper().vehicle;
         assert_eq!(p.vehicle.mass, 3.0 * v.mass);
         assert_eq!(p.vehicle.inertia, v.inertia * 1.5);
-        assert_eq!(p.vehicle.thrust_factor, 0.5 * v.thrust_factor);
-        assert_eq!(p.vehicle.drag_factor, v.drag_factor);
+        assert_eq!(p.vehicle.airframe.thrust_factor, 0.5 * v.airframe.thrust_factor);
+        assert_eq!(p.vehicle.airframe.drag_factor, v.airframe.drag_factor);
     }
 
     #[test]

@@ -93,18 +93,7 @@ const MAX_TIME_S: f64 = 1.8e10;
 const NS_PER_S: u64 = 1_000_000_000;
 
 /// The guard and limit bits of [`Flags`], with the names the telemetry uses for them.
-const FLAG_NAMES: [(&str, Flags); 10] = [
-    ("non_finite_input", Flags::NON_FINITE_INPUT),
-    ("input_out_of_bounds", Flags::INPUT_OUT_OF_BOUNDS),
-    ("bad_dt", Flags::BAD_DT),
-    ("tilt_guard", Flags::TILT_GUARD),
-    ("thrust_guard", Flags::THRUST_GUARD),
-    ("tilt_limit", Flags::TILT_LIMIT),
-    ("thrust_limit", Flags::THRUST_LIMIT),
-    ("rotor_saturated", Flags::ROTOR_SATURATED),
-    ("integrator_clamped", Flags::INTEGRATOR_CLAMPED),
-    ("safe_command", Flags::SAFE_COMMAND),
-];
+const FLAG_NAMES: [(&str, Flags); 11] = Flags::NAMED;
 
 /// Channel ids of the topics (`/events` once its first message is written).
 #[derive(Debug, Clone, Copy)]
@@ -260,7 +249,7 @@ impl<W: Write + Seek> Sink for McapSink<W> {
         })?;
         let path = reference_path_scene(info);
         self.write_json(self.channels.reference_path, 0, &path)?;
-        let vehicle = vehicle_scene(quadctl_core::Vehicle::<f64>::paper().arm_length);
+        let vehicle = vehicle_scene(quadctl_core::Vehicle::<f64>::paper().airframe.span());
         self.write_json(self.channels.vehicle, 0, &vehicle)
     }
 
@@ -1487,6 +1476,7 @@ mod tests {
                     pitch_ref: -0.02,
                     chi_z: nalgebra::Vector2::new(-0.3 * decay, 0.0),
                     chi_p: Vector4::new(0.5 * decay, -0.2 * decay, 0.0, 0.0),
+                    integral: Vector3::zeros(),
                     lyapunov_z: 0.1 * decay,
                     lyapunov_p: 0.2 * decay,
                     v1: decay,

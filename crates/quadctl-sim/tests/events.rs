@@ -61,10 +61,12 @@ fn final_error(tr: &Trace) -> [f64; 3] {
     tr.error(tr.len() - 1).unwrap()
 }
 
-/// `k_z[0]` [s^-2] and `k_p[0, 0]` [s^-2] of the paper design.
+/// The position gains `k_z` on `e_z` and `k_p` on `e_x` [s^-2] of the paper design (the gains
+/// are over the augmented states `[int e, e, de]`; without integral action the integral column
+/// is zero).
 fn gains() -> (f64, f64) {
     let g = Design::<f64>::paper().build().unwrap();
-    (g.k_z[0], g.k_p[(0, 0)])
+    (g.k_z[1], g.k_p[(0, 2)])
 }
 
 /// The first sample at which two traces' positions differ (`None` if they never do).
@@ -120,8 +122,8 @@ fn mass_step_sags_the_altitude_by_the_formula() {
 /// paper model the rate changes over a tick by `u h / I` (the torque is held, so RK4 is exact),
 /// and both runs command the same torque at the event's tick (same state): the rate change of
 /// that tick is 1.2 times smaller with the inertia scaled by 1.2, and the same as without the
-/// event when only the mass changes. The event is at 0.5 s, mid-manoeuvre, where the torques
-/// are large.
+/// event when only the mass changes. The event is at 0.1 s, mid-manoeuvre, where the torques
+/// are large (with the paper's derivative-on-error PID the attitude has settled by 0.5 s).
 #[test]
 fn mass_step_with_inertia_slows_the_attitude_but_not_the_sag() {
     /// Rounding of a difference of two O(0.1) rad/s rates, relative.
@@ -137,10 +139,10 @@ fn mass_step_with_inertia_slows_the_attitude_but_not_the_sag() {
     let plain = run(&base(ModelKind::Paper));
     let point = run(&with_events(
         base(ModelKind::Paper),
-        &[Event::mass_step(0.5, 1.2)],
+        &[Event::mass_step(0.1, 1.2)],
     ));
-    let scaled = run(&with_events(base(ModelKind::Paper), &[spread(0.5)]));
-    let k = 500;
+    let scaled = run(&with_events(base(ModelKind::Paper), &[spread(0.1)]));
+    let k = 100;
     let change = |r: &SimResult| {
         let a = &r.trace.attitude_rate;
         [0, 1].map(|i| a[k + 1][i] - a[k][i])
