@@ -702,7 +702,10 @@ mod tests {
         let v = PlantParams::paper().vehicle;
         assert_eq!(p.vehicle.mass, 3.0 * v.mass);
         assert_eq!(p.vehicle.inertia, v.inertia * 1.5);
-        assert_eq!(p.vehicle.airframe.thrust_factor, 0.5 * v.airframe.thrust_factor);
+        assert_eq!(
+            p.vehicle.airframe.thrust_factor,
+            0.5 * v.airframe.thrust_factor
+        );
         assert_eq!(p.vehicle.airframe.drag_factor, v.airframe.drag_factor);
     }
 
