@@ -24,7 +24,7 @@ sys.path.insert(0, str(REPO / "tests" / "mcap"))
 from check_mcap import check_file  # noqa: E402
 
 G = 9.806  # [m/s^2], the paper's g
-# k_z[0] = 1 / sqrt(gamma_z) with Q_z = I, gamma_z = 0.03 (Table 1): the altitude gain [s^-2].
+# k_ez = 1 / sqrt(gamma_z) with Q_z = I, gamma_z = 0.03 (Table 1): the altitude gain [s^-2].
 K_Z = 1.0 / math.sqrt(0.03)
 # 70 s after the event the altitude transient is below 1e-30 m; what is left is rounding
 # (1.6e-13 m measured). crates/quadctl-sim/tests/events.rs derives both tolerances.
@@ -81,7 +81,7 @@ def test_bad_events_raise_typed_errors_naming_the_argument(call: Callable[[], An
 
 
 def test_mass_step_sags_the_altitude_by_the_formula() -> None:
-    # 20 % payload at hover: e_z = -g (1.2 - 1) / k_z[0] = -1.70 x 0.2 = -0.340 m.
+    # 20 % payload at hover: e_z = -g (1.2 - 1) / k_ez = -1.70 x 0.2 = -0.340 m.
     r = quadctl.simulate("step", duration=80.0, events=[Event.mass_step(t=10.0, factor=1.2)])
     assert abs(r.error[-1, 2] - (-G * 0.2 / K_Z)) < STEADY_Z
     # Nothing changes before the event's tick (10 000): the first difference is the next sample.

@@ -41,18 +41,22 @@
 //!
 //! # Steady-state effect at hover (no integral action)
 //!
-//! With the inverse optimal law (21) and `k_z = B_z0^T P_z / gamma_z`, a constant extra vertical
-//! acceleration demand settles where `v1` supplies it, which leaves the altitude error
+//! With the inverse optimal law (21) and its gains `k_z = B_z0^T P_z / gamma_z`,
+//! `k_p = B_p0^T P_p / gamma_p`, a constant extra vertical acceleration demand settles where `v1`
+//! supplies it, which leaves the position error
 //!
 //! ```text
-//! mass step f:          e_z = -g (f - 1) / k_z[0]        (-1.70 m per unit of f - 1, paper design)
-//! thrust-factor step f: e_z = -g (1/f - 1) / k_z[0]
-//! vertical force F_z:   e_z = F_z / (m k_z[0])
-//! horizontal force F_x: e_x = F_x / (m k_p[0, 0])        (the same for drag: F_x = c_x w_x)
+//! mass step f:          e_z = -g (f - 1) / k_ez        (-1.70 m per unit of f - 1, paper design)
+//! thrust-factor step f: e_z = -g (1/f - 1) / k_ez
+//! vertical force F_z:   e_z = F_z / (m k_ez)
+//! horizontal force F_x: e_x = F_x / (m k_ex)           (the same for drag: F_x = c_x w_x)
 //! ```
 //!
-//! (`k_z[0] = 1 / sqrt(gamma_z) = 5.77 s^-2` and `k_p[0, 0] = 1 / sqrt(gamma_p) = 31.6 s^-2`
-//! with `Q = I`). The tests in this crate assert these.
+//! where `k_ez` and `k_ex` are the gains on the position errors `z - z_d` and `x - x_d`
+//! (`k_z[1]` and `k_p[(0, 2)]` in the `[int e, e, de]` layout of `quadctl_core::Gains`):
+//! `1 / sqrt(gamma_z) = 5.77 s^-2` and `1 / sqrt(gamma_p) = 31.6 s^-2` for the paper design
+//! (`Q = I`). The tests in this crate assert these. With integral action (`quadctl_core::Design`'s
+//! `integral`) the errors return to zero instead.
 
 use crate::config::{MULTIPLE_TOL, SimConfig};
 use crate::error::{Quantity, SimError};

@@ -4,27 +4,29 @@
 //!
 //! Set-up: the paper's step to (1, 1, 1) (settled to ~1e-4 m by t = 10 s), the event at
 //! t = 10 s, the run to t = 80 s. Without integral action the law leaves a constant error under
-//! a constant extra demand; its size follows from (21) and the gains `k_z = B_z0^T P_z /
-//! gamma_z`, `k_p = B_p0^T P_p / gamma_p` of the design:
+//! a constant extra demand; its size follows from (21) and the gains on the position errors,
+//! `k_ez` (`k_z[1]` of `k_z = B_z0^T P_z / gamma_z`) and `k_ex` (`k_p[(0, 2)]` of
+//! `k_p = B_p0^T P_p / gamma_p`, over `[int e, e, de]`):
 //!
 //! ```text
-//! mass step f:          e_z = -g (f - 1) / k_z[0]     thrust-factor step f: e_z = -g (1/f - 1) / k_z[0]
-//! external force F:     e_z = F_z / (m k_z[0]),  e_x = F_x / (m k_p[0, 0])
-//! wind step w (drag c): e_x = c_x w_x / (m k_p[0, 0])
+//! mass step f:          e_z = -g (f - 1) / k_ez     thrust-factor step f: e_z = -g (1/f - 1) / k_ez
+//! external force F:     e_z = F_z / (m k_ez),  e_x = F_x / (m k_ex)
+//! wind step w (drag c): e_x = c_x w_x / (m k_ex)
 //! ```
 //!
 //! Tolerances, from the closed loop's slowest modes:
 //!
-//! - altitude: at hover the z loop is `s^2 + k_z[1] s + k_z[0] = s^2 + 6.70 s + 5.77` (poles
+//! - altitude: at hover the z loop is `s^2 + k_z[2] s + k_z[1] = s^2 + 6.70 s + 5.77` (poles
 //!   -1.01 and -5.69 s^-1), so 70 s after the event its transient (< 0.5 m) is below 1e-30 m
 //!   and what is left is rounding of the 1 m setpoint, measured 1.6e-13 m. [`STEADY_Z`] = 1e-9 m.
 //! - horizontal: the position loop (`s^2 + 32.6 s + 31.6`, poles -1.0 and -31.6 s^-1) sits on
 //!   the Table 1 attitude PID, whose integral gives a slow pole: the root of
 //!   `Ixx s^3 + Kd s^2 + Kp s + Ki = 2.3e-3 s^3 + 0.2 s^2 + 3 s + 0.3` near `-Ki / Kp`, at
 //!   -0.1007 s^-1 (the other two, -19 and -68 s^-1, are fast). The step's and the event's
-//!   horizontal transients decay with it: measured, the x error's distance from its steady value
-//!   falls by e^2 every 20 s, from 5e-5 m at t = 25 s to 2.1e-7 (paper) and 5.0e-7 m (rigid) at
-//!   t = 80 s. [`STEADY_XY`] = 5e-6 m leaves a margin of 10.
+//!   horizontal transients decay with it: measured (paper's derivative-on-error PID), the x
+//!   error's distance from its steady value falls by e^2 every 20 s, from 2.2e-4 m (paper model)
+//!   at t = 25 s to 8.9e-7 (paper) and 2.2e-7 m (rigid) at t = 80 s. [`STEADY_XY`] = 5e-6 m
+//!   leaves a margin of 5.6.
 
 use quadctl_core::{Design, LawKind};
 use quadctl_sim::events::{Event, EventKind, Events};
@@ -87,11 +89,11 @@ fn assert_near(got: f64, want: f64, tol: f64, what: &str) {
 }
 
 /// The brief's figure: -1.70 m of altitude per unit of mass error with the paper design
-/// (`g / k_z[0] = g sqrt(gamma_z) = 9.806 sqrt(0.03)`).
+/// (`g / k_ez = g sqrt(gamma_z) = 9.806 sqrt(0.03)`).
 #[test]
 fn the_formula_gives_the_paper_designs_1_70_m_per_unit_of_mass_error() {
     let (kz, _) = gains();
-    assert_near(9.806 / kz, 9.806 * 0.03f64.sqrt(), 1e-12, "g / k_z[0]");
+    assert_near(9.806 / kz, 9.806 * 0.03f64.sqrt(), 1e-12, "g / k_ez");
     assert_near(-9.806 / kz, -1.6984, 1e-4, "sag per unit of mass error");
 }
 
@@ -167,7 +169,7 @@ fn mass_step_with_inertia_slows_the_attitude_but_not_the_sag() {
 }
 
 /// Battery sag to 80 % of the thrust factor: the rotors give 0.8 of the commanded thrust, so
-/// the law settles at u1 = m g / 0.8 and the altitude error at -g (1/0.8 - 1) / k_z[0] =
+/// the law settles at u1 = m g / 0.8 and the altitude error at -g (1/0.8 - 1) / k_ez =
 /// -0.425 m. The same in the paper model (scaled wrench) and the rigid body (scaled b).
 #[test]
 fn thrust_factor_step_sags_the_altitude_by_the_formula() {
@@ -189,8 +191,8 @@ fn thrust_factor_step_sags_the_altitude_by_the_formula() {
     }
 }
 
-/// A constant force (0.5, 0, -2) N: the vehicle is pushed downstream by F_x / (m k_p[0, 0]) =
-/// 1.6 cm and pulled down by 2 / (m k_z[0]) = 0.346 m.
+/// A constant force (0.5, 0, -2) N: the vehicle is pushed downstream by F_x / (m k_ex) =
+/// 1.6 cm and pulled down by 2 / (m k_ez) = 0.346 m.
 #[test]
 fn external_force_displaces_by_the_formula() {
     let (kz, kp) = gains();
@@ -207,7 +209,7 @@ fn external_force_displaces_by_the_formula() {
 }
 
 /// A mean wind of 2 m/s along x from t = 10.0004 s with drag 0.5 N s/m: a drag force of 1 N at
-/// rest, so e_x = 1 / (m k_p[0, 0]) = 3.2 cm. The event acts at tick 10 001, the first at or
+/// rest, so e_x = 1 / (m k_ex) = 3.2 cm. The event acts at tick 10 001, the first at or
 /// after 10.0004 s: the traces agree up to and including that tick.
 #[test]
 fn wind_step_acts_at_the_next_tick_and_displaces_by_the_formula() {
