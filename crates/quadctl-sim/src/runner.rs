@@ -153,30 +153,37 @@ where
     let evented_paper = |fx: &EventEffects| EventedPlant::new(paper(fx), fx);
     let evented_rigid = |fx: &EventEffects| EventedPlant::new(rigid(fx), fx);
     let (c, s) = (controller, sink);
-    match (config.model, config.integrator, config.events.is_empty()) {
-        (ModelKind::Paper, IntegratorKind::Rk4, true) => {
-            run_loop::<false, _, _, _, _, _>(config, c, paper, Rk4::new(), s)
+    match (config.model, config.events.is_empty()) {
+        (ModelKind::Paper, true) => with_integrator::<false, _, _, _, _>(config, c, paper, s),
+        (ModelKind::Rigid, true) => with_integrator::<false, _, _, _, _>(config, c, rigid, s),
+        (ModelKind::Paper, false) => {
+            with_integrator::<true, _, _, _, _>(config, c, evented_paper, s)
         }
-        (ModelKind::Paper, IntegratorKind::Euler, true) => {
-            run_loop::<false, _, _, _, _, _>(config, c, paper, Euler::new(), s)
+        (ModelKind::Rigid, false) => {
+            with_integrator::<true, _, _, _, _>(config, c, evented_rigid, s)
         }
-        (ModelKind::Rigid, IntegratorKind::Rk4, true) => {
-            run_loop::<false, _, _, _, _, _>(config, c, rigid, Rk4::new(), s)
+    }
+}
+
+/// [`run_loop`] with the integrator `config` names.
+fn with_integrator<const EVENTS: bool, P, F, L, S>(
+    config: &SimConfig,
+    controller: Controller<f64, L>,
+    make_plant: F,
+    sink: &mut S,
+) -> Result<Trace, SimError>
+where
+    P: Plant,
+    F: Fn(&EventEffects) -> P,
+    L: PositionLaw<f64> + Copy,
+    S: Sink + ?Sized,
+{
+    match config.integrator {
+        IntegratorKind::Rk4 => {
+            run_loop::<EVENTS, _, _, _, _, _>(config, controller, make_plant, Rk4::new(), sink)
         }
-        (ModelKind::Rigid, IntegratorKind::Euler, true) => {
-            run_loop::<false, _, _, _, _, _>(config, c, rigid, Euler::new(), s)
-        }
-        (ModelKind::Paper, IntegratorKind::Rk4, false) => {
-            run_loop::<true, _, _, _, _, _>(config, c, evented_paper, Rk4::new(), s)
-        }
-        (ModelKind::Paper, IntegratorKind::Euler, false) => {
-            run_loop::<true, _, _, _, _, _>(config, c, evented_paper, Euler::new(), s)
-        }
-        (ModelKind::Rigid, IntegratorKind::Rk4, false) => {
-            run_loop::<true, _, _, _, _, _>(config, c, evented_rigid, Rk4::new(), s)
-        }
-        (ModelKind::Rigid, IntegratorKind::Euler, false) => {
-            run_loop::<true, _, _, _, _, _>(config, c, evented_rigid, Euler::new(), s)
+        IntegratorKind::Euler => {
+            run_loop::<EVENTS, _, _, _, _, _>(config, controller, make_plant, Euler::new(), sink)
         }
     }
 }
