@@ -94,17 +94,20 @@
 // every check in this module must reject NaN, so the negated comparisons are deliberate.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod eig;
 mod linalg;
 mod lyapunov;
+mod problem;
+mod scale;
 mod sda;
+mod staircase;
 
 use nalgebra::{Matrix2, SMatrix};
 
 use crate::{Real, RiccatiError};
-use linalg::{
-    all_finite, cholesky, is_psd, is_symmetric, psd_rank, solve, solve_lower,
-    solve_lower_transpose, symmetrize,
-};
+use linalg::{all_finite, cholesky, is_psd, is_symmetric, solve, solve_lower, symmetrize};
+use problem::{Branch, Input, Problem};
+use scale::{Scaled, fro, ldexp_matrix};
 
 /// Newton-Kleinman refinement steps at most (quadratic convergence: from a relative error
 /// of 1e-3, which the SDA leaves on the worst-conditioned problems, 4 steps reach round-off).
@@ -174,97 +177,33 @@ pub fn lqr<T: Real, const N: usize, const M: usize>(
     if !(all_finite(a) && all_finite(b) && all_finite(q) && all_finite(r)) {
         return Err(RiccatiError::NonFinite);
     }
-    if !is_symmetric(q) {
-        return Err(RiccatiError::QNotSymmetric);
-    }
-    let q = symmetrize(q);
-    let q_rank = psd_rank(&q).ok_or(RiccatiError::QNotPositiveSemidefinite)?;
-    if !is_symmetric(r) {
-        return Err(RiccatiError::RNotPositiveDefinite);
-    }
-    let l = cholesky(&symmetrize(r)).ok_or(RiccatiError::RNotPositiveDefinite)?;
-
-    // G = B R^-1 B^T = W^T W with W = L^-1 B^T (exactly symmetric PSD).
-    let w = solve_lower(&l, &b.transpose());
-    let g = w.transpose() * w;
-    if !all_finite(&g) {
-        return Err(RiccatiError::NoConvergence);
-    }
-
-    if q_rank < N {
-        // Detectability of (A, Q) = stabilizability of (A^T, Q), via the dual CARE.
-        let c = unit_scale(&g, &q);
-        // Inconclusive (None): go on; the post-checks still guard the result.
-        if stabilizable(&a.transpose(), &q, &(SMatrix::identity() * c)) == Some(false) {
+    let input = Input::new(a, b, q, r)?;
+    if input.q_rank < N {
+        // Detectability of (A, Q) = stabilizability of (A^T, Q).
+        let (a_b, _, q_b) = input.balanced();
+        if staircase::unstabilizable(&a_b.transpose(), &q_b) == Some(true) {
             return Err(RiccatiError::Undetectable);
         }
     }
-
-    match solve_checked(a, b, &g, &q, &l, &w) {
-        Ok(s) => Ok(s),
-        Err(e) => {
-            let c = unit_scale(&q, &g);
-            if stabilizable(a, &g, &(SMatrix::identity() * c)) == Some(false) {
-                Err(RiccatiError::Unstabilizable)
-            } else {
-                Err(e)
-            }
+    let mut err = RiccatiError::NoConvergence;
+    for &branch in input.branches() {
+        match solve_scaled(&input.problem(branch)) {
+            Ok(s) => return Ok(s),
+            Err(e) => err = e,
         }
     }
-}
-
-/// A positive weight `c` for the `c I` of the stabilizability and detectability tests, on the
-/// scale of the problem: `||first||_F / sqrt(N)`, else `||second||_F / sqrt(N)`, else 1.
-fn unit_scale<T: Real, const N: usize>(first: &SMatrix<T, N, N>, second: &SMatrix<T, N, N>) -> T {
-    let root_n = T::c(N as f64).sqrt();
-    for m in [first, second] {
-        let c = m.norm() / root_n;
-        if c.is_finite() && c > T::zero() {
-            return c;
-        }
+    let (a_b, w_t, _) = input.balanced();
+    if staircase::unstabilizable(&a_b, &w_t) == Some(true) {
+        return Err(RiccatiError::Unstabilizable);
     }
-    T::one()
+    Err(err)
 }
 
-/// Stabilizability of `(A, G)`, decided by the SDA on `A^T X + X A - X G X + Q = 0` with `Q`
-/// positive definite, which has a stabilizing solution iff `(A, G)` is stabilizable.
-///
-/// * `Some(true)`: the SDA returned an `X` with `A - G X` certified Hurwitz. Any such `X`
-///   proves stabilizability (an uncontrollable mode is an eigenvalue of `A - G X` for every
-///   `X`), however inaccurate `X` is.
-/// * `Some(false)`: the SDA converged cleanly (relative residual within `sqrt(EPS)`) to a
-///   solution that is not stabilizing, or hit its cap or overflowed, which for `Q > 0` means a
-///   Hamiltonian eigenvalue on the imaginary axis, i.e. an uncontrollable mode there.
-/// * `None`: the SDA converged to a non-stabilizing `X` with a large residual: the problem is
-///   too ill-conditioned to tell.
-fn stabilizable<T: Real, const N: usize>(
-    a: &SMatrix<T, N, N>,
-    g: &SMatrix<T, N, N>,
-    q: &SMatrix<T, N, N>,
-) -> Option<bool> {
-    match sda::sda(a, g, q) {
-        Ok(s) => {
-            if all_finite(&s.x) && lyapunov::is_hurwitz(&(a - g * s.x), s.gamma) {
-                Some(true)
-            } else if residual(a, g, q, &s.x).1 <= accept_tol::<T>() {
-                Some(false)
-            } else {
-                None
-            }
-        }
-        Err(_) => Some(false),
-    }
-}
-
-/// SDA, refinement and post-checks on validated inputs (`G = W^T W`, `R = L L^T`).
-fn solve_checked<T: Real, const N: usize, const M: usize>(
-    a: &SMatrix<T, N, N>,
-    b: &SMatrix<T, N, M>,
-    g: &SMatrix<T, N, N>,
-    q: &SMatrix<T, N, N>,
-    l: &SMatrix<T, M, M>,
-    w: &SMatrix<T, M, N>,
+/// SDA, refinement and post-checks on the scaled problem (see [`problem`]).
+fn solve_scaled<T: Real, const N: usize, const M: usize>(
+    pr: &Problem<T, N, M>,
 ) -> Result<Lqr<T, N, M>, RiccatiError> {
+    let (a, g, q, w) = (&pr.a, &pr.g, &pr.q, &pr.w);
     // Newton-Kleinman from the SDA solution, keeping the best iterate:
     // (A - G P)^T D + D (A - G P) + Res(P) = 0, P <- P + D.
     let sol = sda::sda(a, g, q)?;
@@ -289,18 +228,27 @@ fn solve_checked<T: Real, const N: usize, const M: usize>(
     if !(r.rel <= accept_tol::<T>()) {
         return Err(RiccatiError::NoConvergence);
     }
-    // K = R^-1 B^T P = L^-T (W P).
-    let k = solve_lower_transpose(l, &(w * p));
-    if !(all_finite(&p) && all_finite(&k)) {
+    // Every term zero is a solution only if Q is zero (otherwise the scaled Q vanished in
+    // the scaling, and with it the information). On the unstable branch P' is about 1;
+    // a far smaller P' means the scale was chosen for modes that are not there.
+    let floor = scale::ldexp(T::one(), -problem::safe_bits::<T>());
+    if (r.den == T::zero() && !pr.q_zero)
+        || (pr.branch == Branch::Unstable && !pr.q_zero && !(linalg::max_abs(&p) >= floor))
+    {
+        return Err(RiccatiError::NoConvergence);
+    }
+    if !all_finite(&p) {
         return Err(RiccatiError::NotStabilizing);
     }
-    // Closed loop: the cheap Lyapunov certificate (holds for Q > 0), else the Cayley one.
-    let a_cl = a - b * k;
+    // Closed loop in the scaled units, A' - B' K' = A' - G' P': the cheap Lyapunov
+    // certificate (holds for Q > 0), else the Cayley one.
+    let a_cl = a - g * p;
     let certified = lyapunov::lyapunov_certificate(&a_cl, &p)
         || (is_psd(&p) && lyapunov::is_hurwitz(&a_cl, gamma));
     if !certified {
         return Err(RiccatiError::NotStabilizing);
     }
+    let (p, k) = pr.unscale(&p).ok_or(RiccatiError::NotStabilizing)?;
     Ok(Lqr { k, p })
 }
 
@@ -342,14 +290,14 @@ impl<T: Real, const N: usize, const M: usize> Residual<T, N, M> {
             + q.abs();
         let k = T::c((N + M + 4) as f64);
         if self.den > T::zero() {
-            k * T::EPS * e.norm() / self.den
+            k * T::EPS * fro(&e) / self.den
         } else {
             T::zero()
         }
     }
 }
 
-/// The residual of `P` in the `W` form (see [`Residual`]).
+/// The residual of `P` in the `W` form (see [`Residual`]), on a problem at unit scale.
 fn residual_w<T: Real, const N: usize, const M: usize>(
     a: &SMatrix<T, N, N>,
     w: &SMatrix<T, M, N>,
@@ -361,10 +309,10 @@ fn residual_w<T: Real, const N: usize, const M: usize>(
     let v = p * w.transpose();
     let pgp = v * v.transpose();
     let res = atp + pa - pgp + q;
-    let den = atp.norm() + pa.norm() + pgp.norm() + q.norm();
+    let den = fro(&atp) + fro(&pa) + fro(&pgp) + fro(q);
     Residual {
         res,
-        rel: relative(res.norm(), den),
+        rel: relative(fro(&res), den),
         den,
         v,
     }
@@ -381,37 +329,22 @@ fn relative<T: Real>(num: T, den: T) -> T {
     }
 }
 
-/// Residual matrix `A^T P + P A - P G P + Q` and its relative size
-///
-/// ```text
-/// ||A^T P + P A - P G P + Q||_F / (||A^T P||_F + ||P A||_F + ||P G P||_F + ||Q||_F)
-/// ```
-/// (0 when every term is 0).
-fn residual<T: Real, const N: usize>(
-    a: &SMatrix<T, N, N>,
-    g: &SMatrix<T, N, N>,
-    q: &SMatrix<T, N, N>,
-    p: &SMatrix<T, N, N>,
-) -> (SMatrix<T, N, N>, T) {
-    let atp = a.transpose() * p;
-    let pa = p * a;
-    let pgp = p * g * p;
-    let res = atp + pa - pgp + q;
-    let den = atp.norm() + pa.norm() + pgp.norm() + q.norm();
-    (res, relative(res.norm(), den))
-}
-
 /// Relative residual of a candidate CARE solution `P`:
 ///
 /// ```text
 /// ||A^T P + P A - P G P + Q||_F / (||A^T P||_F + ||P A||_F + ||P G P||_F + ||Q||_F),   G = B R^-1 B^T
 /// ```
 ///
-/// Dimensionless, in `[0, 1]` for finite inputs (0 when every term is 0). For a symmetric
-/// positive definite `R`, `P G P` is evaluated as `V V^T` with `V = P B L^-T` (`R = L L^T`),
-/// which rounds less than `(P G) P` when `P` is large and `P B` small; any other invertible
-/// `R` is applied by an LU solve. If `R` is singular, or an input or intermediate is not
-/// finite, the residual cannot be evaluated and `+inf` is returned.
+/// Dimensionless, in `[0, 1]` for finite inputs (0 when every term is 0). Every input is
+/// first split exactly into a mantissa at unit scale and a power of two, and each of the four
+/// terms is formed from the mantissas and scaled to the largest term only at the end, so no
+/// norm or product can overflow or underflow: the result is the residual of the equation as
+/// given, whatever its units (a term more than about `2^-1074` (`f64`) below the largest one
+/// counts as 0, which changes the result by less than that). For a symmetric positive
+/// definite `R`, `P G P` is evaluated as `V V^T` with `V = P B L^-T` (`R = L L^T`), which
+/// rounds less than `(P G) P` when `P` is large and `P B` small; any other invertible `R` is
+/// applied by an LU solve. If `R` is singular, or an input or intermediate is not finite, the
+/// residual cannot be evaluated and `+inf` is returned.
 pub fn care_residual<T: Real, const N: usize, const M: usize>(
     a: &SMatrix<T, N, N>,
     b: &SMatrix<T, N, M>,
@@ -423,13 +356,48 @@ pub fn care_residual<T: Real, const N: usize, const M: usize>(
     if !(all_finite(a) && all_finite(b) && all_finite(q) && all_finite(r) && all_finite(p)) {
         return inf;
     }
-    let rel = if let Some(l) = cholesky(r).filter(|_| is_symmetric(r)) {
-        residual_w(a, &solve_lower(&l, &b.transpose()), q, p).rel
-    } else if let Some(z) = solve(r, &b.transpose()) {
-        residual(a, &(b * z), q, p).1
+    let (a, b, q, p) = (
+        Scaled::new(a),
+        Scaled::new(b),
+        Scaled::new(q),
+        Scaled::new(p),
+    );
+    let r = Scaled::new_even(r);
+    let atp = a.m.transpose() * p.m;
+    let pa = p.m * a.m;
+    // P G P as a mantissa and its exponent.
+    let (pgp, e_pgp) = if let Some(l) = cholesky(&r.m).filter(|_| is_symmetric(&r.m)) {
+        let v = p.m * solve_lower(&l, &b.m.transpose()).transpose();
+        (v * v.transpose(), 2 * (p.exp + b.exp) - r.exp)
+    } else if let Some(z) = solve(&r.m, &b.m.transpose()) {
+        (p.m * (b.m * z) * p.m, 2 * (p.exp + b.exp) - r.exp)
     } else {
         return inf;
     };
+    let e_ap = a.exp + p.exp;
+    let terms = [(&atp, e_ap), (&pa, e_ap), (&pgp, e_pgp), (&q.m, q.exp)];
+    // The exponent of the largest term; everything is scaled to it.
+    let mut top: Option<i32> = None;
+    for (m, e) in terms {
+        let big = linalg::max_abs(m);
+        if !big.is_finite() {
+            return inf;
+        }
+        if big > T::zero() {
+            let x = scale::exponent(big) + e;
+            top = Some(top.map_or(x, |t| t.max(x)));
+        }
+    }
+    let Some(top) = top else {
+        return T::zero();
+    };
+    let res = ldexp_matrix(&(atp + pa), e_ap - top) - ldexp_matrix(&pgp, e_pgp - top)
+        + ldexp_matrix(&q.m, q.exp - top);
+    let mut den = T::zero();
+    for (m, e) in terms {
+        den += scale::ldexp(fro(m), e - top);
+    }
+    let rel = relative(fro(&res), den);
     if rel.is_finite() { rel } else { inf }
 }
 

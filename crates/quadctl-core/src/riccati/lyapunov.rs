@@ -6,6 +6,7 @@ use core::f64::consts::E;
 use nalgebra::SMatrix;
 
 use super::linalg::{all_finite, exceeds, inverse, symmetrize};
+use super::scale::fro;
 use crate::Real;
 
 /// Cap on squarings of the Cayley transform `T` of a Hurwitz matrix: the largest `j` with
@@ -111,7 +112,7 @@ pub(crate) fn lyapunov_certificate<T: Real, const N: usize>(
     }
     let ap = a.transpose() * p;
     let m = -(ap + ap.transpose());
-    let tol_m = T::c(4.0) * n * T::EPS * a.norm() * p.norm();
+    let tol_m = T::c(4.0) * n * T::EPS * fro(a) * fro(p);
     exceeds(p, T::c(4.0) * n * T::EPS * max_diag) && tol_m.is_finite() && exceeds(&m, tol_m)
 }
 

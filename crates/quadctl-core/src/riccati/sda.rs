@@ -5,8 +5,9 @@ use core::f64::consts::E;
 
 use nalgebra::SMatrix;
 
-use super::linalg::{all_finite, inverse, solve2, symmetrize};
+use super::linalg::{all_finite, inverse, max_abs, solve2, symmetrize};
 use super::lyapunov::max_squarings;
+use super::scale::{exponent, ldexp};
 use crate::{Real, RiccatiError};
 
 /// Cap on doubling steps: [`max_squarings`] + 6 (31 in f64, 17 in f32).
@@ -58,6 +59,92 @@ fn initial_gamma<T: Real, const N: usize>(
     } else {
         T::one()
     }
+}
+
+/// Geometric mean of the moduli of the eigenvalues of the Hamiltonian
+/// `H = [[A, -G], [-Q, -A^T]]`, i.e. of the closed-loop eigenvalues `lambda_i`:
+///
+/// ```text
+/// eig(H) = {lambda_i, -lambda_i},   |det H|^(1/2N) = (prod_i |lambda_i|)^(1/N)
+/// ```
+/// the best shift when the closed-loop moduli spread symmetrically about it (exact for
+/// `N = 1` and for the double integrator, whose two closed-loop poles it balances). `det H`
+/// comes from Gaussian elimination with partial pivoting on the `2N x 2N` matrix, held as
+/// `N`-blocks, its pivots accumulated as mantissa and exponent so that the product can neither
+/// overflow nor underflow. `None` if `H` is singular (an eigenvalue at 0: no stabilizing
+/// solution exists, and any shift serves to find that out).
+#[allow(clippy::needless_range_loop)]
+pub(crate) fn hamiltonian_mean<T: Real, const N: usize>(
+    a: &SMatrix<T, N, N>,
+    g: &SMatrix<T, N, N>,
+    q: &SMatrix<T, N, N>,
+) -> Option<T> {
+    let zero = T::zero();
+    // h[cb][j][rb][i]: entry (rb N + i, cb N + j) of H.
+    let mut h = [[[[zero; N]; 2]; N]; 2];
+    for j in 0..N {
+        for i in 0..N {
+            h[0][j][0][i] = a[(i, j)];
+            h[1][j][0][i] = -g[(i, j)];
+            h[0][j][1][i] = -q[(i, j)];
+            h[1][j][1][i] = -a[(j, i)];
+        }
+    }
+    let (mut mant, mut ex) = (T::one(), 0i32);
+    for k in 0..2 * N {
+        let (kb, kk) = (k / N, k % N);
+        let mut piv = (kb, kk);
+        let mut best = zero;
+        for rb in kb..2 {
+            let start = if rb == kb { kk } else { 0 };
+            for i in start..N {
+                let v = h[kb][kk][rb][i].abs();
+                if v > best {
+                    best = v;
+                    piv = (rb, i);
+                }
+            }
+        }
+        if !(best > zero && best.is_finite()) {
+            return None;
+        }
+        if piv != (kb, kk) {
+            for cb in 0..2 {
+                for j in 0..N {
+                    let t = h[cb][j][kb][kk];
+                    h[cb][j][kb][kk] = h[cb][j][piv.0][piv.1];
+                    h[cb][j][piv.0][piv.1] = t;
+                }
+            }
+        }
+        let pivot = h[kb][kk][kb][kk];
+        mant *= pivot.abs();
+        let e = exponent(mant);
+        mant = ldexp(mant, -e);
+        ex += e;
+        // Multipliers below the pivot (zero on and above it).
+        let mut l = [[zero; N]; 2];
+        for rb in kb..2 {
+            let start = if rb == kb { kk + 1 } else { 0 };
+            for i in start..N {
+                l[rb][i] = h[kb][kk][rb][i] / pivot;
+            }
+        }
+        for cb in kb..2 {
+            let start = if cb == kb { kk + 1 } else { 0 };
+            for j in start..N {
+                let u = h[cb][j][kb][kk];
+                for rb in 0..2 {
+                    for i in 0..N {
+                        h[cb][j][rb][i] -= l[rb][i] * u;
+                    }
+                }
+            }
+        }
+    }
+    let log2_det = T::c(ex as f64) + mant.log2();
+    let mean = T::c(2.0).powf(log2_det / T::c((2 * N) as f64));
+    (mean.is_finite() && mean > zero).then_some(mean)
 }
 
 /// `(A - gamma I)^-1` for a shift that keeps `A - gamma I` well-conditioned: the first of
@@ -120,8 +207,8 @@ pub(crate) fn sda<T: Real, const N: usize>(
     q: &SMatrix<T, N, N>,
 ) -> Result<SdaSolution<T, N>, RiccatiError> {
     let id = SMatrix::<T, N, N>::identity();
-    let (gamma, a_inv) =
-        shifted_inverse(a, initial_gamma(a, g, q)).ok_or(RiccatiError::NoConvergence)?;
+    let gamma0 = hamiltonian_mean(a, g, q).unwrap_or_else(|| initial_gamma(a, g, q));
+    let (gamma, a_inv) = shifted_inverse(a, gamma0).ok_or(RiccatiError::NoConvergence)?;
     let two_gamma = gamma + gamma;
 
     // Initial SSF-I pencil from the Cayley transform (see the module doc):
@@ -149,8 +236,9 @@ pub(crate) fn sda<T: Real, const N: usize>(
         e *= y1;
         hk += dh;
         // A non-finite E or G shows up in H (and W) one step later.
-        let dn = dh.norm();
-        let hn = hk.norm();
+        // Largest entries, not Frobenius norms: their squares could underflow (a P of 1e-200).
+        let dn = max_abs(&dh);
+        let hn = max_abs(&hk);
         if !(dn.is_finite() && hn.is_finite()) {
             return Err(RiccatiError::NoConvergence);
         }

@@ -1,0 +1,302 @@
+//! The validated CARE, brought to unit scale exactly: every scaling is by powers of two, so
+//! the scaled problem is the given one with its units changed, and the answer is brought back
+//! without rounding.
+//!
+//! ```text
+//! x = D_t x',  D_t = 2^u diag(2^e_i)   (state units: balancing, and the scale of P)
+//! t = 2^-tau t'                        (time unit)
+//! A' = D_t^-1 A D_t 2^-tau,  G' = D_t^-1 G D_t^-1 2^-tau,  Q' = D_t Q D_t 2^-tau
+//! P  = D_t^-1 P' D_t^-1,     K  = K' D_t^-1 (with K' = R^-1 B'^T P', B' = D_t^-1 B 2^-tau/2)
+//! ```
+//!
+//! `A'^T P' + P' A' - P' G' P' + Q' = 0` is the CARE in the new units (divided by `2^tau`), so
+//! its stabilizing solution is `P'` and its closed loop is `A - B K` in the new units.
+//!
+//! The scale is chosen in three steps:
+//! 1. each input is split into mantissa and exponent, so that no check and no product of the
+//!    inputs can overflow or underflow (the checks of `Q` and `R` run on the mantissas);
+//! 2. `u` equalizes the sizes of `G` and `Q`, `tau` brings the largest of `A`, `G`, `Q` to
+//!    about 1, and the Hamiltonian is balanced ([`balance`]);
+//! 3. `u` and `tau` are set again on the balanced matrices.
+//!
+//! When the coupling `sqrt(||G|| ||Q||)` is smaller than `||A||` by more than `2^E` (`E` =
+//! [`safe_bits`]), `P` spans more than `2^2E` between the stable modes (`P ~ Q / |A|`) and
+//! the unstable ones (`P ~ |A| / G`): one of the two is then negligible next to the other, and
+//! each choice of `u` gets its own attempt ([`Branch`]).
+
+use nalgebra::SMatrix;
+
+use super::linalg::{cholesky, is_symmetric, max_abs, psd_rank, solve_lower, symmetrize};
+use super::scale::{Scaled, balance, exponent, ldexp, ldexp_matrix};
+use crate::{Real, RiccatiError};
+
+/// The largest scale gap (in bits) kept in one scaled problem: 400 in `f64`, 40 in `f32`.
+/// `P'` then lies within `2^-2E ..= 2^2E` and the products of the iteration within the range
+/// of `T` (`2^1023` in `f64`, `2^127` in `f32`).
+pub(crate) fn safe_bits<T: Real>() -> i32 {
+    if T::EPS > T::c(1e-10) { 40 } else { 400 }
+}
+
+/// Which part of `P` the scale is chosen for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Branch {
+    /// `G' ~ Q'`: both parts of `P` in range (the usual case).
+    Equal,
+    /// `Q' ~ A'`: `P' ~ 1` on the stable modes of `A` (the others, if any, overflow).
+    Stable,
+    /// `G' ~ A'`: `P' ~ 1` on the unstable modes (the stable ones, far smaller, may vanish).
+    Unstable,
+}
+
+/// The validated inputs as mantissas and exponents, with the balancing of the Hamiltonian.
+pub(crate) struct Input<T, const N: usize, const M: usize> {
+    /// `A = a.m 2^a.exp`.
+    a: Scaled<T, N, N>,
+    /// `W = L^-1 B^T = w.m 2^w.exp` (`G = W^T W`, `R = L L^T`).
+    w: Scaled<T, M, N>,
+    /// `Q = q.m 2^q.exp`, `q.m` symmetrized.
+    q: Scaled<T, N, N>,
+    /// Cholesky factor of `R 2^-r_exp`.
+    l: SMatrix<T, M, M>,
+    /// The (even) exponent of `R`.
+    r_exp: i32,
+    /// Numerical rank of `Q`.
+    pub(crate) q_rank: usize,
+    /// Balancing exponents `e_i`.
+    bal: [i32; N],
+    /// `u` of step 2 and the exponents of the largest entries of the balanced `A`, `G`, `Q` at
+    /// that scale (`None` for a zero matrix).
+    u0: i32,
+    tau0: i32,
+    mags: [Option<i32>; 3],
+}
+
+/// One scaled problem (see the module documentation).
+pub(crate) struct Problem<T, const N: usize, const M: usize> {
+    /// `A'`.
+    pub(crate) a: SMatrix<T, N, N>,
+    /// `W'` with `G' = W'^T W'`.
+    pub(crate) w: SMatrix<T, M, N>,
+    /// `G'`.
+    pub(crate) g: SMatrix<T, N, N>,
+    /// `Q'`.
+    pub(crate) q: SMatrix<T, N, N>,
+    /// Cholesky factor of the scaled `R` (`K' = L^-T W' P'`).
+    pub(crate) l: SMatrix<T, M, M>,
+    /// Which scale.
+    pub(crate) branch: Branch,
+    /// Whether `Q` is zero (then so is `P`).
+    pub(crate) q_zero: bool,
+    /// `P_ij = P'_ij 2^-(2u + e_i + e_j)`.
+    u: i32,
+    bal: [i32; N],
+    /// `K_ij = K'_ij 2^(k_exp - e_j)`.
+    k_exp: i32,
+}
+
+/// Exponent of the largest entry, `None` for a zero matrix.
+fn mag<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> Option<i32> {
+    let v = max_abs(m);
+    if v > T::zero() {
+        Some(exponent(v))
+    } else {
+        None
+    }
+}
+
+/// The smallest even integer `>= x`.
+fn even_up(x: i32) -> i32 {
+    x + (x & 1)
+}
+
+/// `m_ij 2^(common + row_i + col_j)`, exact unless the entry leaves the normal range.
+pub(crate) fn scale_entries<T: Real, const R: usize, const C: usize>(
+    m: &SMatrix<T, R, C>,
+    common: i32,
+    row: &[i32; R],
+    col: &[i32; C],
+) -> SMatrix<T, R, C> {
+    SMatrix::from_fn(|i, j| ldexp(m[(i, j)], common + row[i] + col[j]))
+}
+
+/// `m_ij 2^(row_i + col_j)` times the power of two that brings the largest entry to `[1, 2)`
+/// (computed without overflow: the exponent of the result is found first).
+fn unit_entries<T: Real, const R: usize, const C: usize>(
+    m: &SMatrix<T, R, C>,
+    row: &[i32; R],
+    col: &[i32; C],
+) -> SMatrix<T, R, C> {
+    let mut top: Option<i32> = None;
+    for i in 0..R {
+        for j in 0..C {
+            if m[(i, j)] != T::zero() {
+                let e = exponent(m[(i, j)]) + row[i] + col[j];
+                top = Some(top.map_or(e, |t| t.max(e)));
+            }
+        }
+    }
+    scale_entries(m, -top.unwrap_or(0), row, col)
+}
+
+impl<T: Real, const N: usize, const M: usize> Input<T, N, M> {
+    /// Checks `Q` and `R` (entries must be finite) and prepares the scaling.
+    pub(crate) fn new(
+        a: &SMatrix<T, N, N>,
+        b: &SMatrix<T, N, M>,
+        q: &SMatrix<T, N, N>,
+        r: &SMatrix<T, M, M>,
+    ) -> Result<Self, RiccatiError> {
+        let a = Scaled::new(a);
+        let mut q = Scaled::new(q);
+        if !is_symmetric(&q.m) {
+            return Err(RiccatiError::QNotSymmetric);
+        }
+        q.m = symmetrize(&q.m);
+        let q_rank = psd_rank(&q.m).ok_or(RiccatiError::QNotPositiveSemidefinite)?;
+        let r = Scaled::new_even(r);
+        if r.zero || !is_symmetric(&r.m) {
+            return Err(RiccatiError::RNotPositiveDefinite);
+        }
+        let l = cholesky(&symmetrize(&r.m)).ok_or(RiccatiError::RNotPositiveDefinite)?;
+        let b = Scaled::new(b);
+        let mut w = Scaled::new(&solve_lower(&l, &b.m.transpose()));
+        w.exp += b.exp - r.exp / 2;
+        let mut input = Self {
+            a,
+            w,
+            q,
+            l,
+            r_exp: r.exp,
+            q_rank,
+            bal: [0; N],
+            u0: 0,
+            tau0: 0,
+            mags: [None; 3],
+        };
+        input.balance();
+        Ok(input)
+    }
+
+    /// Step 2 of the module documentation.
+    fn balance(&mut self) {
+        let ghat = self.w.m.transpose() * self.w.m;
+        let e_a = (!self.a.zero).then_some(self.a.exp);
+        let e_g = mag(&ghat)
+            .filter(|_| !self.w.zero)
+            .map(|x| x + 2 * self.w.exp);
+        let e_q = (!self.q.zero).then_some(self.q.exp);
+        let u0 = match (e_g, e_q) {
+            (Some(g), Some(q)) => (g - q).div_euclid(4),
+            _ => 0,
+        };
+        let top = [e_a, e_g.map(|g| g - 2 * u0), e_q.map(|q| q + 2 * u0)]
+            .into_iter()
+            .flatten()
+            .max()
+            .unwrap_or(0);
+        let tau0 = even_up(top);
+        let mut a1 = ldexp_matrix(&self.a.m, self.a.exp - tau0);
+        let mut g1 = ldexp_matrix(&ghat, 2 * self.w.exp - 2 * u0 - tau0);
+        let mut q1 = ldexp_matrix(&self.q.m, self.q.exp + 2 * u0 - tau0);
+        self.bal = balance(&mut a1, &mut g1, &mut q1);
+        self.u0 = u0;
+        self.tau0 = tau0;
+        self.mags = [mag(&a1), mag(&g1), mag(&q1)];
+    }
+
+    /// The attempts, in order (see [`Branch`]).
+    pub(crate) fn branches(&self) -> &'static [Branch] {
+        match self.mags {
+            [_, None, _] => &[Branch::Stable],
+            [_, _, None] => &[Branch::Unstable],
+            [Some(ea), Some(eg), Some(eq)] if (eg + eq).div_euclid(2) - ea < -safe_bits::<T>() => {
+                &[Branch::Stable, Branch::Unstable]
+            }
+            _ => &[Branch::Equal],
+        }
+    }
+
+    /// The problem scaled for `branch` (step 3 of the module documentation).
+    pub(crate) fn problem(&self, branch: Branch) -> Problem<T, N, M> {
+        let [ea, eg, eq] = self.mags;
+        // Shift s of u: G' ~ 2^(eg - 2s), Q' ~ 2^(eq + 2s).
+        let s = match (branch, ea, eg, eq) {
+            (Branch::Equal, _, Some(g), Some(q)) => (g - q).div_euclid(4),
+            (Branch::Stable, Some(a), _, Some(q)) => (a - q).div_euclid(2),
+            (Branch::Unstable, Some(a), Some(g), _) => (g - a).div_euclid(2),
+            (Branch::Stable | Branch::Unstable, None, Some(g), Some(q)) => (g - q).div_euclid(4),
+            _ => 0,
+        };
+        let top = [ea, eg.map(|g| g - 2 * s), eq.map(|q| q + 2 * s)]
+            .into_iter()
+            .flatten()
+            .max()
+            .unwrap_or(0);
+        let tau = self.tau0 + even_up(top);
+        let u = self.u0 + s;
+        let e = &self.bal;
+        let neg = e.map(|x| -x);
+        let zero_m = [0i32; M];
+        let a = scale_entries(&self.a.m, self.a.exp - tau, &neg, e);
+        let w = scale_entries(&self.w.m, self.w.exp - u - tau / 2, &zero_m, &neg);
+        let q = scale_entries(&self.q.m, self.q.exp + 2 * u - tau, e, e);
+        let g = w.transpose() * w;
+        Problem {
+            a,
+            w,
+            g,
+            q,
+            l: self.l,
+            branch,
+            q_zero: self.q.zero,
+            u,
+            bal: self.bal,
+            k_exp: tau / 2 - u - self.r_exp / 2,
+        }
+    }
+
+    /// `(A, W^T)` and `(A^T, Q)` in balanced coordinates at unit scale, for the
+    /// stabilizability and detectability tests (each matrix at its own scale, which the
+    /// tests do not depend on).
+    #[allow(clippy::type_complexity)]
+    pub(crate) fn balanced(&self) -> (SMatrix<T, N, N>, SMatrix<T, N, M>, SMatrix<T, N, N>) {
+        let e = &self.bal;
+        let neg = e.map(|x| -x);
+        let a = unit_entries(&self.a.m, &neg, e);
+        let w = unit_entries(&self.w.m, &[0i32; M], &neg);
+        let q = unit_entries(&self.q.m, e, e);
+        (a, w.transpose(), q)
+    }
+}
+
+impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
+    /// `P` and `K = R^-1 B^T P` in the given units from `P'` (`None` if an entry overflows
+    /// or the largest one of a non-zero matrix falls below the normal range).
+    #[allow(clippy::type_complexity)]
+    pub(crate) fn unscale(
+        &self,
+        p: &SMatrix<T, N, N>,
+    ) -> Option<(SMatrix<T, N, N>, SMatrix<T, M, N>)> {
+        let e = &self.bal;
+        let neg = e.map(|x| -x);
+        let p_out = scale_entries(p, -2 * self.u, &neg, &neg);
+        let k1 = super::linalg::solve_lower_transpose(&self.l, &(self.w * p));
+        let k_out = scale_entries(&k1, self.k_exp, &[0i32; M], &neg);
+        (representable(p, &p_out) && representable(&k1, &k_out)).then_some((p_out, k_out))
+    }
+}
+
+/// Whether `scaled` (computed from `orig` by powers of two) kept its information: finite,
+/// and its largest entry normal unless `orig` is zero.
+fn representable<T: Real, const R: usize, const C: usize>(
+    orig: &SMatrix<T, R, C>,
+    scaled: &SMatrix<T, R, C>,
+) -> bool {
+    let tiny = if T::EPS > T::c(1e-10) {
+        T::c(f32::MIN_POSITIVE as f64)
+    } else {
+        T::c(f64::MIN_POSITIVE)
+    };
+    let big = max_abs(scaled);
+    big.is_finite() && (max_abs(orig) == T::zero() || big >= tiny)
+}
