@@ -94,6 +94,19 @@
 // every check in this module must reject NaN, so the negated comparisons are deliberate.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+/// TEMP-DEBUG
+macro_rules! dbg_care {
+    ($($t:tt)*) => {
+        #[cfg(feature = "std")]
+        {
+            if std::env::var("CARE_DEBUG").is_ok() {
+                std::eprintln!($($t)*);
+            }
+        }
+    };
+}
+pub(crate) use dbg_care;
+
 mod eig;
 mod linalg;
 mod lyapunov;
@@ -113,16 +126,10 @@ use scale::{Scaled, fro, ldexp_matrix};
 /// of 1e-3, which the SDA leaves on the worst-conditioned problems, 4 steps reach round-off).
 const NEWTON_MAX_STEPS: usize = 6;
 
-/// Relative residual above which a Newton-Kleinman step is taken: `8 N EPS` (f64: 3.6e-15
-/// for `N = 2`, 2.1e-14 for `N = 12`). The SDA alone reaches it on well-conditioned problems,
-/// which then pay for no Lyapunov solve; stiff ones (the double integrator with
-/// `gamma = 1e-6`, most f32 problems) take one step.
-fn refine_tol<T: Real, const N: usize>() -> T {
-    T::c(8.0 * N as f64) * T::EPS
-}
-
-/// A Newton step is taken only while the residual exceeds this multiple of its own rounding
-/// noise (see [`Residual::noise`]).
+/// A Newton step is taken only while the componentwise residual (see [`Residual::omega`])
+/// exceeds this multiple of the rounding level `(N + M + 4) EPS` of its own evaluation: at
+/// that level a step only moves `P` by amplified noise. The SDA alone reaches it on
+/// well-conditioned problems, which then pay for no Lyapunov solve.
 const NOISE_MARGIN: f64 = 4.0;
 
 /// A Newton iterate replaces the best one only if it cuts the residual at least by this
@@ -180,20 +187,27 @@ pub fn lqr<T: Real, const N: usize, const M: usize>(
     let input = Input::new(a, b, q, r)?;
     if input.q_rank < N {
         // Detectability of (A, Q) = stabilizability of (A^T, Q).
-        let (a_b, _, q_b) = input.balanced();
-        if staircase::unstabilizable(&a_b.transpose(), &q_b) == Some(true) {
+        let (at, q_d) = input.for_detectability();
+        if staircase::unstabilizable(&at, &q_d) == Some(true) {
             return Err(RiccatiError::Undetectable);
         }
     }
     let mut err = RiccatiError::NoConvergence;
     for &branch in input.branches() {
-        match solve_scaled(&input.problem(branch)) {
+        let pr = input.problem(branch);
+        dbg_care!(
+            "branch {branch:?}\nA' {:?}\nG' {:?}\nQ' {:?}",
+            pr.a.map(|x| x.to_f64()),
+            pr.g.map(|x| x.to_f64()),
+            pr.q.map(|x| x.to_f64())
+        );
+        match solve_scaled(&pr) {
             Ok(s) => return Ok(s),
             Err(e) => err = e,
         }
     }
-    let (a_b, w_t, _) = input.balanced();
-    if staircase::unstabilizable(&a_b, &w_t) == Some(true) {
+    let (a_s, w_t) = input.for_stabilizability();
+    if staircase::unstabilizable(&a_s, &w_t) == Some(true) {
         return Err(RiccatiError::Unstabilizable);
     }
     Err(err)
@@ -206,13 +220,20 @@ fn solve_scaled<T: Real, const N: usize, const M: usize>(
     let (a, g, q, w) = (&pr.a, &pr.g, &pr.q, &pr.w);
     // Newton-Kleinman from the SDA solution, keeping the best iterate:
     // (A - G P)^T D + D (A - G P) + Res(P) = 0, P <- P + D.
-    let sol = sda::sda(a, g, q)?;
+    let sol = sda::sda(a, g, q);
+    dbg_care!(
+        "sda {:?}",
+        sol.as_ref()
+            .map(|s| (s.x.map(|x| x.to_f64()), s.gamma.to_f64(), s.iterations))
+    );
+    let sol = sol?;
     let gamma = sol.gamma;
     let mut p = symmetrize(&sol.x);
     let mut r = residual_w(a, w, q, &p);
     let (mut p_cur, mut res_cur) = (p, r.res);
+    let noise_floor = T::c(NOISE_MARGIN * (N + M + 4) as f64) * T::EPS;
     for _ in 0..NEWTON_MAX_STEPS {
-        if !(r.rel > refine_tol::<T, N>()) || !(r.rel > T::c(NOISE_MARGIN) * r.noise(a, w, q, &p)) {
+        if !(r.omega > noise_floor) {
             break;
         }
         let Some(d) = lyapunov::lyapunov(&(a - g * p_cur), &res_cur, gamma) else {
@@ -221,10 +242,16 @@ fn solve_scaled<T: Real, const N: usize, const M: usize>(
         p_cur = symmetrize(&(p_cur + d));
         let r_cur = residual_w(a, w, q, &p_cur);
         res_cur = r_cur.res;
-        if r_cur.rel <= r.rel * T::c(NEWTON_MIN_GAIN) {
+        if r_cur.omega <= r.omega * T::c(NEWTON_MIN_GAIN) {
             (p, r) = (p_cur, r_cur);
         }
     }
+    dbg_care!(
+        "rel {:e} den {:e} P' {:?}",
+        r.rel.to_f64(),
+        r.den.to_f64(),
+        p.map(|x| x.to_f64())
+    );
     if !(r.rel <= accept_tol::<T>()) {
         return Err(RiccatiError::NoConvergence);
     }
@@ -261,40 +288,17 @@ struct Residual<T, const N: usize, const M: usize> {
     rel: T,
     /// `||A^T P||_F + ||P A||_F + ||V V^T||_F + ||Q||_F`.
     den: T,
-    /// `V = P W^T`.
-    v: SMatrix<T, N, M>,
-}
-
-impl<T: Real, const N: usize, const M: usize> Residual<T, N, M> {
-    /// Relative size of the rounding error of evaluating the residual, from the standard
-    /// bound `|fl(X Y) - X Y| <= k EPS |X| |Y|` applied term by term:
+    /// The componentwise residual `max_ij |res_ij| / E_ij`, where
     ///
     /// ```text
     /// E = |A|^T |P| + |P| |A| + 2 (|P| |W|^T) |V|^T + |V| |V|^T + |Q|
-    /// noise = (N + M + 4) EPS ||E||_F / den
     /// ```
-    /// A residual near this level carries no information a Newton step could use: the step
-    /// would only add `||L^-1|| * noise` (L the closed-loop Lyapunov operator) to `P`.
-    fn noise(
-        &self,
-        a: &SMatrix<T, N, N>,
-        w: &SMatrix<T, M, N>,
-        q: &SMatrix<T, N, N>,
-        p: &SMatrix<T, N, N>,
-    ) -> T {
-        let (aa, ap, aw, av) = (a.abs(), p.abs(), w.abs(), self.v.abs());
-        let e = aa.transpose() * ap
-            + ap * aa
-            + (ap * aw.transpose()) * av.transpose() * T::c(2.0)
-            + av * av.transpose()
-            + q.abs();
-        let k = T::c((N + M + 4) as f64);
-        if self.den > T::zero() {
-            k * T::EPS * fro(&e) / self.den
-        } else {
-            T::zero()
-        }
-    }
+    /// bounds the terms entry by entry, so that `(N + M + 4) EPS E` bounds the rounding error
+    /// of evaluating `res` (`|fl(X Y) - X Y| <= k EPS |X| |Y|`, Higham, Accuracy and
+    /// Stability of Numerical Algorithms, 2nd ed., 3.5). Unlike the norm-wise `rel`, it does
+    /// not depend on the units of the states: a state whose part of `P` is small next to the
+    /// others is refined to its own accuracy, not only to that of the largest part.
+    omega: T,
 }
 
 /// The residual of `P` in the `W` form (see [`Residual`]), on a problem at unit scale.
@@ -310,11 +314,32 @@ fn residual_w<T: Real, const N: usize, const M: usize>(
     let pgp = v * v.transpose();
     let res = atp + pa - pgp + q;
     let den = fro(&atp) + fro(&pa) + fro(&pgp) + fro(q);
+    let (aa, ap, aw, av) = (a.abs(), p.abs(), w.abs(), v.abs());
+    let bound = aa.transpose() * ap
+        + ap * aa
+        + (ap * aw.transpose()) * av.transpose() * T::c(2.0)
+        + av * av.transpose()
+        + q.abs();
+    let mut omega = T::zero();
+    for (x, e) in res.iter().zip(bound.iter()) {
+        if *x != T::zero() {
+            // A non-zero residual over a zero bound cannot happen in exact terms; NaN or
+            // infinity propagate as "not converged".
+            omega = omega.max(if *e > T::zero() {
+                x.abs() / *e
+            } else {
+                T::c(f64::INFINITY)
+            });
+        }
+    }
+    if !omega.is_finite() {
+        omega = T::c(f64::INFINITY);
+    }
     Residual {
         res,
         rel: relative(fro(&res), den),
         den,
-        v,
+        omega,
     }
 }
 

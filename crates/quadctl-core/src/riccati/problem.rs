@@ -56,12 +56,14 @@ pub(crate) struct Input<T, const N: usize, const M: usize> {
     w: Scaled<T, M, N>,
     /// `Q = q.m 2^q.exp`, `q.m` symmetrized.
     q: Scaled<T, N, N>,
-    /// Cholesky factor of `R 2^-r_exp`.
+    /// Cholesky factor of the equilibrated `R~ = S R S 2^-r_exp`, `S = diag(2^s_j)`.
     l: SMatrix<T, M, M>,
-    /// The (even) exponent of `R`.
+    /// The (even) exponent `r_exp` and the input units `s_j`.
     r_exp: i32,
-    /// Numerical rank of `Q`.
+    s: [i32; M],
+    /// Numerical rank of `Q` (of the equilibrated `E Q E`, `E = diag(2^eq_i)`).
     pub(crate) q_rank: usize,
+    eq: [i32; N],
     /// Balancing exponents `e_i`.
     bal: [i32; N],
     /// `u` of step 2 and the exponents of the largest entries of the balanced `A`, `G`, `Q` at
@@ -90,8 +92,9 @@ pub(crate) struct Problem<T, const N: usize, const M: usize> {
     /// `P_ij = P'_ij 2^-(2u + e_i + e_j)`.
     u: i32,
     bal: [i32; N],
-    /// `K_ij = K'_ij 2^(k_exp - e_j)`.
+    /// `K_ij = K'_ij 2^(k_exp + s_i - e_j)`.
     k_exp: i32,
+    s: [i32; M],
 }
 
 /// Exponent of the largest entry, `None` for a zero matrix.
@@ -126,6 +129,35 @@ fn unit_entries<T: Real, const R: usize, const C: usize>(
     row: &[i32; R],
     col: &[i32; C],
 ) -> SMatrix<T, R, C> {
+    scaled_entries(m, row, col).m
+}
+
+/// `m_ij 2^(row_i + col_j)` as mantissa and exponent (see [`unit_entries`]).
+fn scaled_entries<T: Real, const R: usize, const C: usize>(
+    m: &SMatrix<T, R, C>,
+    row: &[i32; R],
+    col: &[i32; C],
+) -> Scaled<T, R, C> {
+    match top(m, row, col) {
+        Some(t) => Scaled {
+            m: scale_entries(m, -t, row, col),
+            exp: t,
+            zero: false,
+        },
+        None => Scaled {
+            m: *m,
+            exp: 0,
+            zero: true,
+        },
+    }
+}
+
+/// The largest `exponent(m_ij) + row_i + col_j` over the non-zero entries.
+fn top<T: Real, const R: usize, const C: usize>(
+    m: &SMatrix<T, R, C>,
+    row: &[i32; R],
+    col: &[i32; C],
+) -> Option<i32> {
     let mut top: Option<i32> = None;
     for i in 0..R {
         for j in 0..C {
@@ -135,7 +167,19 @@ fn unit_entries<T: Real, const R: usize, const C: usize>(
             }
         }
     }
-    scale_entries(m, -top.unwrap_or(0), row, col)
+    top
+}
+
+/// Exponents `s_i` that bring the positive diagonal of a symmetric `m` to `[1, 4)` in
+/// `2^(s_i + s_j) m_ij` (0 where the diagonal is not positive).
+fn equilibration<T: Real, const K: usize>(m: &SMatrix<T, K, K>) -> [i32; K] {
+    core::array::from_fn(|i| {
+        if m[(i, i)] > T::zero() {
+            -exponent(m[(i, i)]).div_euclid(2)
+        } else {
+            0
+        }
+    })
 }
 
 impl<T: Real, const N: usize, const M: usize> Input<T, N, M> {
@@ -152,22 +196,41 @@ impl<T: Real, const N: usize, const M: usize> Input<T, N, M> {
             return Err(RiccatiError::QNotSymmetric);
         }
         q.m = symmetrize(&q.m);
-        let q_rank = psd_rank(&q.m).ok_or(RiccatiError::QNotPositiveSemidefinite)?;
+        // Semidefiniteness and rank of Q in equilibrated units (E Q E with unit diagonal):
+        // a congruence by a diagonal changes neither, and the rank decision is then about
+        // every state at its own scale, not only the largest.
+        if (0..N).any(|i| q.m[(i, i)] < T::zero()) {
+            return Err(RiccatiError::QNotPositiveSemidefinite);
+        }
+        let eq = equilibration(&q.m);
+        let q_rank = psd_rank(&unit_entries(&q.m, &eq, &eq))
+            .ok_or(RiccatiError::QNotPositiveSemidefinite)?;
+        // R in equilibrated input units: R~ = S R S with unit diagonal (G = B R^-1 B^T is
+        // unchanged with B S in place of B), so that inputs in different units are not
+        // mistaken for a singular R.
         let r = Scaled::new_even(r);
-        if r.zero || !is_symmetric(&r.m) {
+        if r.zero || !is_symmetric(&r.m) || (0..M).any(|j| !(r.m[(j, j)] > T::zero())) {
             return Err(RiccatiError::RNotPositiveDefinite);
         }
-        let l = cholesky(&symmetrize(&r.m)).ok_or(RiccatiError::RNotPositiveDefinite)?;
-        let b = Scaled::new(b);
-        let mut w = Scaled::new(&solve_lower(&l, &b.m.transpose()));
-        w.exp += b.exp - r.exp / 2;
+        let s_in = equilibration(&r.m);
+        let rt = Scaled::new_even(&scale_entries(&symmetrize(&r.m), 0, &s_in, &s_in));
+        let l = cholesky(&rt.m).ok_or(RiccatiError::RNotPositiveDefinite)?;
+        // R = 2^r_exp S^-1 (L L^T) S^-1, so W = L^-1 (B S)^T 2^(-r_exp / 2), G = W^T W.
+        let r_exp = r.exp + rt.exp;
+        let bs = scaled_entries(b, &[0; N], &s_in);
+        let mut w = Scaled::new(&solve_lower(&l, &bs.m.transpose()));
+        if !w.zero {
+            w.exp += bs.exp - r_exp / 2;
+        }
         let mut input = Self {
             a,
             w,
             q,
             l,
-            r_exp: r.exp,
+            r_exp,
+            s: s_in,
             q_rank,
+            eq,
             bal: [0; N],
             u0: 0,
             tau0: 0,
@@ -227,19 +290,30 @@ impl<T: Real, const N: usize, const M: usize> Input<T, N, M> {
             (Branch::Stable | Branch::Unstable, None, Some(g), Some(q)) => (g - q).div_euclid(4),
             _ => 0,
         };
-        let top = [ea, eg.map(|g| g - 2 * s), eq.map(|q| q + 2 * s)]
+        let high = [ea, eg.map(|g| g - 2 * s), eq.map(|q| q + 2 * s)]
             .into_iter()
             .flatten()
             .max()
             .unwrap_or(0);
-        let tau = self.tau0 + even_up(top);
+        let tau = self.tau0 + even_up(high);
         let u = self.u0 + s;
         let e = &self.bal;
         let neg = e.map(|x| -x);
         let zero_m = [0i32; M];
         let a = scale_entries(&self.a.m, self.a.exp - tau, &neg, e);
         let w = scale_entries(&self.w.m, self.w.exp - u - tau / 2, &zero_m, &neg);
-        let q = scale_entries(&self.q.m, self.q.exp + 2 * u - tau, e, e);
+        let mut q = scale_entries(&self.q.m, self.q.exp + 2 * u - tau, e, e);
+        if branch == Branch::Unstable && !self.q.zero {
+            // On this branch Q' is negligible next to the other terms (2^-2E and less), but
+            // it must not vanish: from H_0 ~ Q' the doubling has to grow H to ~1, through
+            // iterates as large as 1 / H_0, and with Q' = 0 it stays at H = 0. Adding
+            // 2^-E I changes the equation by a relative 2^-E, far below rounding, and keeps
+            // every iterate in range (detectability was decided on the true Q).
+            let delta = ldexp(T::one(), -safe_bits::<T>());
+            for i in 0..N {
+                q[(i, i)] += delta;
+            }
+        }
         let g = w.transpose() * w;
         Problem {
             a,
@@ -252,20 +326,43 @@ impl<T: Real, const N: usize, const M: usize> Input<T, N, M> {
             u,
             bal: self.bal,
             k_exp: tau / 2 - u - self.r_exp / 2,
+            s: self.s,
         }
     }
 
-    /// `(A, W^T)` and `(A^T, Q)` in balanced coordinates at unit scale, for the
-    /// stabilizability and detectability tests (each matrix at its own scale, which the
-    /// tests do not depend on).
-    #[allow(clippy::type_complexity)]
-    pub(crate) fn balanced(&self) -> (SMatrix<T, N, N>, SMatrix<T, N, M>, SMatrix<T, N, N>) {
-        let e = &self.bal;
-        let neg = e.map(|x| -x);
-        let a = unit_entries(&self.a.m, &neg, e);
+    /// `(A, W^T)` for the stabilizability test, in units where the diagonal of `G` is
+    /// about 1 (balanced units for the states with `G_ii = 0`); each matrix at its own
+    /// scale, which the test does not depend on.
+    pub(crate) fn for_stabilizability(&self) -> (SMatrix<T, N, N>, SMatrix<T, N, M>) {
+        let g = self.w.m.transpose() * self.w.m;
+        let d: [i32; N] = core::array::from_fn(|i| {
+            if g[(i, i)] > T::zero() {
+                exponent(g[(i, i)]).div_euclid(2)
+            } else {
+                self.bal[i]
+            }
+        });
+        let neg = d.map(|x| -x);
+        let a = unit_entries(&self.a.m, &neg, &d);
         let w = unit_entries(&self.w.m, &[0i32; M], &neg);
-        let q = unit_entries(&self.q.m, e, e);
-        (a, w.transpose(), q)
+        (a, w.transpose())
+    }
+
+    /// `(A^T, Q)` for the detectability test, in units where the diagonal of `Q` is about 1
+    /// (balanced units for the states with `Q_ii = 0`).
+    pub(crate) fn for_detectability(&self) -> (SMatrix<T, N, N>, SMatrix<T, N, N>) {
+        // x = D x~, D = diag(2^d): Q~ = D Q D, A~ = D^-1 A D.
+        let d: [i32; N] = core::array::from_fn(|i| {
+            if self.q.m[(i, i)] > T::zero() {
+                self.eq[i]
+            } else {
+                self.bal[i]
+            }
+        });
+        let neg = d.map(|x| -x);
+        let a = unit_entries(&self.a.m, &neg, &d);
+        let q = unit_entries(&self.q.m, &d, &d);
+        (a.transpose(), q)
     }
 }
 
@@ -281,7 +378,7 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
         let neg = e.map(|x| -x);
         let p_out = scale_entries(p, -2 * self.u, &neg, &neg);
         let k1 = super::linalg::solve_lower_transpose(&self.l, &(self.w * p));
-        let k_out = scale_entries(&k1, self.k_exp, &[0i32; M], &neg);
+        let k_out = scale_entries(&k1, self.k_exp, &self.s, &neg);
         (representable(p, &p_out) && representable(&k1, &k_out)).then_some((p_out, k_out))
     }
 }

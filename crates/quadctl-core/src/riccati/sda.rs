@@ -239,6 +239,13 @@ pub(crate) fn sda<T: Real, const N: usize>(
         // Largest entries, not Frobenius norms: their squares could underflow (a P of 1e-200).
         let dn = max_abs(&dh);
         let hn = max_abs(&hk);
+        super::dbg_care!(
+            "k {k} dn {:e} hn {:e} e {:e} g {:e}",
+            dn.to_f64(),
+            hn.to_f64(),
+            max_abs(&e).to_f64(),
+            max_abs(&gk).to_f64()
+        );
         if !(dn.is_finite() && hn.is_finite()) {
             return Err(RiccatiError::NoConvergence);
         }
