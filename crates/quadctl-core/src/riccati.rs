@@ -126,6 +126,11 @@ use scale::{Scaled, fro, ldexp_matrix};
 /// of 1e-3, which the SDA leaves on the worst-conditioned problems, 4 steps reach round-off).
 const NEWTON_MAX_STEPS: usize = 6;
 
+/// Newton-Kleinman steps at most from the regularized start ([`Branch::Regularized`]): the
+/// iterates decrease monotonically and converge quadratically once close; the first steps
+/// from a start far above the solution at least halve the distance.
+const NEWTON_MAX_STEPS_FROM_START: usize = 40;
+
 /// A Newton step is taken only while the componentwise residual (see [`Residual::omega`])
 /// exceeds this multiple of the rounding level `(N + M + 4) EPS` of its own evaluation: at
 /// that level a step only moves `P` by amplified noise. The SDA alone reaches it on
@@ -218,9 +223,16 @@ fn solve_scaled<T: Real, const N: usize, const M: usize>(
     pr: &Problem<T, N, M>,
 ) -> Result<Lqr<T, N, M>, RiccatiError> {
     let (a, g, q, w) = (&pr.a, &pr.g, &pr.q, &pr.w);
-    // Newton-Kleinman from the SDA solution, keeping the best iterate:
-    // (A - G P)^T D + D (A - G P) + Res(P) = 0, P <- P + D.
-    let sol = sda::sda(a, g, q);
+    // The doubling: on the problem itself, or (regularized) on Q' + c I, c = ||A'||_max
+    // (at least ||G'||_max), whose stabilizing solution is a stabilizing start.
+    let regularized = pr.branch == Branch::Regularized;
+    let sol = if regularized {
+        let c = linalg::max_abs(a).max(linalg::max_abs(g));
+        let c = if c > T::zero() { c } else { T::one() };
+        sda::sda(a, g, &(q + SMatrix::identity() * c))
+    } else {
+        sda::sda(a, g, q)
+    };
     dbg_care!(
         "sda {:?}",
         sol.as_ref()
@@ -228,21 +240,40 @@ fn solve_scaled<T: Real, const N: usize, const M: usize>(
     );
     let sol = sol?;
     let gamma = sol.gamma;
+    // Newton-Kleinman, keeping the best iterate:
+    // (A - G P)^T D + D (A - G P) + Res(P) = 0, P <- P + D.
+    // From the doubling's solution it refines; from the regularized start it solves (every
+    // step is taken: from a stabilizing start the iterates decrease monotonically to the
+    // stabilizing solution, Kleinman 1968).
     let mut p = symmetrize(&sol.x);
     let mut r = residual_w(a, w, q, &p);
     let (mut p_cur, mut res_cur) = (p, r.res);
     let noise_floor = T::c(NOISE_MARGIN * (N + M + 4) as f64) * T::EPS;
-    for _ in 0..NEWTON_MAX_STEPS {
+    let steps = if regularized {
+        NEWTON_MAX_STEPS_FROM_START
+    } else {
+        NEWTON_MAX_STEPS
+    };
+    for _ in 0..steps {
         if !(r.omega > noise_floor) {
             break;
         }
         let Some(d) = lyapunov::lyapunov(&(a - g * p_cur), &res_cur, gamma) else {
+            dbg_care!("lyapunov failed");
             break;
         };
         p_cur = symmetrize(&(p_cur + d));
         let r_cur = residual_w(a, w, q, &p_cur);
+        dbg_care!(
+            "newton omega {:e} -> {:e}, rel {:e} -> {:e}",
+            r.omega.to_f64(),
+            r_cur.omega.to_f64(),
+            r.rel.to_f64(),
+            r_cur.rel.to_f64()
+        );
         res_cur = r_cur.res;
-        if r_cur.omega <= r.omega * T::c(NEWTON_MIN_GAIN) {
+        if r_cur.omega <= r.omega * T::c(NEWTON_MIN_GAIN) || (regularized && r_cur.omega < r.omega)
+        {
             (p, r) = (p_cur, r_cur);
         }
     }
@@ -256,12 +287,8 @@ fn solve_scaled<T: Real, const N: usize, const M: usize>(
         return Err(RiccatiError::NoConvergence);
     }
     // Every term zero is a solution only if Q is zero (otherwise the scaled Q vanished in
-    // the scaling, and with it the information). On the unstable branch P' is about 1;
-    // a far smaller P' means the scale was chosen for modes that are not there.
-    let floor = scale::ldexp(T::one(), -problem::safe_bits::<T>());
-    if (r.den == T::zero() && !pr.q_zero)
-        || (pr.branch == Branch::Unstable && !pr.q_zero && !(linalg::max_abs(&p) >= floor))
-    {
+    // the scaling, and with it the information).
+    if r.den == T::zero() && !pr.q_zero {
         return Err(RiccatiError::NoConvergence);
     }
     if !all_finite(&p) {

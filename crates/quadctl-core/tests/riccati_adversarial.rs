@@ -37,7 +37,7 @@ use quadctl_core::{Real, RiccatiError, riccati::lqr};
 /// `m 2^e` with `0.5 <= |m| < 1` (or `m = 0`): products and sums of numbers far outside
 /// the range of `f64`, with `f64` precision.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Xf {
+pub struct Xf {
     m: f64,
     e: i64,
 }
@@ -212,7 +212,7 @@ impl Rng {
 
 /// The known verdict of a problem.
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Truth {
+pub enum Truth {
     /// `P` and `K` as constructed; `strict`: an `Ok` is required (else an `Ok` or a
     /// genuine iteration failure, `NoConvergence`/`NotStabilizing`, is accepted: see
     /// [`Case::expect`]).
@@ -226,26 +226,26 @@ enum Truth {
 }
 
 /// One problem with its known answer, in `f64`.
-struct Case<const N: usize, const M: usize> {
-    a: SMatrix<f64, N, N>,
-    b: SMatrix<f64, N, M>,
-    q: SMatrix<f64, N, N>,
-    r: SMatrix<f64, M, M>,
-    truth: Truth,
+pub struct Case<const N: usize, const M: usize> {
+    pub a: SMatrix<f64, N, N>,
+    pub b: SMatrix<f64, N, M>,
+    pub q: SMatrix<f64, N, N>,
+    pub r: SMatrix<f64, M, M>,
+    pub truth: Truth,
     /// `P` and `K` (row-major), when solvable.
-    p: Vec<Xf>,
-    k: Vec<Xf>,
+    pub p: Vec<Xf>,
+    pub k: Vec<Xf>,
     /// Ratio of the largest to the smallest closed-loop eigenvalue modulus.
-    spread: f64,
+    pub spread: f64,
     /// How the closed loop is checked Hurwitz.
-    check: Check,
+    pub check: Check,
     /// Describes the case for failure messages.
-    label: String,
+    pub label: String,
 }
 
 /// The coordinates in which the closed loop of an `Ok` is checked.
 #[derive(Debug, Clone)]
-enum Check {
+pub enum Check {
     /// Nice coordinates `x~_i = 2^-d_i x[perm i]` are block diagonal, blocks
     /// `(offset, dim)`: each diagonal block Hurwitz (closed form), the rest negligible.
     Blocks {
@@ -268,7 +268,7 @@ enum Check {
 
 /// A block of the decoupled problem, in its own coordinates (parameters before scaling).
 #[derive(Debug, Clone, Copy)]
-enum Block {
+pub enum Block {
     /// `x' = a x + b u`, cost `q x^2` (`b = 0`: no input reaches it).
     Scalar { a: f64, b: f64, q: f64 },
     /// `x1' = alpha x2, x2' = b u`, cost `q1 x1^2 + q2 x2^2`.
@@ -415,15 +415,15 @@ fn block_truth(blk: &Block, g: Xf, sa: Xf, sq: Xf) -> BlockTruth {
 
 /// Scale exponents of one decoupled case.
 #[derive(Debug, Clone, Copy)]
-struct Scales {
+pub struct Scales {
     /// Powers of two multiplying A, B, Q, R.
-    ka: i64,
-    kb: i64,
-    kq: i64,
-    kr: i64,
+    pub ka: i64,
+    pub kb: i64,
+    pub kq: i64,
+    pub kr: i64,
     /// Range of the state-unit exponents and of the input-unit exponents.
-    kd: i64,
-    ku: i64,
+    pub kd: i64,
+    pub ku: i64,
 }
 
 /// Draws a decoupled case of size N x M in type-T range (`f32`: every entry must be a normal
@@ -518,7 +518,20 @@ fn decoupled<const N: usize, const M: usize>(
     let uexp: Vec<i64> = (0..M).map(|_| rng.int(-sc.ku, sc.ku)).collect();
     // Input weights r_j = 2^k (so that g = b^2 / r is exact).
     let rexp: Vec<i64> = (0..M).map(|_| rng.int(-3, 3)).collect();
+    decoupled_from::<N, M>(blocks, perm, dexp, uperm, uexp, rexp, sc, f32_range)
+}
 
+/// The decoupled case of given blocks and unit changes (see [`decoupled`]).
+pub fn decoupled_from<const N: usize, const M: usize>(
+    blocks: Vec<Block>,
+    perm: Vec<usize>,
+    dexp: Vec<i64>,
+    uperm: Vec<usize>,
+    uexp: Vec<i64>,
+    rexp: Vec<i64>,
+    sc: Scales,
+    f32_range: bool,
+) -> Case<N, M> {
     // Nice coordinates: At, Bt, Qt, Rt (diagonal), state i of block, input j of block.
     let mut at = vec![0.0; N * N];
     let mut bt = vec![0.0; N * M];
@@ -669,7 +682,7 @@ fn decoupled<const N: usize, const M: usize>(
             blocks: starts,
         },
         label: format!(
-            "decoupled {N}x{M} {sc:?} blocks {blocks:?} perm {perm:?} d {dexp:?} u {uexp:?} r {rexp:?}"
+            "decoupled {N}x{M} {sc:?} blocks {blocks:?} perm {perm:?} d {dexp:?} uperm {uperm:?} u {uexp:?} r {rexp:?}"
         ),
     }
 }
@@ -933,20 +946,71 @@ fn random_scaled<const N: usize, const M: usize>(rng: &mut Rng, decades: f64) ->
     let r = d.transpose() * d + SMatrix::<f64, M, M>::identity() * 0.1;
     let mut s = || 10f64.powf(decades * (2.0 * rng.uniform() - 1.0));
     let (sa, sb, sq, sr) = (s(), s(), s(), s());
+    let (a, b, q, r) = (a * sa, b * sb, q * sq, r * sr);
+    let spread = hamiltonian_spread(&a, &b, &q, &r);
     Case {
-        a: a * sa,
-        b: b * sb,
-        q: q * sq,
-        r: r * sr,
-        truth: Truth::Solvable { strict: true },
+        a,
+        b,
+        q,
+        r,
+        truth: Truth::Solvable {
+            strict: spread <= SPREAD_ESTIMATED,
+        },
         p: vec![],
         k: vec![],
-        spread: f64::NAN,
+        spread,
         check: Check::User,
         label: format!(
             "random {N}x{M} scales A {sa:e} B {sb:e} Q {sq:e} R {sr:e}\nA {a:?}\nB {b:?}\nQ {q:?}\nR {r:?}"
         ),
     }
+}
+
+/// Estimated closed-loop spread up to which an `Ok` is required of a random case (whose
+/// exact spread is unknown): well inside the reach [`spread_limit`], since the estimate is only
+/// as good as nalgebra's eigenvalues of the Hamiltonian.
+const SPREAD_ESTIMATED: f64 = 1e10;
+
+/// The spread of the closed-loop eigenvalues estimated from nalgebra's eigenvalues of the
+/// Hamiltonian `[[A, -G], [-Q, -A^T]]` (the closed-loop ones and their negatives), with `G`
+/// and `Q` brought to the same norm first (a symplectic scaling). Eigenvalues below the
+/// rounding level `1e3 EPS ||H||` count as that level. The `2N x 2N` matrix is embedded in a
+/// 24 x 24 one with the rest `c I` (`c` far outside the spectrum), whose `c`s are dropped.
+fn hamiltonian_spread<const N: usize, const M: usize>(
+    a: &SMatrix<f64, N, N>,
+    b: &SMatrix<f64, N, M>,
+    q: &SMatrix<f64, N, N>,
+    r: &SMatrix<f64, M, M>,
+) -> f64 {
+    let g = b * r.cholesky().expect("R > 0").solve(&b.transpose());
+    let beta = (q.norm() / g.norm()).sqrt();
+    let (g, q) = (g * beta, q / beta);
+    let mut h = SMatrix::<f64, 24, 24>::zeros();
+    for i in 0..N {
+        for j in 0..N {
+            h[(i, j)] = a[(i, j)];
+            h[(i, N + j)] = -g[(i, j)];
+            h[(N + i, j)] = -q[(i, j)];
+            h[(N + i, N + j)] = -a[(j, i)];
+        }
+    }
+    let c = 4.0 * h.norm();
+    for i in 2 * N..24 {
+        h[(i, i)] = c * (1.0 + i as f64 / 24.0);
+    }
+    // nalgebra's `complex_eigenvalues` iterates without a cap; ask for a bounded one.
+    let Some(schur) = h.try_schur(f64::EPSILON, 10_000) else {
+        return f64::INFINITY;
+    };
+    let mut mods: Vec<f64> = schur
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| z.re.hypot(z.im))
+        .collect();
+    mods.sort_by(|x, y| x.partial_cmp(y).unwrap());
+    mods.truncate(2 * N);
+    let floor = 1e3 * f64::EPSILON * c / 4.0;
+    mods[2 * N - 1] / mods[0].max(floor)
 }
 
 // ---------------------------------------------------------------------------------------

@@ -11,16 +11,36 @@ use crate::Real;
 const MAX_ITS: usize = 30;
 
 /// Eigenvalues `(re, im)` of the trailing block `h[lo.., lo..]` of a row-major `N x N` array
-/// (entries outside the block are ignored). `None` if the QR iteration does not converge or
-/// an entry is not finite. The result holds the eigenvalues in `re[lo..]`, `im[lo..]`.
+/// (entries outside the block are ignored), and for each the largest entry of the diagonal
+/// block of the Hessenberg form it belongs to (the blocks between exactly zero subdiagonal
+/// entries, which the QR iteration treats separately: the scale of its rounding for that
+/// eigenvalue). `None` if the QR iteration does not converge or an entry is not finite. The
+/// result holds the eigenvalues in `re[lo..]`, `im[lo..]`, the scales in `scale[lo..]`.
 #[allow(clippy::needless_range_loop, clippy::type_complexity)]
 pub(crate) fn eigenvalues<T: Real, const N: usize>(
     h: &[[T; N]; N],
     lo: usize,
-) -> Option<([T; N], [T; N])> {
+) -> Option<([T; N], [T; N], [T; N])> {
     let mut a = *h;
     hessenberg(&mut a, lo);
-    hqr(&mut a, lo)
+    let mut scale = [T::zero(); N];
+    let mut start = lo;
+    for end in lo..N {
+        if end + 1 == N || a[end + 1][end] == T::zero() {
+            let mut s = T::zero();
+            for i in start..=end {
+                for j in start..=end {
+                    s = s.max(a[i][j].abs());
+                }
+            }
+            for x in scale.iter_mut().take(end + 1).skip(start) {
+                *x = s;
+            }
+            start = end + 1;
+        }
+    }
+    let (wr, wi) = hqr(&mut a, lo)?;
+    Some((wr, wi, scale))
 }
 
 /// Householder reduction of `a[lo.., lo..]` to upper Hessenberg form (a similarity).
@@ -34,6 +54,11 @@ fn hessenberg<T: Real, const N: usize>(a: &mut [[T; N]; N], lo: usize) {
             scale += a[i][k].abs();
         }
         if scale == zero {
+            continue;
+        }
+        if (k + 2..N).all(|i| a[i][k] == zero) {
+            // Already Hessenberg in this column: no reflection (which would mix nothing but
+            // could still round).
             continue;
         }
         let mut v = [zero; N];
@@ -335,7 +360,7 @@ mod tests {
         nalgebra::DefaultAllocator: nalgebra::allocator::Allocator<Const<N>, nalgebra::DimDiff<Const<N>, nalgebra::U1>>
             + nalgebra::allocator::Allocator<nalgebra::DimDiff<Const<N>, nalgebra::U1>>,
     {
-        let (wr, wi) = eigenvalues(&rows(&m), lo).expect("converges");
+        let (wr, wi, _) = eigenvalues(&rows(&m), lo).expect("converges");
         let got = sorted((lo..N).map(|i| (wr[i], wi[i])).collect());
         // Reference: nalgebra's Schur on the trailing block.
         let mut block = SMatrix::<f64, N, N>::zeros();

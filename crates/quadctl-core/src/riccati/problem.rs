@@ -37,15 +37,33 @@ pub(crate) fn safe_bits<T: Real>() -> i32 {
     if T::EPS > T::c(1e-10) { 40 } else { 400 }
 }
 
-/// Which part of `P` the scale is chosen for.
+/// How many bits `||A||` must exceed the coupling `sqrt(||G|| ||Q||)` by before the scale
+/// of `P` is chosen for one part of `P` ([`Branch::Stable`], [`Branch::Unstable`]) instead of
+/// between them ([`Branch::Equal`]). With `G' ~ Q' ~ delta` (`delta` the ratio), an unstable
+/// mode's `H_k` grows from `delta` to `P' ~ 1 / delta` while `G_k` grows as well, and
+/// `I + G_k H_k` reaches `1 / delta^2`, where rounding loses the `I` once `delta^2` nears
+/// `EPS`; with `G' ~ A'` nothing grows past `1 / delta`. 8 bits keeps `I + G_k H_k` below
+/// `2^16` on the equal branch.
+const DOMINANT_BITS: i32 = 8;
+
+/// How the scaled problem is set up for one attempt.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Branch {
     /// `G' ~ Q'`: both parts of `P` in range (the usual case).
     Equal,
     /// `Q' ~ A'`: `P' ~ 1` on the stable modes of `A` (the others, if any, overflow).
     Stable,
-    /// `G' ~ A'`: `P' ~ 1` on the unstable modes (the stable ones, far smaller, may vanish).
+    /// `G' ~ A'`: `P' ~ 1` on the unstable modes (the stable ones, far smaller).
     Unstable,
+    /// As [`Branch::Unstable`], with the doubling run on `Q' + c I` (`c ~ ||A'||`) and
+    /// Newton-Kleinman from its solution on the true equation (see `solve_scaled`). The
+    /// doubling's `G_k` converges to the solution `Y` of the dual equation, and
+    /// `I + G_k H_k -> I + Y P`: for an unstable mode the cost barely sees (`Q` small next
+    /// to `|A|`) `Y ~ |A| / Q` is huge and rounding loses the `I`, whatever the scale of `P`
+    /// (`Y P` does not change with it). With `Q' + c I` both `Y` and `P` are moderate, its
+    /// stabilizing solution is a stabilizing start, and Newton-Kleinman from a stabilizing
+    /// start converges to the stabilizing solution (Kleinman 1968) without the dual.
+    Regularized,
 }
 
 /// The validated inputs as mantissas and exponents, with the balancing of the Hamiltonian.
@@ -271,11 +289,11 @@ impl<T: Real, const N: usize, const M: usize> Input<T, N, M> {
     pub(crate) fn branches(&self) -> &'static [Branch] {
         match self.mags {
             [_, None, _] => &[Branch::Stable],
-            [_, _, None] => &[Branch::Unstable],
-            [Some(ea), Some(eg), Some(eq)] if (eg + eq).div_euclid(2) - ea < -safe_bits::<T>() => {
-                &[Branch::Stable, Branch::Unstable]
+            [_, _, None] => &[Branch::Unstable, Branch::Regularized],
+            [Some(ea), Some(eg), Some(eq)] if (eg + eq).div_euclid(2) - ea < -DOMINANT_BITS => {
+                &[Branch::Stable, Branch::Regularized]
             }
-            _ => &[Branch::Equal],
+            _ => &[Branch::Equal, Branch::Regularized],
         }
     }
 
@@ -286,8 +304,8 @@ impl<T: Real, const N: usize, const M: usize> Input<T, N, M> {
         let s = match (branch, ea, eg, eq) {
             (Branch::Equal, _, Some(g), Some(q)) => (g - q).div_euclid(4),
             (Branch::Stable, Some(a), _, Some(q)) => (a - q).div_euclid(2),
-            (Branch::Unstable, Some(a), Some(g), _) => (g - a).div_euclid(2),
-            (Branch::Stable | Branch::Unstable, None, Some(g), Some(q)) => (g - q).div_euclid(4),
+            (Branch::Unstable | Branch::Regularized, Some(a), Some(g), _) => (g - a).div_euclid(2),
+            (_, None, Some(g), Some(q)) => (g - q).div_euclid(4),
             _ => 0,
         };
         let high = [ea, eg.map(|g| g - 2 * s), eq.map(|q| q + 2 * s)]
@@ -302,18 +320,7 @@ impl<T: Real, const N: usize, const M: usize> Input<T, N, M> {
         let zero_m = [0i32; M];
         let a = scale_entries(&self.a.m, self.a.exp - tau, &neg, e);
         let w = scale_entries(&self.w.m, self.w.exp - u - tau / 2, &zero_m, &neg);
-        let mut q = scale_entries(&self.q.m, self.q.exp + 2 * u - tau, e, e);
-        if branch == Branch::Unstable && !self.q.zero {
-            // On this branch Q' is negligible next to the other terms (2^-2E and less), but
-            // it must not vanish: from H_0 ~ Q' the doubling has to grow H to ~1, through
-            // iterates as large as 1 / H_0, and with Q' = 0 it stays at H = 0. Adding
-            // 2^-E I changes the equation by a relative 2^-E, far below rounding, and keeps
-            // every iterate in range (detectability was decided on the true Q).
-            let delta = ldexp(T::one(), -safe_bits::<T>());
-            for i in 0..N {
-                q[(i, i)] += delta;
-            }
-        }
+        let q = scale_entries(&self.q.m, self.q.exp + 2 * u - tau, e, e);
         let g = w.transpose() * w;
         Problem {
             a,

@@ -230,7 +230,10 @@ pub(crate) fn sda<T: Real, const N: usize>(
         // G_{k+1} = G_k + E_k (I + G_k H_k)^-1 G_k E_k^T
         // H_{k+1} = H_k + E_k^T H_k (I + G_k H_k)^-1 E_k = H_k + [(I + G_k H_k)^-1 E_k]^T H_k E_k
         let w = id + gk * hk;
-        let (y1, y2) = solve2(&w, &e, &(gk * e.transpose())).ok_or(RiccatiError::NoConvergence)?;
+        let Some((y1, y2)) = solve2(&w, &e, &(gk * e.transpose())) else {
+            super::dbg_care!("solve2 failed: W {:?}", w.map(|x| x.to_f64()));
+            return Err(RiccatiError::NoConvergence);
+        };
         let dh = symmetrize(&(y1.transpose() * (hk * e)));
         gk = symmetrize(&(gk + e * y2));
         e *= y1;
@@ -249,7 +252,12 @@ pub(crate) fn sda<T: Real, const N: usize>(
         if !(dn.is_finite() && hn.is_finite()) {
             return Err(RiccatiError::NoConvergence);
         }
-        if dn <= tol * hn {
+        // Converged when the change is small next to H and E_{k+1} is small: the next
+        // change is about E^T H E, so with |E| <= sqrt(EPS) every part of H is settled to
+        // about EPS of its own size. The change alone is not enough: an unstable mode that
+        // the cost barely sees starts with H ~ Q (tiny) and grows by squaring to its large
+        // P, and while it is small its change is negligible next to the other modes' H.
+        if dn <= tol * hn && max_abs(&e) <= tol {
             return Ok(SdaSolution {
                 x: hk,
                 gamma,

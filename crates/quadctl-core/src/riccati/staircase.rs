@@ -1,66 +1,76 @@
 //! Stabilizability of `(A, B)` by the controllability staircase (Van Dooren, "The generalized
 //! eigenstructure problem in linear system theory", IEEE TAC 26 (1981); SLICOT `AB01ND`) and
 //! the eigenvalues of the part the input cannot reach: a numerically robust PBH test, with
-//! orthogonal transformations only. Detectability of `(A, Q)` is the same test on
-//! `(A^T, Q)`.
+//! orthogonal transformations and permutations only. Detectability of `(A, Q)` is the same
+//! test on `(A^T, Q)`.
 //!
 //! ```text
 //! U^T A U = [[A_c, *], [0, A_u]],   U^T B = [B_c; 0],   (A_c, B_c) controllable
 //! (A, B) stabilizable  <=>  every eigenvalue of A_u has Re < 0
 //! ```
 //! The staircase finds the reachable subspace block by block: an orthogonal `U_0` compresses
-//! the columns of `B` into its first `r_0` rows (Householder QR with column pivoting, rank
-//! `r_0` = columns above the tolerance), the block of `A` below those rows is compressed
-//! the same way, and so on until a block has rank 0 (what is left is `A_u`) or the whole
-//! space is reached. A rank decision drops what is below `RANK_TOL * N * EPS` times the norm
-//! of `B` (first block) or `A` (later blocks): the verdict is about a pair within that
-//! relative distance, which is all rounding lets one know about it.
+//! the columns of `B` into its first `r_0` rows (Householder QR with column and row
+//! pivoting), the block of `A` below those rows is compressed the same way, and so on until a
+//! block has rank 0 (what is left is `A_u`) or the whole space is reached.
+//!
+//! Rank decisions are made against the rounding each row has actually received, not against
+//! the norm of `A`: a row that no reflection has touched is exact (the input is taken as
+//! given), so a mode coupled to the rest only through an entry `1e-100` times the largest one
+//! is still reached, whatever the units; a row that reflections have mixed carries noise of
+//! about `EPS` times the entries they mixed, and what is below `RANK_TOL * N * EPS` times that
+//! counts as zero. The verdict is thus the same in every choice of state units.
 
 use nalgebra::SMatrix;
 
 use super::eig::eigenvalues;
-use super::scale::fro;
 use crate::Real;
 
-/// Rank tolerance factor: columns with norm below `RANK_TOL * N * EPS * ||X||_F` count as 0
-/// (as the semidefiniteness test of `Q` does).
+/// Noise factor: an entry below `RANK_TOL * N * EPS` times the scale its row has mixed counts
+/// as zero (the factor of the semidefiniteness test of `Q`).
 const RANK_TOL: f64 = 16.0;
 
 /// Whether the part of `(A, B)` the input cannot reach has an eigenvalue in the closed right
-/// half-plane (numerically: `Re(lambda) >= -sqrt(EPS) ||A_u||_F`, and at least the rounding
-/// level of `A`). `Some(true)`: not stabilizable; `Some(false)`: stabilizable; `None`: the
-/// eigenvalue iteration failed (no verdict).
+/// half-plane, numerically: `Re(lambda) >= -margin`, where the margin is what rounding can
+/// have moved an eigenvalue on the imaginary axis (see the body; 0 when nothing was mixed, as
+/// for a mode that is decoupled from the rest). `Some(true)`: not stabilizable;
+/// `Some(false)`: stabilizable; `None`: the eigenvalue iteration failed (no verdict).
 ///
-/// The margin `sqrt(EPS)` covers an eigenvalue on the imaginary axis that rounding moved
-/// (a Jordan block of size 2 at 0 splits into `+-sqrt(EPS)`); larger Jordan blocks split into
-/// a ring around their eigenvalue, which puts part of it in the right half-plane anyway.
+/// Jordan blocks of size 3 and more split into a ring around their eigenvalue, which puts
+/// part of it in the right half-plane anyway.
 pub(crate) fn unstabilizable<T: Real, const N: usize, const M: usize>(
     a: &SMatrix<T, N, N>,
     b: &SMatrix<T, N, M>,
 ) -> Option<bool> {
-    let (h, k) = staircase(a, b);
+    let (h, k, level) = staircase(a, b);
     if k >= N {
         return Some(false);
     }
-    let (wr, _) = eigenvalues(&h, k)?;
-    let mut block = T::zero();
-    for row in h.iter().skip(k) {
-        for x in row.iter().skip(k) {
-            block = block.max(x.abs());
-        }
+    let (wr, _, scale) = eigenvalues(&h, k)?;
+    // How far rounding can have moved each eigenvalue of A_u: the staircase added about
+    // EPS times the entries it mixed into these rows (`level`), the QR iteration EPS times
+    // the entries of the eigenvalue's own diagonal block of the Hessenberg form (`scale`).
+    // A simple eigenvalue moves by about that much, one of a Jordan block of size 2 by the
+    // square root of it times the block scale.
+    let mut mixed = T::zero();
+    for l in level.iter().skip(k) {
+        mixed = mixed.max(*l);
     }
-    let noise = T::c(RANK_TOL * N as f64) * T::EPS * fro(a);
-    let margin = (T::EPS.sqrt() * block * T::c(N as f64)).max(noise);
-    Some(wr.iter().skip(k).any(|&re| !(re < -margin)))
+    let tol = T::c(RANK_TOL * N as f64) * T::EPS;
+    Some((k..N).any(|i| {
+        let delta = tol * (mixed + scale[i]);
+        let margin = delta.max((delta * scale[i]).sqrt());
+        !(wr[i] < -margin)
+    }))
 }
 
-/// The staircase form: `U^T A U` as a row-major array and the dimension `k` of the reachable
-/// part (the block `[k.., k..]` is `A_u`).
-#[allow(clippy::needless_range_loop)]
+/// The staircase form: `U^T A U` as a row-major array, the dimension `k` of the reachable
+/// part (the block `[k.., k..]` is `A_u`) and, per index, the largest entry a transformation
+/// touching that row and column has mixed in (the scale of the rounding it left there).
+#[allow(clippy::needless_range_loop, clippy::type_complexity)]
 fn staircase<T: Real, const N: usize, const M: usize>(
     a: &SMatrix<T, N, N>,
     b: &SMatrix<T, N, M>,
-) -> ([[T; N]; N], usize) {
+) -> ([[T; N]; N], usize, [T; N]) {
     let zero = T::zero();
     let mut h = [[zero; N]; N];
     for i in 0..N {
@@ -126,17 +136,11 @@ fn staircase<T: Real, const N: usize, const M: usize>(
             }
         }
     }
-    let tol_b = T::c(RANK_TOL * N as f64) * T::EPS * fro(b);
-    let tol_a = T::c(RANK_TOL * N as f64) * T::EPS * fro(a);
-    let ncols_first = M.min(N);
-
-    // Rows 0..k are reached. `x` holds the block to compress (rows k.., `nc` columns).
     let mut k = 0usize;
-    let mut nc = ncols_first;
-    let mut first = true;
+    let mut nc = M.min(N);
+    let mut level = [zero; N];
     while k < N {
-        let tol = if first { tol_b } else { tol_a };
-        let r = compress(&mut h, &mut x, k, nc, tol);
+        let r = compress(&mut h, &mut x, &mut level, k, nc);
         if r == 0 {
             break;
         }
@@ -153,29 +157,32 @@ fn staircase<T: Real, const N: usize, const M: usize>(
                 };
             }
         }
-        first = false;
     }
-    (h, k)
+    (h, k, level)
 }
 
-/// Householder QR with column pivoting of `x[k.., 0..nc]`, applied as a similarity to `h`
-/// (rows and columns `k..`): returns the numerical rank `r` (columns above `tol`); afterwards
-/// rows `k + r..` of the compressed block are below `tol` (and set to 0 in `h` where the block
-/// lives in `h`).
+/// Householder QR with column and row pivoting of `x[k.., 0..nc]`, applied as a similarity
+/// to `h` (rows and columns `k..`): returns the numerical rank `r`, the number of columns
+/// with an entry above the noise of its row (`RANK_TOL N EPS level_i`). Each step first
+/// swaps the largest entry of its column into the pivot row (a permutation, exact), so that
+/// a column with a single non-zero needs no reflection and modes that are decoupled from
+/// the rest are never mixed with it; `level` records, per index, the largest entry a
+/// reflection touching it has mixed.
 #[allow(clippy::needless_range_loop)]
 fn compress<T: Real, const N: usize>(
     h: &mut [[T; N]; N],
     x: &mut [[T; N]; N],
+    level: &mut [T; N],
     k: usize,
     nc: usize,
-    tol: T,
 ) -> usize {
     let zero = T::zero();
+    let tol = T::c(RANK_TOL * N as f64) * T::EPS;
     let mut used = [false; N];
     let mut r = 0usize;
     while k + r < N && r < nc {
         let row = k + r;
-        // Pivot: the unused column with the largest norm in rows `row..`.
+        // Pivot: the unused column with the largest norm of its entries above the noise.
         let mut piv = N;
         let mut best = zero;
         for j in 0..nc {
@@ -184,30 +191,73 @@ fn compress<T: Real, const N: usize>(
             }
             let mut s2 = zero;
             for i in row..N {
-                s2 += x[i][j] * x[i][j];
+                if x[i][j].abs() > tol * level[i] {
+                    s2 += x[i][j] * x[i][j];
+                }
             }
             let nrm = s2.sqrt();
-            if piv == N || nrm > best {
+            if nrm > best {
                 best = nrm;
                 piv = j;
             }
         }
-        if piv == N || !(best > tol) {
+        if piv == N || !(best > zero) {
             break;
         }
+        // The reflection works on the whole column, noise included.
+        let mut s2 = zero;
+        for i in row..N {
+            s2 += x[i][piv] * x[i][piv];
+        }
+        let best = s2.sqrt();
         used[piv] = true;
-        // Reflector v on rows row..N mapping x[row.., piv] to alpha e_row.
+        // Row pivot: the largest entry of the column to `row` (swap rows and columns of h).
+        let mut prow = row;
+        for i in row..N {
+            if x[i][piv].abs() > x[prow][piv].abs() {
+                prow = i;
+            }
+        }
+        if prow != row {
+            x.swap(prow, row);
+            h.swap(prow, row);
+            for hr in h.iter_mut() {
+                hr.swap(prow, row);
+            }
+            level.swap(prow, row);
+        }
+        // Reflector v on rows row..N mapping x[row.., piv] to alpha e_row; it is the identity
+        // (skipped) when the column has no other non-zero entry.
         let alpha = if x[row][piv] >= zero { -best } else { best };
         let mut v = [zero; N];
+        let mut other = false;
         for i in row..N {
             v[i] = x[i][piv];
+            other |= i != row && v[i] != zero;
         }
         v[row] -= alpha;
         let mut vn = zero;
         for i in row..N {
             vn += v[i] * v[i];
         }
-        if vn > zero {
+        if other && vn > zero {
+            // The scale of what this reflection mixes.
+            let mut touched = zero;
+            for i in row..N {
+                if v[i] != zero {
+                    for j in 0..N {
+                        touched = touched.max(h[i][j].abs()).max(h[j][i].abs());
+                    }
+                    for j in 0..nc {
+                        touched = touched.max(x[i][j].abs());
+                    }
+                }
+            }
+            for i in row..N {
+                if v[i] != zero {
+                    level[i] = level[i].max(touched);
+                }
+            }
             let beta = T::c(2.0) / vn;
             // x <- (I - beta v v^T) x.
             for j in 0..nc {
