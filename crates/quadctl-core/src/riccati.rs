@@ -283,7 +283,11 @@ fn solve_scaled<T: Real, const N: usize, const M: usize>(
         r.den.to_f64(),
         p.map(|x| x.to_f64())
     );
-    if !(r.rel <= accept_tol::<T>()) {
+    // Accepted only if both residuals are within sqrt(EPS): the norm-wise one (which sees
+    // cancellation inside the terms) and the componentwise one (which sees every state at its
+    // own scale, so that the verdict does not depend on the units: a part of P that is tiny
+    // next to the rest, and would pass the norm-wise test however wrong, must be right too).
+    if !(r.rel <= accept_tol::<T>() && r.omega <= accept_tol::<T>()) {
         return Err(RiccatiError::NoConvergence);
     }
     // Every term zero is a solution only if Q is zero (otherwise the scaled Q vanished in
