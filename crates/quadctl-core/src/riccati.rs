@@ -142,6 +142,12 @@ const NOISE_MARGIN: f64 = 4.0;
 /// `P` by amplified noise), so the iteration goes on from it but does not return it.
 const NEWTON_MIN_GAIN: f64 = 0.5;
 
+/// The floor of the componentwise residual, in bits below the largest bound: 600 in `f64`
+/// (the test suite's unit-free errors use the same floor), 100 in `f32`.
+pub(crate) fn omega_floor_bits<T: Real>() -> i32 {
+    if T::EPS > T::c(1e-10) { 100 } else { 600 }
+}
+
 /// Relative residual above which a solution is rejected: `sqrt(EPS)`.
 fn accept_tol<T: Real>() -> T {
     T::EPS.sqrt()
@@ -255,7 +261,7 @@ fn solve_scaled<T: Real, const N: usize, const M: usize>(
         NEWTON_MAX_STEPS
     };
     for _ in 0..steps {
-        if !(r.omega > noise_floor) {
+        if !(r.omega > noise_floor || r.rel > noise_floor) {
             break;
         }
         let Some(d) = lyapunov::lyapunov(&(a - g * p_cur), &res_cur, gamma) else {
@@ -272,8 +278,10 @@ fn solve_scaled<T: Real, const N: usize, const M: usize>(
             r_cur.rel.to_f64()
         );
         res_cur = r_cur.res;
-        if r_cur.omega <= r.omega * T::c(NEWTON_MIN_GAIN) || (regularized && r_cur.omega < r.omega)
-        {
+        // Kept if it halves the larger of the two residuals (from the regularized start: if
+        // it lowers it at all).
+        let (old, new) = (r.omega.max(r.rel), r_cur.omega.max(r_cur.rel));
+        if new <= old * T::c(NEWTON_MIN_GAIN) || (regularized && new < old) {
             (p, r) = (p_cur, r_cur);
         }
     }
@@ -351,13 +359,19 @@ fn residual_w<T: Real, const N: usize, const M: usize>(
         + (ap * aw.transpose()) * av.transpose() * T::c(2.0)
         + av * av.transpose()
         + q.abs();
+    // Entries whose bound is below 2^-F of the largest (F = `omega_floor_bits`) are judged
+    // against that floor: a part of P that is zero in truth (a stable mode with no cost) is
+    // only ever approached, never reached, by Newton's steps, and below 2^-F it is zero for
+    // every purpose.
+    let floor = scale::ldexp(linalg::max_abs(&bound), -omega_floor_bits::<T>());
     let mut omega = T::zero();
     for (x, e) in res.iter().zip(bound.iter()) {
         if *x != T::zero() {
             // A non-zero residual over a zero bound cannot happen in exact terms; NaN or
             // infinity propagate as "not converged".
-            omega = omega.max(if *e > T::zero() {
-                x.abs() / *e
+            let den = e.max(floor);
+            omega = omega.max(if den > T::zero() {
+                x.abs() / den
             } else {
                 T::c(f64::INFINITY)
             });
