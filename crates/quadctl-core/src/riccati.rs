@@ -218,6 +218,11 @@ pub fn lqr<T: Real, const N: usize, const M: usize>(
         }
     }
     let (a_s, w_t) = input.for_stabilizability();
+    dbg_care!(
+        "stab A {:?}\nW^T {:?}",
+        a_s.map(|x| x.to_f64()),
+        w_t.map(|x| x.to_f64())
+    );
     if staircase::unstabilizable(&a_s, &w_t) == Some(true) {
         return Err(RiccatiError::Unstabilizable);
     }

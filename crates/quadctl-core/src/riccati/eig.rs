@@ -28,9 +28,20 @@ pub(crate) fn eigenvalues<T: Real, const N: usize>(
     for end in lo..N {
         if end + 1 == N || a[end + 1][end] == T::zero() {
             let mut s = T::zero();
-            for i in start..=end {
-                for j in start..=end {
-                    s = s.max(a[i][j].abs());
+            if end == start + 1 {
+                // A 2 x 2 block: its eigenvalues depend on the diagonal and on the product of
+                // the off-diagonal entries (a diagonal similarity, which rounds nothing,
+                // changes each but not the product), so the product is the scale, not the
+                // larger of the two.
+                s = a[start][start]
+                    .abs()
+                    .max(a[end][end].abs())
+                    .max((a[start][end] * a[end][start]).abs().sqrt());
+            } else {
+                for i in start..=end {
+                    for j in start..=end {
+                        s = s.max(a[i][j].abs());
+                    }
                 }
             }
             for x in scale.iter_mut().take(end + 1).skip(start) {
