@@ -438,6 +438,9 @@ fn decoupled<const N: usize, const M: usize>(
     let mut dim = 0;
     let mut inputs = 0;
     let weak = rng.chance(0.25);
+    // Most cases are well posed (stabilizable and detectable); the rest may hide a mode
+    // the input cannot reach or the cost cannot see among the others.
+    let well_posed = rng.chance(0.6);
     while dim < N {
         let room = N - dim;
         let kind = rng.int(0, 9);
@@ -446,7 +449,7 @@ fn decoupled<const N: usize, const M: usize>(
         let blk = if room >= 2 && kind >= 8 && !want_input {
             // Oscillator: damped, or (rarely) on the axis (unstabilizable).
             let w = rng.dyadic(-3, 3);
-            let s = if rng.chance(0.1) {
+            let s = if !well_posed && rng.chance(0.1) {
                 0.0
             } else {
                 -w * rng.dyadic(-6, 0)
@@ -458,7 +461,7 @@ fn decoupled<const N: usize, const M: usize>(
             };
             Block::Oscillator { s, w, q }
         } else if room >= 2 && kind >= 6 && want_input {
-            let q1 = if rng.chance(0.05) {
+            let q1 = if !well_posed && rng.chance(0.05) {
                 0.0
             } else {
                 rng.dyadic(-4, 4)
@@ -474,7 +477,7 @@ fn decoupled<const N: usize, const M: usize>(
                 q1,
                 q2,
             }
-        } else if room >= 2 && kind >= 6 && rng.chance(0.1) {
+        } else if room >= 2 && kind >= 6 && !well_posed && rng.chance(0.1) {
             // A chain no input reaches (Jordan block at 0): unstabilizable.
             Block::Chain {
                 alpha: sign * rng.dyadic(-3, 3),
@@ -502,6 +505,12 @@ fn decoupled<const N: usize, const M: usize>(
                 0.0
             } else {
                 rng.dyadic(-4, 4)
+            };
+            // Well posed: an unreached or unseen mode must be stable.
+            let a = if well_posed && (b == 0.0 || q == 0.0) && a >= 0.0 {
+                -rng.dyadic(-4, 4)
+            } else {
+                a
             };
             Block::Scalar { a, b, q }
         };
@@ -654,11 +663,16 @@ pub fn decoupled_from<const N: usize, const M: usize>(
             hi = hi.max(*m);
         }
         spread = (hi.log2() - lo.log2()).exp2();
+        // How far A dominates the coupling, in bits: beyond the solver's scale range (400
+        // bits in f64, 40 in f32) the stable part of P is below 2^-800 (2^-80) of the
+        // unstable part in balanced units and is returned to norm-wise accuracy only.
+        let dominance = sc.ka - (2 * sc.kb - sc.kr + sc.kq) / 2;
+        let range = if f32_range { 40 } else { 400 };
         truth = solvable_truth(
             &p,
             &k,
             f32_range,
-            !near_axis && spread <= spread_limit(f32_range),
+            !near_axis && spread <= spread_limit(f32_range) && dominance <= range,
         );
     }
     let mut starts = Vec::new();
