@@ -15,15 +15,21 @@ pub enum RiccatiError {
     QNotPositiveSemidefinite,
     /// `R` is not symmetric positive definite.
     RNotPositiveDefinite,
-    /// `(A, B)` is not stabilizable: some unstable mode cannot be moved by the input.
+    /// `(A, B)` is not stabilizable: some mode in the closed right half-plane cannot be moved
+    /// by the input. Returned only when shown by a PBH test (the part of `A` the input cannot
+    /// reach has an eigenvalue there, within rounding).
     Unstabilizable,
-    /// `(A, Q)` is not detectable: some unstable mode is invisible in the cost.
+    /// `(A, Q)` is not detectable: some mode in the closed right half-plane is invisible in the
+    /// cost. Returned only when shown by a PBH test, as for [`Self::Unstabilizable`].
     Undetectable,
-    /// The iteration did not converge within its iteration budget (ill-conditioned problem,
-    /// or eigenvalues of the Hamiltonian on or too close to the imaginary axis).
+    /// The iteration found no solution that passes the residual tests although the problem
+    /// is stabilizable and detectable: the problem is beyond the method's reach (closed-loop
+    /// eigenvalues spread too far apart for one Cayley shift, a solution too ill-conditioned
+    /// for the float type).
     NoConvergence,
-    /// The iteration converged, but the closed loop `A - B K` is not Hurwitz, or the solution
-    /// is not finite or not symmetric positive semidefinite.
+    /// The iteration converged, but the closed loop `A - B K` could not be certified Hurwitz,
+    /// or `P` or `K` is not representable in the float type (an entry overflows, or the
+    /// largest one falls below the normal range).
     NotStabilizing,
 }
 

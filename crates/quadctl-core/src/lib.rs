@@ -21,8 +21,6 @@
 //! | [`controller`] | the cascade of Figure 2 |
 #![no_std]
 #![forbid(unsafe_code)]
-#[cfg(feature = "std")]
-extern crate std; // TEMP-DEBUG
 
 pub mod baseline_lqr;
 pub mod baseline_pd;

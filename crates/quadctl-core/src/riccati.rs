@@ -38,37 +38,72 @@
 //! H_{k+1} = H_k + E_k^T H_k (I + G_k H_k)^-1 E_k        H_k -> P,  ||H_k - P|| = O(rho(T)^(2^(k+1)))
 //! ```
 //!
-//! * Shift: `gamma = sqrt(||A||_F sqrt(||G||_F ||Q||_F)) / sqrt(N)`, the geometric mean of an
-//!   open-loop scale and the fastest closed-loop scale, moved by a factor `e`, `1/e` or `e^2` if
-//!   `A - gamma I` is ill-conditioned (Frobenius condition number above `EPS^-1/2`).
+//! * Shift: the geometric mean of the closed-loop eigenvalue moduli, `|det H|^(1/2N)`
+//!   (`H = [[A, -G], [-Q, -A^T]]` has the eigenvalues `+-lambda_i`), from Gaussian
+//!   elimination on `H` with the pivots' exponents summed, so that it can neither overflow nor
+//!   underflow; exact for `N = 1` and for the double integrator. It is moved by a factor `e`,
+//!   `1/e` or `e^2` if `A - gamma I` is ill-conditioned.
 //! * Linear algebra: Gaussian elimination with partial pivoting on the column arrays (both
 //!   right-hand sides of `(I + G_k H_k) [Y1 Y2] = [E_k, G_k E_k^T]` in one pass), nalgebra's
 //!   fixed-size products; no inverse of `I + G_k H_k` is formed.
-//! * Convergence test: `||H_{k+1} - H_k||_F <= sqrt(EPS) ||H_{k+1}||_F`: quadratic
-//!   convergence leaves about `EPS` after such a step. Cap: `j_max + 6` steps (31 in f64, 17 in f32), `j_max` the
-//!   squaring cap of the Hurwitz certificate below: a problem that needs more steps has a closed
-//!   loop the certificate could not accept anyway. Typical counts: 5-9 steps on the paper's
-//!   double integrators, 9 on the 12-state quadrotor.
-//! * Refinement (Newton-Kleinman, at most 6 steps): taken only while the relative residual
-//!   exceeds both `8 N EPS` and 4 times the rounding noise of its own evaluation (at that noise
-//!   floor a step only moves `P` by amplified noise); an iterate replaces the best one only if it
-//!   halves the residual. The Lyapunov equation `(A - G P)^T D + D (A - G P) = -Res(P)` is
-//!   solved by the squared Smith iteration (the SDA with `G = 0`). On well-conditioned problems
-//!   no step is needed; on the worst random ones (`||P||` ~ 1e9, a weakly controllable mode) the
-//!   SDA leaves ~1e-3 and 4 steps bring the residual to round-off.
+//! * Convergence test: `max|H_{k+1} - H_k| <= sqrt(EPS) max|H_{k+1}|` and
+//!   `max|E_{k+1}| <= sqrt(EPS)`. The next change is about `E^T H E`, so every part of `H` is
+//!   then settled to about `EPS` of its own size; the change alone would stop while an unstable
+//!   mode that the cost barely sees is still growing from `H ~ Q` to its large `P`. Cap:
+//!   `j_max + 6` steps (31 in f64, 17 in f32), `j_max` the squaring cap of the Hurwitz
+//!   certificate below. Typical counts: 5-9 steps on the paper's double integrators, 10 on the
+//!   12-state quadrotor.
+//! * Refinement (Newton-Kleinman, at most 6 steps): taken while the componentwise residual
+//!   `omega` (below) exceeds 4 times the rounding level `(N + M + 4) EPS` of its evaluation; an
+//!   iterate replaces the best one only if it halves the larger of `omega` and the norm-wise
+//!   residual. The Lyapunov equation `(A - G P)^T D + D (A - G P) = -Res(P)` is solved by the
+//!   squared Smith iteration (the SDA with `G = 0`).
+//! * Fallback (regularized start): if the doubling fails, it is run again on `Q + c I`
+//!   (`c ~ ||A||`) in the scale where `G ~ A`, and up to 40 Newton-Kleinman steps go from its
+//!   solution to the true one. The doubling's `G_k` tends to the dual solution `Y` and
+//!   `I + G_k H_k` to `I + Y P`; for an unstable mode that the cost barely sees `Y P ~ |A|^2 /
+//!   (G Q)` is huge in any scale, rounding loses the `I`, and the doubling stalls. With
+//!   `Q + c I` both are moderate, and Newton-Kleinman from a stabilizing start converges
+//!   monotonically to the stabilizing solution (Kleinman 1968) without the dual.
+//!
+//! # Scale: the problem is solved in its own units
+//!
+//! Nothing above depends on the units of time, states and inputs, but floating point does: a
+//! `Q` of `1e-300`, an `A` of `1e-20` next to a `B` of 1, or a state in micrometres next to one
+//! in kilometres would underflow norms, defeat the shift or hide a mode. So the solver first
+//! changes units, by powers of two only (exact; `riccati/problem.rs`): each input is split into
+//! mantissa and exponent; `R` and `Q` are checked in equilibrated units; time is rescaled so
+//! that the largest of `A`, `G`, `Q` is about 1; the state units are chosen by a symplectic
+//! balancing of the Hamiltonian (Osborne's iteration, as LAPACK `xGEBAL`, with one factor per
+//! state shared by its two rows), and the scale of `P` so that `G` and `Q` match. The answer
+//! is brought back to the given units exactly; an answer whose largest entry overflows or
+//! falls below the normal range of `T` is refused ([`RiccatiError::NotStabilizing`]).
 //!
 //! # Checks
 //!
 //! Before: all entries finite; `Q` symmetric (within `100 EPS ||Q||_1`, as SciPy) and PSD
-//! (pivoted Cholesky, tolerance `16 N EPS max|Q_ij|`); `R` symmetric and positive definite
-//! (Cholesky with pivots above `M EPS max R_ii`). If `Q` is singular, `(A, Q)` must be
-//! detectable: the SDA runs on the dual CARE `A Y + Y A^T - Y Q Y + c I = 0`, which has a
-//! stabilizing solution iff `(A^T, Q)` is stabilizable. A positive definite `Q` skips this
-//! (detectability is then automatic), so the common path pays nothing for it.
+//! (pivoted Cholesky of the equilibrated `Q`, tolerance `16 N EPS`); `R` symmetric and positive
+//! definite (Cholesky of the equilibrated `R`, pivots above `M EPS`). If `Q` is singular,
+//! `(A, Q)` must be detectable, decided as below for `(A^T, Q)`; a positive definite `Q` skips
+//! this (detectability is then automatic), so the common path pays nothing for it.
 //!
-//! After: relative residual at most `sqrt(EPS)` ([`RiccatiError::NoConvergence`] otherwise),
-//! `P` finite and symmetrized, and the closed loop `A - B K` certified Hurwitz without
-//! eigenvalues ([`RiccatiError::NotStabilizing`] otherwise), by either
+//! After, in the scaled units: both residuals at most `sqrt(EPS)`
+//! ([`RiccatiError::NoConvergence`] otherwise), the norm-wise one
+//!
+//! ```text
+//! ||A^T P + P A - P G P + Q||_F / (||A^T P||_F + ||P A||_F + ||P G P||_F + ||Q||_F)
+//! ```
+//! (which sees cancellation inside the terms) and the componentwise one
+//!
+//! ```text
+//! omega = max_ij |Res_ij| / E_ij,   E = |A|^T |P| + |P| |A| + 2 (|P| |W|^T) |V|^T + |V| |V|^T + |Q|
+//! ```
+//! (`V = P W^T`, `G = W^T W`; entries with `E_ij` below `2^-600` (f64) or `2^-100` (f32) of
+//! the largest count against that floor). `omega` does not change with diagonal changes of
+//! units, so a part of `P` that is tiny next to the rest, and would pass the norm-wise test
+//! however wrong, must be right too. Then `P` finite and symmetrized, and the closed loop
+//! `A - B K` certified Hurwitz without eigenvalues ([`RiccatiError::NotStabilizing`]
+//! otherwise), by either
 //! * a Lyapunov certificate: `P > 0` and `-(A_cl^T P + P A_cl) > 0` (Cholesky, with margins
 //!   above round-off); it holds whenever `Q > 0`, since then `-(A_cl^T P + P A_cl) = Q + P G P`
 //!   up to the residual; or else
@@ -78,34 +113,33 @@
 //!   f32) is the largest `j` with `2^j sqrt(EPS) <= ln 2`: a certified radius closer to 1 would
 //!   be a rounding artefact (eigenvalues on the axis map to `|t| = 1 +- EPS`).
 //!
-//! Failures are classified: if the solve fails, `(A, B)` is tested by the SDA on the CARE with
-//! `Q` replaced by `c I` (always detectable, so a stabilizing solution exists iff `(A, B)` is
-//! stabilizable). Any `X` from it with `A - G X` certified Hurwitz proves stabilizability
-//! (an uncontrollable mode is an eigenvalue of `A - G X` for every `X`); a clean convergence
-//! (residual within `sqrt(EPS)`) to a non-stabilizing `X`, or no convergence at all (for
-//! `Q = c I` that means a Hamiltonian eigenvalue on the imaginary axis, i.e. an uncontrollable
-//! mode there), proves the opposite: [`RiccatiError::Unstabilizable`]. Anything in between is
-//! too ill-conditioned to tell and the original error stands. The dual test decides
-//! [`RiccatiError::Undetectable`] the same way. So Hamiltonian eigenvalues on the imaginary
-//! axis come out as `Unstabilizable` or `Undetectable` (which the offending mode is), and
-//! problems too ill-conditioned for f64 (`||P||` ~ 1e11 and up) as `NoConvergence`.
+//! Failures are classified only by proof, a PBH test done with orthogonal transformations
+//! (`riccati/staircase.rs`): the controllability staircase separates the part of `(A, B)` the input
+//! cannot reach, and [`RiccatiError::Unstabilizable`] is returned only if that part has an
+//! eigenvalue with `Re >= -margin`, the margin being what rounding can have moved an eigenvalue
+//! on the imaginary axis (0 for a mode no transformation mixed). Rank decisions are made
+//! against the rounding each row has received, not the norm of `A`, so the verdict is the
+//! same in every choice of units. The same test on `(A^T, Q)` decides
+//! [`RiccatiError::Undetectable`] (checked first). Hamiltonian eigenvalues on the imaginary
+//! axis are exactly the modes on the axis that the input cannot reach or the cost cannot see,
+//! so they come out as one of the two. Everything else that fails is
+//! [`RiccatiError::NoConvergence`] (or `NotStabilizing` when the iteration converged to an
+//! uncertified closed loop).
+//!
+//! # Limits
+//!
+//! One Cayley shift serves all closed-loop eigenvalues, so their spread (largest over smallest
+//! modulus) is bounded. On decoupled problems the adversarial sweep
+//! (`tests/riccati_adversarial.rs`) solves spreads up to 1e9 (f64) and 1e3 (f32) and first
+//! fails (`NoConvergence`) at about 9e9 and 1.4e4. On coupled ones the gain depends on the small
+//! part of a `P` that is huge along the slow directions, and past spreads of about 1e6 (f64)
+//! or 1e2-1e3 (f32) every answer found fails the residual test (`NoConvergence`); cheap
+//! control of a long chain is the typical case. These are genuine failures of the iteration,
+//! reported as such, never as an unverified `Ok`.
 
 // NaN-safe tests are written `!(x <= tol)`, which is true for NaN (a plain `x > tol` is not):
 // every check in this module must reject NaN, so the negated comparisons are deliberate.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
-
-/// TEMP-DEBUG
-macro_rules! dbg_care {
-    ($($t:tt)*) => {
-        #[cfg(feature = "std")]
-        {
-            if std::env::var("CARE_DEBUG").is_ok() {
-                std::eprintln!($($t)*);
-            }
-        }
-    };
-}
-pub(crate) use dbg_care;
 
 mod eig;
 mod linalg;
@@ -206,23 +240,12 @@ pub fn lqr<T: Real, const N: usize, const M: usize>(
     let mut err = RiccatiError::NoConvergence;
     for &branch in input.branches() {
         let pr = input.problem(branch);
-        dbg_care!(
-            "branch {branch:?}\nA' {:?}\nG' {:?}\nQ' {:?}",
-            pr.a.map(|x| x.to_f64()),
-            pr.g.map(|x| x.to_f64()),
-            pr.q.map(|x| x.to_f64())
-        );
         match solve_scaled(&pr) {
             Ok(s) => return Ok(s),
             Err(e) => err = e,
         }
     }
     let (a_s, w_t) = input.for_stabilizability();
-    dbg_care!(
-        "stab A {:?}\nW^T {:?}",
-        a_s.map(|x| x.to_f64()),
-        w_t.map(|x| x.to_f64())
-    );
     if staircase::unstabilizable(&a_s, &w_t) == Some(true) {
         return Err(RiccatiError::Unstabilizable);
     }
@@ -244,11 +267,6 @@ fn solve_scaled<T: Real, const N: usize, const M: usize>(
     } else {
         sda::sda(a, g, q)
     };
-    dbg_care!(
-        "sda {:?}",
-        sol.as_ref()
-            .map(|s| (s.x.map(|x| x.to_f64()), s.gamma.to_f64(), s.iterations))
-    );
     let sol = sol?;
     let gamma = sol.gamma;
     // Newton-Kleinman, keeping the best iterate:
@@ -266,22 +284,14 @@ fn solve_scaled<T: Real, const N: usize, const M: usize>(
         NEWTON_MAX_STEPS
     };
     for _ in 0..steps {
-        if !(r.omega > noise_floor || r.rel > noise_floor) {
+        if !(r.omega > noise_floor) {
             break;
         }
         let Some(d) = lyapunov::lyapunov(&(a - g * p_cur), &res_cur, gamma) else {
-            dbg_care!("lyapunov failed");
             break;
         };
         p_cur = symmetrize(&(p_cur + d));
         let r_cur = residual_w(a, w, q, &p_cur);
-        dbg_care!(
-            "newton omega {:e} -> {:e}, rel {:e} -> {:e}",
-            r.omega.to_f64(),
-            r_cur.omega.to_f64(),
-            r.rel.to_f64(),
-            r_cur.rel.to_f64()
-        );
         res_cur = r_cur.res;
         // Kept if it halves the larger of the two residuals (from the regularized start: if
         // it lowers it at all).
@@ -290,12 +300,6 @@ fn solve_scaled<T: Real, const N: usize, const M: usize>(
             (p, r) = (p_cur, r_cur);
         }
     }
-    dbg_care!(
-        "rel {:e} den {:e} P' {:?}",
-        r.rel.to_f64(),
-        r.den.to_f64(),
-        p.map(|x| x.to_f64())
-    );
     // Accepted only if both residuals are within sqrt(EPS): the norm-wise one (which sees
     // cancellation inside the terms) and the componentwise one (which sees every state at its
     // own scale, so that the verdict does not depend on the units: a part of P that is tiny

@@ -145,7 +145,6 @@ pub(crate) fn lyapunov<T: Real, const N: usize>(
             return None;
         }
         certified |= n <= half && j < cap;
-        super::dbg_care!("lyap j {j} n {:e} cert {certified}", n.to_f64());
         if !certified && j >= cap {
             return None;
         }

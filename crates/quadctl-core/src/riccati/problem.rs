@@ -14,28 +14,26 @@
 //!
 //! The scale is chosen in three steps:
 //! 1. each input is split into mantissa and exponent, so that no check and no product of the
-//!    inputs can overflow or underflow (the checks of `Q` and `R` run on the mantissas);
+//!    inputs can overflow or underflow; `Q` and `R` are checked in equilibrated units (unit
+//!    diagonal), so that badly chosen units are not mistaken for a singular `R` or `Q`;
 //! 2. `u` equalizes the sizes of `G` and `Q`, `tau` brings the largest of `A`, `G`, `Q` to
 //!    about 1, and the Hamiltonian is balanced ([`balance`]);
-//! 3. `u` and `tau` are set again on the balanced matrices.
+//! 3. `u` and `tau` are set again on the balanced matrices, for the attempt at hand
+//!    ([`Branch`]).
 //!
-//! When the coupling `sqrt(||G|| ||Q||)` is smaller than `||A||` by more than `2^E` (`E` =
-//! [`safe_bits`]), `P` spans more than `2^2E` between the stable modes (`P ~ Q / |A|`) and
-//! the unstable ones (`P ~ |A| / G`): one of the two is then negligible next to the other, and
-//! each choice of `u` gets its own attempt ([`Branch`]).
+//! When the coupling `sqrt(||G|| ||Q||)` is smaller than `||A||` (by more than
+//! [`DOMINANT_BITS`]), `P` is small on the stable modes (`P ~ Q / |A|`) and large on the
+//! unstable ones (`P ~ |A| / G`), and the doubling is best run with `P' ~ 1` on one of the two:
+//! first the stable one (`Q' ~ A'`, which is right when `A` is Hurwitz), then the unstable one,
+//! regularized (see [`Branch::Regularized`]). When the gap exceeds about 2^400 (f64) or 2^40
+//! (f32), the stable part of `P` is then below 2^-800 (2^-80) of the unstable part and is only
+//! as accurate as that ratio allows: the answer is accurate norm-wise, not part by part.
 
 use nalgebra::SMatrix;
 
 use super::linalg::{cholesky, is_symmetric, max_abs, psd_rank, solve_lower, symmetrize};
 use super::scale::{Scaled, balance, exponent, ldexp, ldexp_matrix};
 use crate::{Real, RiccatiError};
-
-/// The largest scale gap (in bits) kept in one scaled problem: 400 in `f64`, 40 in `f32`.
-/// `P'` then lies within `2^-2E ..= 2^2E` and the products of the iteration within the range
-/// of `T` (`2^1023` in `f64`, `2^127` in `f32`).
-pub(crate) fn safe_bits<T: Real>() -> i32 {
-    if T::EPS > T::c(1e-10) { 40 } else { 400 }
-}
 
 /// How many bits `||A||` must exceed the coupling `sqrt(||G|| ||Q||)` by before the scale
 /// of `P` is chosen for one part of `P` ([`Branch::Stable`], [`Branch::Unstable`]) instead of

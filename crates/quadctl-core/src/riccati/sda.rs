@@ -231,7 +231,6 @@ pub(crate) fn sda<T: Real, const N: usize>(
         // H_{k+1} = H_k + E_k^T H_k (I + G_k H_k)^-1 E_k = H_k + [(I + G_k H_k)^-1 E_k]^T H_k E_k
         let w = id + gk * hk;
         let Some((y1, y2)) = solve2(&w, &e, &(gk * e.transpose())) else {
-            super::dbg_care!("solve2 failed: W {:?}", w.map(|x| x.to_f64()));
             return Err(RiccatiError::NoConvergence);
         };
         let dh = symmetrize(&(y1.transpose() * (hk * e)));
@@ -242,13 +241,6 @@ pub(crate) fn sda<T: Real, const N: usize>(
         // Largest entries, not Frobenius norms: their squares could underflow (a P of 1e-200).
         let dn = max_abs(&dh);
         let hn = max_abs(&hk);
-        super::dbg_care!(
-            "k {k} dn {:e} hn {:e} e {:e} g {:e}",
-            dn.to_f64(),
-            hn.to_f64(),
-            max_abs(&e).to_f64(),
-            max_abs(&gk).to_f64()
-        );
         if !(dn.is_finite() && hn.is_finite()) {
             return Err(RiccatiError::NoConvergence);
         }
