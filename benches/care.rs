@@ -1,8 +1,10 @@
-//! The offline Riccati solve: the paper's 2x2 and 4x4 double integrators and a 12x4 hover
-//! linearisation, plus the closed form. `cargo bench --bench care`.
+//! The offline Riccati solve: the paper's 2x2 and 4x4 double integrators, the 3x3 and 6x6
+//! double integrators with an integrator (integral action: a chain of three integrators, the
+//! input on the last state), a 12x4 hover linearisation, plus the closed form.
+//! `cargo bench --bench care`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::{Matrix2, Matrix4, SMatrix};
+use nalgebra::{Matrix2, Matrix3, Matrix4, SMatrix};
 use quadctl_core::riccati::{double_integrator_care, solve_care};
 use std::hint::black_box;
 
@@ -52,6 +54,39 @@ fn benches(c: &mut Criterion) {
                 black_box(&bp),
                 black_box(&Matrix4::identity()),
                 black_box(&rp),
+            )
+        })
+    });
+    // Chains of three integrators (error integral, position, velocity), the input on the
+    // velocity: one axis (3x3), and two axes (6x6, the state [i_x, i_y, p_x, p_y, v_x, v_y]).
+    let a3 = Matrix3::new(0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0);
+    let b3 = SMatrix::<f64, 3, 1>::new(0.0, 0.0, 1.0);
+    let r3 = SMatrix::<f64, 1, 1>::new(0.03);
+    c.bench_function("care 3x3 f64", |b| {
+        b.iter(|| {
+            solve_care(
+                black_box(&a3),
+                black_box(&b3),
+                black_box(&Matrix3::identity()),
+                black_box(&r3),
+            )
+        })
+    });
+    let mut a6 = SMatrix::<f64, 6, 6>::zeros();
+    let mut b6 = SMatrix::<f64, 6, 2>::zeros();
+    for i in 0..4 {
+        a6[(i, i + 2)] = 1.0;
+    }
+    b6[(4, 0)] = 1.0;
+    b6[(5, 1)] = 1.0;
+    let r6 = Matrix2::identity() * 0.001;
+    c.bench_function("care 6x6 f64", |b| {
+        b.iter(|| {
+            solve_care(
+                black_box(&a6),
+                black_box(&b6),
+                black_box(&SMatrix::<f64, 6, 6>::identity()),
+                black_box(&r6),
             )
         })
     });

@@ -27,6 +27,9 @@
 //! [`Xf`], where nothing can underflow.
 
 #![allow(clippy::needless_range_loop, clippy::too_many_arguments)]
+// NaN-safe checks are written `!(x <= tol)`, which is true for NaN (a plain `x > tol` is not):
+// a NaN in an answer must fail its check, so the negated comparisons are deliberate.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use nalgebra::SMatrix;
 use quadctl_core::{
@@ -40,7 +43,7 @@ use quadctl_core::{
 /// `m 2^e` with `0.5 <= |m| < 1` (or `m = 0`): products and sums of numbers far outside
 /// the range of `f64`, with `f64` precision.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Xf {
+struct Xf {
     m: f64,
     e: i64,
 }
@@ -154,7 +157,7 @@ impl Xf {
             self.m.abs().log2() + self.e as f64
         }
     }
-    pub fn to_f64(self) -> f64 {
+    fn to_f64(self) -> f64 {
         ldexp(self.m, self.e)
     }
 }
@@ -215,7 +218,7 @@ impl Rng {
 
 /// The known verdict of a problem.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Truth {
+enum Truth {
     /// `P` and `K` as constructed; `strict`: an `Ok` is required (else an `Ok` or a
     /// genuine iteration failure, `NoConvergence`/`NotStabilizing`, is accepted: see
     /// [`Case::expect`]).
@@ -229,26 +232,26 @@ pub enum Truth {
 }
 
 /// One problem with its known answer, in `f64`.
-pub struct Case<const N: usize, const M: usize> {
-    pub a: SMatrix<f64, N, N>,
-    pub b: SMatrix<f64, N, M>,
-    pub q: SMatrix<f64, N, N>,
-    pub r: SMatrix<f64, M, M>,
-    pub truth: Truth,
+struct Case<const N: usize, const M: usize> {
+    a: SMatrix<f64, N, N>,
+    b: SMatrix<f64, N, M>,
+    q: SMatrix<f64, N, N>,
+    r: SMatrix<f64, M, M>,
+    truth: Truth,
     /// `P` and `K` (row-major), when solvable.
-    pub p: Vec<Xf>,
-    pub k: Vec<Xf>,
+    p: Vec<Xf>,
+    k: Vec<Xf>,
     /// Ratio of the largest to the smallest closed-loop eigenvalue modulus.
-    pub spread: f64,
+    spread: f64,
     /// How the closed loop is checked Hurwitz.
-    pub check: Check,
+    check: Check,
     /// Describes the case for failure messages.
-    pub label: String,
+    label: String,
 }
 
 /// The coordinates in which the closed loop of an `Ok` is checked.
 #[derive(Debug, Clone)]
-pub enum Check {
+enum Check {
     /// Nice coordinates `x~_i = 2^-d_i x[perm i]` are block diagonal, blocks
     /// `(offset, dim)`: each diagonal block Hurwitz (closed form), the rest negligible.
     Blocks {
@@ -271,7 +274,7 @@ pub enum Check {
 
 /// A block of the decoupled problem, in its own coordinates (parameters before scaling).
 #[derive(Debug, Clone, Copy)]
-pub enum Block {
+enum Block {
     /// `x' = a x + b u`, cost `q x^2` (`b = 0`: no input reaches it).
     Scalar { a: f64, b: f64, q: f64 },
     /// `x1' = alpha x2, x2' = b u`, cost `q1 x1^2 + q2 x2^2`.
@@ -418,15 +421,15 @@ fn block_truth(blk: &Block, g: Xf, sa: Xf, sq: Xf) -> BlockTruth {
 
 /// Scale exponents of one decoupled case.
 #[derive(Debug, Clone, Copy)]
-pub struct Scales {
+struct Scales {
     /// Powers of two multiplying A, B, Q, R.
-    pub ka: i64,
-    pub kb: i64,
-    pub kq: i64,
-    pub kr: i64,
+    ka: i64,
+    kb: i64,
+    kq: i64,
+    kr: i64,
     /// Range of the state-unit exponents and of the input-unit exponents.
-    pub kd: i64,
-    pub ku: i64,
+    kd: i64,
+    ku: i64,
 }
 
 /// Draws a decoupled case of size N x M in type-T range (`f32`: every entry must be a normal
@@ -534,7 +537,7 @@ fn decoupled<const N: usize, const M: usize>(
 }
 
 /// The decoupled case of given blocks and unit changes (see [`decoupled`]).
-pub fn decoupled_from<const N: usize, const M: usize>(
+fn decoupled_from<const N: usize, const M: usize>(
     blocks: Vec<Block>,
     perm: Vec<usize>,
     dexp: Vec<i64>,
@@ -609,7 +612,7 @@ pub fn decoupled_from<const N: usize, const M: usize>(
     // Scaled parameters: A x 2^ka, G x 2^(2 kb - kr), Q x 2^kq.
     let sa = Xf::pow2(sc.ka);
     let sq = Xf::pow2(sc.kq);
-    let mut truth = Truth::Solvable { strict: true };
+    let truth;
     let mut stabilizable = true;
     let mut detectable = true;
     let mut near_axis = false;
@@ -1730,4 +1733,69 @@ fn issue_reproducers() {
         lqr(&a, &b, &q, &one).map(|_| ()),
         Err(RiccatiError::Undetectable)
     );
+}
+
+/// The integral-action designs (a chain of three integrators, the input on the last state)
+/// in one axis and two, `Q = I`, `R = gamma`: residual and closed loop checked, the entry
+/// `P_13 = sqrt(gamma)` that the (1,1) entry of the equation fixes, the 6x6 answer equal to two
+/// interleaved copies of the 3x3 one, and f32 agreeing with f64.
+#[test]
+fn integrator_chains_3x3_and_6x6() {
+    use nalgebra::Matrix3;
+    for gamma in [1e-3, 0.03, 1.0] {
+        let a = Matrix3::new(0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0);
+        let b = SMatrix::<f64, 3, 1>::new(0.0, 0.0, 1.0);
+        let q = Matrix3::<f64>::identity();
+        let r = SMatrix::<f64, 1, 1>::new(gamma);
+        let s = lqr(&a, &b, &q, &r).expect("solvable");
+        assert!(
+            care_residual(&a, &b, &q, &r, &s.p) <= 1e-14,
+            "gamma {gamma}"
+        );
+        assert!(
+            (a - b * s.k)
+                .complex_eigenvalues()
+                .iter()
+                .all(|z| z.re < 0.0),
+            "gamma {gamma}"
+        );
+        // P_13 = sqrt(gamma) (entry (1,1) of the equation: 1 - P13^2 / gamma = 0).
+        assert!((s.p[(0, 2)] - gamma.sqrt()).abs() <= 1e-13 * s.p.norm());
+        // Two axes: the same 3x3 answer on each, interleaved.
+        let mut a6 = SMatrix::<f64, 6, 6>::zeros();
+        let mut b6 = SMatrix::<f64, 6, 2>::zeros();
+        for i in 0..4 {
+            a6[(i, i + 2)] = 1.0;
+        }
+        b6[(4, 0)] = 1.0;
+        b6[(5, 1)] = 1.0;
+        let p6 = lqr(
+            &a6,
+            &b6,
+            &SMatrix::identity(),
+            &(nalgebra::Matrix2::identity() * gamma),
+        )
+        .expect("solvable")
+        .p;
+        for i in 0..3 {
+            for j in 0..3 {
+                for ax in 0..2 {
+                    let d = p6[(2 * i + ax, 2 * j + ax)] - s.p[(i, j)];
+                    assert!(d.abs() <= 1e-12 * s.p.norm(), "gamma {gamma} ({i},{j})");
+                    assert_eq!(p6[(2 * i + ax, 2 * j + 1 - ax)], 0.0);
+                }
+            }
+        }
+        // f32 agrees with f64 to f32 accuracy.
+        let p32 = lqr(
+            &a.map(|x| x as f32),
+            &b.map(|x| x as f32),
+            &q.map(|x| x as f32),
+            &r.map(|x| x as f32),
+        )
+        .expect("solvable in f32")
+        .p;
+        let e = (p32.map(f64::from) - s.p).norm() / s.p.norm();
+        assert!(e <= 1e-4, "gamma {gamma}: f32 {e:e}");
+    }
 }
