@@ -167,6 +167,9 @@ pub(crate) fn balance<T: Real, const N: usize>(
             // d = 2^k: r / d = c d for the off-diagonal sums, r / d^2 = c d^2 when the
             // diagonal G_ii, Q_ii dominate; the better of the two (and their midpoint).
             let k1 = (exponent(r) - exponent(c)) / 2;
+            if k1 == 0 {
+                continue;
+            }
             let cost =
                 |k: i32| ldexp(ra, -k) + ldexp(gii, -2 * k) + ldexp(ca, k) + ldexp(qii, 2 * k);
             let (mut k, mut new) = (0, r + c);
