@@ -38,37 +38,72 @@
 //! H_{k+1} = H_k + E_k^T H_k (I + G_k H_k)^-1 E_k        H_k -> P,  ||H_k - P|| = O(rho(T)^(2^(k+1)))
 //! ```
 //!
-//! * Shift: `gamma = sqrt(||A||_F sqrt(||G||_F ||Q||_F)) / sqrt(N)`, the geometric mean of an
-//!   open-loop scale and the fastest closed-loop scale, moved by a factor `e`, `1/e` or `e^2` if
-//!   `A - gamma I` is ill-conditioned (Frobenius condition number above `EPS^-1/2`).
+//! * Shift: the geometric mean of the closed-loop eigenvalue moduli, `|det H|^(1/2N)`
+//!   (`H = [[A, -G], [-Q, -A^T]]` has the eigenvalues `+-lambda_i`), from Gaussian
+//!   elimination on `H` with the pivots' exponents summed, so that it can neither overflow nor
+//!   underflow; exact for `N = 1` and for the double integrator. It is moved by a factor `e`,
+//!   `1/e` or `e^2` if `A - gamma I` is ill-conditioned.
 //! * Linear algebra: Gaussian elimination with partial pivoting on the column arrays (both
 //!   right-hand sides of `(I + G_k H_k) [Y1 Y2] = [E_k, G_k E_k^T]` in one pass), nalgebra's
 //!   fixed-size products; no inverse of `I + G_k H_k` is formed.
-//! * Convergence test: `||H_{k+1} - H_k||_F <= sqrt(EPS) ||H_{k+1}||_F`: quadratic
-//!   convergence leaves about `EPS` after such a step. Cap: `j_max + 6` steps (31 in f64, 17 in f32), `j_max` the
-//!   squaring cap of the Hurwitz certificate below: a problem that needs more steps has a closed
-//!   loop the certificate could not accept anyway. Typical counts: 5-9 steps on the paper's
-//!   double integrators, 9 on the 12-state quadrotor.
-//! * Refinement (Newton-Kleinman, at most 6 steps): taken only while the relative residual
-//!   exceeds both `8 N EPS` and 4 times the rounding noise of its own evaluation (at that noise
-//!   floor a step only moves `P` by amplified noise); an iterate replaces the best one only if it
-//!   halves the residual. The Lyapunov equation `(A - G P)^T D + D (A - G P) = -Res(P)` is
-//!   solved by the squared Smith iteration (the SDA with `G = 0`). On well-conditioned problems
-//!   no step is needed; on the worst random ones (`||P||` ~ 1e9, a weakly controllable mode) the
-//!   SDA leaves ~1e-3 and 4 steps bring the residual to round-off.
+//! * Convergence test: `max|H_{k+1} - H_k| <= sqrt(EPS) max|H_{k+1}|` and
+//!   `max|E_{k+1}| <= sqrt(EPS)`. The next change is about `E^T H E`, so every part of `H` is
+//!   then settled to about `EPS` of its own size; the change alone would stop while an unstable
+//!   mode that the cost barely sees is still growing from `H ~ Q` to its large `P`. Cap:
+//!   `j_max + 6` steps (31 in f64, 17 in f32), `j_max` the squaring cap of the Hurwitz
+//!   certificate below. Typical counts: 5-9 steps on the paper's double integrators, 10 on the
+//!   12-state quadrotor.
+//! * Refinement (Newton-Kleinman, at most 6 steps): taken while the componentwise residual
+//!   `omega` (below) exceeds 4 times the rounding level `(N + M + 4) EPS` of its evaluation; an
+//!   iterate replaces the best one only if it halves the larger of `omega` and the norm-wise
+//!   residual. The Lyapunov equation `(A - G P)^T D + D (A - G P) = -Res(P)` is solved by the
+//!   squared Smith iteration (the SDA with `G = 0`).
+//! * Fallback (regularized start): if the doubling fails, it is run again on `Q + c I`
+//!   (`c ~ ||A||`) in the scale where `G ~ A`, and up to 40 Newton-Kleinman steps go from its
+//!   solution to the true one. The doubling's `G_k` tends to the dual solution `Y` and
+//!   `I + G_k H_k` to `I + Y P`; for an unstable mode that the cost barely sees `Y P ~ |A|^2 /
+//!   (G Q)` is huge in any scale, rounding loses the `I`, and the doubling stalls. With
+//!   `Q + c I` both are moderate, and Newton-Kleinman from a stabilizing start converges
+//!   monotonically to the stabilizing solution (Kleinman 1968) without the dual.
+//!
+//! # Scale: the problem is solved in its own units
+//!
+//! Nothing above depends on the units of time, states and inputs, but floating point does: a
+//! `Q` of `1e-300`, an `A` of `1e-20` next to a `B` of 1, or a state in micrometres next to one
+//! in kilometres would underflow norms, defeat the shift or hide a mode. So the solver first
+//! changes units, by powers of two only (exact; `riccati/problem.rs`): each input is split into
+//! mantissa and exponent; `R` and `Q` are checked in equilibrated units; time is rescaled so
+//! that the largest of `A`, `G`, `Q` is about 1; the state units are chosen by a symplectic
+//! balancing of the Hamiltonian (Osborne's iteration, as LAPACK `xGEBAL`, with one factor per
+//! state shared by its two rows), and the scale of `P` so that `G` and `Q` match. The answer
+//! is brought back to the given units exactly; an answer whose largest entry overflows or
+//! falls below the normal range of `T` is refused ([`RiccatiError::NotStabilizing`]).
 //!
 //! # Checks
 //!
 //! Before: all entries finite; `Q` symmetric (within `100 EPS ||Q||_1`, as SciPy) and PSD
-//! (pivoted Cholesky, tolerance `16 N EPS max|Q_ij|`); `R` symmetric and positive definite
-//! (Cholesky with pivots above `M EPS max R_ii`). If `Q` is singular, `(A, Q)` must be
-//! detectable: the SDA runs on the dual CARE `A Y + Y A^T - Y Q Y + c I = 0`, which has a
-//! stabilizing solution iff `(A^T, Q)` is stabilizable. A positive definite `Q` skips this
-//! (detectability is then automatic), so the common path pays nothing for it.
+//! (pivoted Cholesky of the equilibrated `Q`, tolerance `16 N EPS`); `R` symmetric and positive
+//! definite (Cholesky of the equilibrated `R`, pivots above `M EPS`). If `Q` is singular,
+//! `(A, Q)` must be detectable, decided as below for `(A^T, Q)`; a positive definite `Q` skips
+//! this (detectability is then automatic), so the common path pays nothing for it.
 //!
-//! After: relative residual at most `sqrt(EPS)` ([`RiccatiError::NoConvergence`] otherwise),
-//! `P` finite and symmetrized, and the closed loop `A - B K` certified Hurwitz without
-//! eigenvalues ([`RiccatiError::NotStabilizing`] otherwise), by either
+//! After, in the scaled units: both residuals at most `sqrt(EPS)`
+//! ([`RiccatiError::NoConvergence`] otherwise), the norm-wise one
+//!
+//! ```text
+//! ||A^T P + P A - P G P + Q||_F / (||A^T P||_F + ||P A||_F + ||P G P||_F + ||Q||_F)
+//! ```
+//! (which sees cancellation inside the terms) and the componentwise one
+//!
+//! ```text
+//! omega = max_ij |Res_ij| / E_ij,   E = |A|^T |P| + |P| |A| + 2 (|P| |W|^T) |V|^T + |V| |V|^T + |Q|
+//! ```
+//! (`V = P W^T`, `G = W^T W`; entries with `E_ij` below `2^-600` (f64) or `2^-100` (f32) of
+//! the largest count against that floor). `omega` does not change with diagonal changes of
+//! units, so a part of `P` that is tiny next to the rest, and would pass the norm-wise test
+//! however wrong, must be right too. Then `P` finite and symmetrized, and the closed loop
+//! `A - B K` certified Hurwitz without eigenvalues ([`RiccatiError::NotStabilizing`]
+//! otherwise), by either
 //! * a Lyapunov certificate: `P > 0` and `-(A_cl^T P + P A_cl) > 0` (Cholesky, with margins
 //!   above round-off); it holds whenever `Q > 0`, since then `-(A_cl^T P + P A_cl) = Q + P G P`
 //!   up to the residual; or else
@@ -78,54 +113,74 @@
 //!   f32) is the largest `j` with `2^j sqrt(EPS) <= ln 2`: a certified radius closer to 1 would
 //!   be a rounding artefact (eigenvalues on the axis map to `|t| = 1 +- EPS`).
 //!
-//! Failures are classified: if the solve fails, `(A, B)` is tested by the SDA on the CARE with
-//! `Q` replaced by `c I` (always detectable, so a stabilizing solution exists iff `(A, B)` is
-//! stabilizable). Any `X` from it with `A - G X` certified Hurwitz proves stabilizability
-//! (an uncontrollable mode is an eigenvalue of `A - G X` for every `X`); a clean convergence
-//! (residual within `sqrt(EPS)`) to a non-stabilizing `X`, or no convergence at all (for
-//! `Q = c I` that means a Hamiltonian eigenvalue on the imaginary axis, i.e. an uncontrollable
-//! mode there), proves the opposite: [`RiccatiError::Unstabilizable`]. Anything in between is
-//! too ill-conditioned to tell and the original error stands. The dual test decides
-//! [`RiccatiError::Undetectable`] the same way. So Hamiltonian eigenvalues on the imaginary
-//! axis come out as `Unstabilizable` or `Undetectable` (which the offending mode is), and
-//! problems too ill-conditioned for f64 (`||P||` ~ 1e11 and up) as `NoConvergence`.
+//! Failures are classified only by proof, a PBH test done with orthogonal transformations
+//! (`riccati/staircase.rs`): the controllability staircase separates the part of `(A, B)` the input
+//! cannot reach, and [`RiccatiError::Unstabilizable`] is returned only if that part has an
+//! eigenvalue with `Re >= -margin`, the margin being what rounding can have moved an eigenvalue
+//! on the imaginary axis (0 for a mode no transformation mixed). Rank decisions are made
+//! against the rounding each row has received, not the norm of `A`, so the verdict is the
+//! same in every choice of units. The same test on `(A^T, Q)` decides
+//! [`RiccatiError::Undetectable`] (checked first). Hamiltonian eigenvalues on the imaginary
+//! axis are exactly the modes on the axis that the input cannot reach or the cost cannot see,
+//! so they come out as one of the two. Everything else that fails is
+//! [`RiccatiError::NoConvergence`] (or `NotStabilizing` when the iteration converged to an
+//! uncertified closed loop).
+//!
+//! # Limits
+//!
+//! One Cayley shift serves all closed-loop eigenvalues, so their spread (largest over smallest
+//! modulus) is bounded. On decoupled problems the adversarial sweep
+//! (`tests/riccati_adversarial.rs`) solves spreads up to 1e9 (f64) and 1e3 (f32) and first
+//! fails (`NoConvergence`) at about 9e9 and 1.4e4. On coupled ones the gain depends on the small
+//! part of a `P` that is huge along the slow directions, and past spreads of about 1e6 (f64)
+//! or 1e2-1e3 (f32) every answer found fails the residual test (`NoConvergence`); cheap
+//! control of a long chain is the typical case. These are genuine failures of the iteration,
+//! reported as such, never as an unverified `Ok`.
 
 // NaN-safe tests are written `!(x <= tol)`, which is true for NaN (a plain `x > tol` is not):
 // every check in this module must reject NaN, so the negated comparisons are deliberate.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod eig;
 mod linalg;
 mod lyapunov;
+mod problem;
+mod scale;
 mod sda;
+mod staircase;
 
 use nalgebra::{Matrix2, SMatrix};
 
 use crate::{Real, RiccatiError};
-use linalg::{
-    all_finite, cholesky, is_psd, is_symmetric, psd_rank, solve, solve_lower,
-    solve_lower_transpose, symmetrize,
-};
+use linalg::{all_finite, cholesky, is_psd, is_symmetric, solve, solve_lower, symmetrize};
+use problem::{Branch, Input, Problem};
+use scale::{Scaled, fro, ldexp_matrix};
 
 /// Newton-Kleinman refinement steps at most (quadratic convergence: from a relative error
 /// of 1e-3, which the SDA leaves on the worst-conditioned problems, 4 steps reach round-off).
 const NEWTON_MAX_STEPS: usize = 6;
 
-/// Relative residual above which a Newton-Kleinman step is taken: `8 N EPS` (f64: 3.6e-15
-/// for `N = 2`, 2.1e-14 for `N = 12`). The SDA alone reaches it on well-conditioned problems,
-/// which then pay for no Lyapunov solve; stiff ones (the double integrator with
-/// `gamma = 1e-6`, most f32 problems) take one step.
-fn refine_tol<T: Real, const N: usize>() -> T {
-    T::c(8.0 * N as f64) * T::EPS
-}
+/// Newton-Kleinman steps at most from the regularized start ([`Branch::Regularized`]): the
+/// iterates decrease monotonically and converge quadratically once close; the first steps
+/// from a start far above the solution at least halve the distance.
+const NEWTON_MAX_STEPS_FROM_START: usize = 40;
 
-/// A Newton step is taken only while the residual exceeds this multiple of its own rounding
-/// noise (see [`Residual::noise`]).
+/// A Newton step is taken only while the componentwise residual (see [`Residual::omega`])
+/// exceeds this multiple of the rounding level `(N + M + 4) EPS` of its own evaluation: at
+/// that level a step only moves `P` by amplified noise. The SDA alone reaches it on
+/// well-conditioned problems, which then pay for no Lyapunov solve.
 const NOISE_MARGIN: f64 = 4.0;
 
 /// A Newton iterate replaces the best one only if it cuts the residual at least by this
 /// factor; a smaller gain near the rounding floor may come with a worse `P` (the step moves
 /// `P` by amplified noise), so the iteration goes on from it but does not return it.
 const NEWTON_MIN_GAIN: f64 = 0.5;
+
+/// The floor of the componentwise residual, in bits below the largest bound: 600 in `f64`
+/// (the test suite's unit-free errors use the same floor), 100 in `f32`.
+pub(crate) fn omega_floor_bits<T: Real>() -> i32 {
+    if T::EPS > T::c(1e-10) { 100 } else { 600 }
+}
 
 /// Relative residual above which a solution is rejected: `sqrt(EPS)`.
 fn accept_tol<T: Real>() -> T {
@@ -174,106 +229,62 @@ pub fn lqr<T: Real, const N: usize, const M: usize>(
     if !(all_finite(a) && all_finite(b) && all_finite(q) && all_finite(r)) {
         return Err(RiccatiError::NonFinite);
     }
-    if !is_symmetric(q) {
-        return Err(RiccatiError::QNotSymmetric);
-    }
-    let q = symmetrize(q);
-    let q_rank = psd_rank(&q).ok_or(RiccatiError::QNotPositiveSemidefinite)?;
-    if !is_symmetric(r) {
-        return Err(RiccatiError::RNotPositiveDefinite);
-    }
-    let l = cholesky(&symmetrize(r)).ok_or(RiccatiError::RNotPositiveDefinite)?;
-
-    // G = B R^-1 B^T = W^T W with W = L^-1 B^T (exactly symmetric PSD).
-    let w = solve_lower(&l, &b.transpose());
-    let g = w.transpose() * w;
-    if !all_finite(&g) {
-        return Err(RiccatiError::NoConvergence);
-    }
-
-    if q_rank < N {
-        // Detectability of (A, Q) = stabilizability of (A^T, Q), via the dual CARE.
-        let c = unit_scale(&g, &q);
-        // Inconclusive (None): go on; the post-checks still guard the result.
-        if stabilizable(&a.transpose(), &q, &(SMatrix::identity() * c)) == Some(false) {
+    let input = Input::new(a, b, q, r)?;
+    if input.q_rank < N {
+        // Detectability of (A, Q) = stabilizability of (A^T, Q).
+        let (at, q_d) = input.for_detectability();
+        if staircase::unstabilizable(&at, &q_d) == Some(true) {
             return Err(RiccatiError::Undetectable);
         }
     }
-
-    match solve_checked(a, b, &g, &q, &l, &w) {
-        Ok(s) => Ok(s),
-        Err(e) => {
-            let c = unit_scale(&q, &g);
-            if stabilizable(a, &g, &(SMatrix::identity() * c)) == Some(false) {
-                Err(RiccatiError::Unstabilizable)
-            } else {
-                Err(e)
-            }
+    let mut err = RiccatiError::NoConvergence;
+    for &branch in input.branches() {
+        let pr = input.problem(branch);
+        match solve_scaled(&pr) {
+            Ok(s) => return Ok(s),
+            Err(e) => err = e,
         }
     }
-}
-
-/// A positive weight `c` for the `c I` of the stabilizability and detectability tests, on the
-/// scale of the problem: `||first||_F / sqrt(N)`, else `||second||_F / sqrt(N)`, else 1.
-fn unit_scale<T: Real, const N: usize>(first: &SMatrix<T, N, N>, second: &SMatrix<T, N, N>) -> T {
-    let root_n = T::c(N as f64).sqrt();
-    for m in [first, second] {
-        let c = m.norm() / root_n;
-        if c.is_finite() && c > T::zero() {
-            return c;
-        }
+    let (a_s, w_t) = input.for_stabilizability();
+    if staircase::unstabilizable(&a_s, &w_t) == Some(true) {
+        return Err(RiccatiError::Unstabilizable);
     }
-    T::one()
+    Err(err)
 }
 
-/// Stabilizability of `(A, G)`, decided by the SDA on `A^T X + X A - X G X + Q = 0` with `Q`
-/// positive definite, which has a stabilizing solution iff `(A, G)` is stabilizable.
-///
-/// * `Some(true)`: the SDA returned an `X` with `A - G X` certified Hurwitz. Any such `X`
-///   proves stabilizability (an uncontrollable mode is an eigenvalue of `A - G X` for every
-///   `X`), however inaccurate `X` is.
-/// * `Some(false)`: the SDA converged cleanly (relative residual within `sqrt(EPS)`) to a
-///   solution that is not stabilizing, or hit its cap or overflowed, which for `Q > 0` means a
-///   Hamiltonian eigenvalue on the imaginary axis, i.e. an uncontrollable mode there.
-/// * `None`: the SDA converged to a non-stabilizing `X` with a large residual: the problem is
-///   too ill-conditioned to tell.
-fn stabilizable<T: Real, const N: usize>(
-    a: &SMatrix<T, N, N>,
-    g: &SMatrix<T, N, N>,
-    q: &SMatrix<T, N, N>,
-) -> Option<bool> {
-    match sda::sda(a, g, q) {
-        Ok(s) => {
-            if all_finite(&s.x) && lyapunov::is_hurwitz(&(a - g * s.x), s.gamma) {
-                Some(true)
-            } else if residual(a, g, q, &s.x).1 <= accept_tol::<T>() {
-                Some(false)
-            } else {
-                None
-            }
-        }
-        Err(_) => Some(false),
-    }
-}
-
-/// SDA, refinement and post-checks on validated inputs (`G = W^T W`, `R = L L^T`).
-fn solve_checked<T: Real, const N: usize, const M: usize>(
-    a: &SMatrix<T, N, N>,
-    b: &SMatrix<T, N, M>,
-    g: &SMatrix<T, N, N>,
-    q: &SMatrix<T, N, N>,
-    l: &SMatrix<T, M, M>,
-    w: &SMatrix<T, M, N>,
+/// SDA, refinement and post-checks on the scaled problem (see [`problem`]).
+fn solve_scaled<T: Real, const N: usize, const M: usize>(
+    pr: &Problem<T, N, M>,
 ) -> Result<Lqr<T, N, M>, RiccatiError> {
-    // Newton-Kleinman from the SDA solution, keeping the best iterate:
-    // (A - G P)^T D + D (A - G P) + Res(P) = 0, P <- P + D.
-    let sol = sda::sda(a, g, q)?;
+    let (a, g, q, w) = (&pr.a, &pr.g, &pr.q, &pr.w);
+    // The doubling: on the problem itself, or (regularized) on Q' + c I, c = ||A'||_max
+    // (at least ||G'||_max), whose stabilizing solution is a stabilizing start.
+    let regularized = pr.branch == Branch::Regularized;
+    let sol = if regularized {
+        let c = linalg::max_abs(a).max(linalg::max_abs(g));
+        let c = if c > T::zero() { c } else { T::one() };
+        sda::sda(a, g, &(q + SMatrix::identity() * c))
+    } else {
+        sda::sda(a, g, q)
+    };
+    let sol = sol?;
     let gamma = sol.gamma;
+    // Newton-Kleinman, keeping the best iterate:
+    // (A - G P)^T D + D (A - G P) + Res(P) = 0, P <- P + D.
+    // From the doubling's solution it refines; from the regularized start it solves (every
+    // step is taken: from a stabilizing start the iterates decrease monotonically to the
+    // stabilizing solution, Kleinman 1968).
     let mut p = symmetrize(&sol.x);
     let mut r = residual_w(a, w, q, &p);
     let (mut p_cur, mut res_cur) = (p, r.res);
-    for _ in 0..NEWTON_MAX_STEPS {
-        if !(r.rel > refine_tol::<T, N>()) || !(r.rel > T::c(NOISE_MARGIN) * r.noise(a, w, q, &p)) {
+    let noise_floor = T::c(NOISE_MARGIN * (N + M + 4) as f64) * T::EPS;
+    let steps = if regularized {
+        NEWTON_MAX_STEPS_FROM_START
+    } else {
+        NEWTON_MAX_STEPS
+    };
+    for _ in 0..steps {
+        if !(r.omega > noise_floor) {
             break;
         }
         let Some(d) = lyapunov::lyapunov(&(a - g * p_cur), &res_cur, gamma) else {
@@ -282,25 +293,37 @@ fn solve_checked<T: Real, const N: usize, const M: usize>(
         p_cur = symmetrize(&(p_cur + d));
         let r_cur = residual_w(a, w, q, &p_cur);
         res_cur = r_cur.res;
-        if r_cur.rel <= r.rel * T::c(NEWTON_MIN_GAIN) {
+        // Kept if it halves the larger of the two residuals (from the regularized start: if
+        // it lowers it at all).
+        let (old, new) = (r.omega.max(r.rel), r_cur.omega.max(r_cur.rel));
+        if new <= old * T::c(NEWTON_MIN_GAIN) || (regularized && new < old) {
             (p, r) = (p_cur, r_cur);
         }
     }
-    if !(r.rel <= accept_tol::<T>()) {
+    // Accepted only if both residuals are within sqrt(EPS): the norm-wise one (which sees
+    // cancellation inside the terms) and the componentwise one (which sees every state at its
+    // own scale, so that the verdict does not depend on the units: a part of P that is tiny
+    // next to the rest, and would pass the norm-wise test however wrong, must be right too).
+    if !(r.rel <= accept_tol::<T>() && r.omega <= accept_tol::<T>()) {
         return Err(RiccatiError::NoConvergence);
     }
-    // K = R^-1 B^T P = L^-T (W P).
-    let k = solve_lower_transpose(l, &(w * p));
-    if !(all_finite(&p) && all_finite(&k)) {
+    // Every term zero is a solution only if Q is zero (otherwise the scaled Q vanished in
+    // the scaling, and with it the information).
+    if r.den == T::zero() && !pr.q_zero {
+        return Err(RiccatiError::NoConvergence);
+    }
+    if !all_finite(&p) {
         return Err(RiccatiError::NotStabilizing);
     }
-    // Closed loop: the cheap Lyapunov certificate (holds for Q > 0), else the Cayley one.
-    let a_cl = a - b * k;
+    // Closed loop in the scaled units, A' - B' K' = A' - G' P': the cheap Lyapunov
+    // certificate (holds for Q > 0), else the Cayley one.
+    let a_cl = a - g * p;
     let certified = lyapunov::lyapunov_certificate(&a_cl, &p)
         || (is_psd(&p) && lyapunov::is_hurwitz(&a_cl, gamma));
     if !certified {
         return Err(RiccatiError::NotStabilizing);
     }
+    let (p, k) = pr.unscale(&p).ok_or(RiccatiError::NotStabilizing)?;
     Ok(Lqr { k, p })
 }
 
@@ -313,43 +336,20 @@ struct Residual<T, const N: usize, const M: usize> {
     rel: T,
     /// `||A^T P||_F + ||P A||_F + ||V V^T||_F + ||Q||_F`.
     den: T,
-    /// `V = P W^T`.
-    v: SMatrix<T, N, M>,
-}
-
-impl<T: Real, const N: usize, const M: usize> Residual<T, N, M> {
-    /// Relative size of the rounding error of evaluating the residual, from the standard
-    /// bound `|fl(X Y) - X Y| <= k EPS |X| |Y|` applied term by term:
+    /// The componentwise residual `max_ij |res_ij| / E_ij`, where
     ///
     /// ```text
     /// E = |A|^T |P| + |P| |A| + 2 (|P| |W|^T) |V|^T + |V| |V|^T + |Q|
-    /// noise = (N + M + 4) EPS ||E||_F / den
     /// ```
-    /// A residual near this level carries no information a Newton step could use: the step
-    /// would only add `||L^-1|| * noise` (L the closed-loop Lyapunov operator) to `P`.
-    fn noise(
-        &self,
-        a: &SMatrix<T, N, N>,
-        w: &SMatrix<T, M, N>,
-        q: &SMatrix<T, N, N>,
-        p: &SMatrix<T, N, N>,
-    ) -> T {
-        let (aa, ap, aw, av) = (a.abs(), p.abs(), w.abs(), self.v.abs());
-        let e = aa.transpose() * ap
-            + ap * aa
-            + (ap * aw.transpose()) * av.transpose() * T::c(2.0)
-            + av * av.transpose()
-            + q.abs();
-        let k = T::c((N + M + 4) as f64);
-        if self.den > T::zero() {
-            k * T::EPS * e.norm() / self.den
-        } else {
-            T::zero()
-        }
-    }
+    /// bounds the terms entry by entry, so that `(N + M + 4) EPS E` bounds the rounding error
+    /// of evaluating `res` (`|fl(X Y) - X Y| <= k EPS |X| |Y|`, Higham, Accuracy and
+    /// Stability of Numerical Algorithms, 2nd ed., 3.5). Unlike the norm-wise `rel`, it does
+    /// not depend on the units of the states: a state whose part of `P` is small next to the
+    /// others is refined to its own accuracy, not only to that of the largest part.
+    omega: T,
 }
 
-/// The residual of `P` in the `W` form (see [`Residual`]).
+/// The residual of `P` in the `W` form (see [`Residual`]), on a problem at unit scale.
 fn residual_w<T: Real, const N: usize, const M: usize>(
     a: &SMatrix<T, N, N>,
     w: &SMatrix<T, M, N>,
@@ -361,12 +361,39 @@ fn residual_w<T: Real, const N: usize, const M: usize>(
     let v = p * w.transpose();
     let pgp = v * v.transpose();
     let res = atp + pa - pgp + q;
-    let den = atp.norm() + pa.norm() + pgp.norm() + q.norm();
+    let den = fro(&atp) + fro(&pa) + fro(&pgp) + fro(q);
+    let (aa, ap, aw, av) = (a.abs(), p.abs(), w.abs(), v.abs());
+    let bound = aa.transpose() * ap
+        + ap * aa
+        + (ap * aw.transpose()) * av.transpose() * T::c(2.0)
+        + av * av.transpose()
+        + q.abs();
+    // Entries whose bound is below 2^-F of the largest (F = `omega_floor_bits`) are judged
+    // against that floor: a part of P that is zero in truth (a stable mode with no cost) is
+    // only ever approached, never reached, by Newton's steps, and below 2^-F it is zero for
+    // every purpose.
+    let floor = scale::ldexp(linalg::max_abs(&bound), -omega_floor_bits::<T>());
+    let mut omega = T::zero();
+    for (x, e) in res.iter().zip(bound.iter()) {
+        if *x != T::zero() {
+            // A non-zero residual over a zero bound cannot happen in exact terms; NaN or
+            // infinity propagate as "not converged".
+            let den = e.max(floor);
+            omega = omega.max(if den > T::zero() {
+                x.abs() / den
+            } else {
+                T::c(f64::INFINITY)
+            });
+        }
+    }
+    if !omega.is_finite() {
+        omega = T::c(f64::INFINITY);
+    }
     Residual {
         res,
-        rel: relative(res.norm(), den),
+        rel: relative(fro(&res), den),
         den,
-        v,
+        omega,
     }
 }
 
@@ -381,37 +408,22 @@ fn relative<T: Real>(num: T, den: T) -> T {
     }
 }
 
-/// Residual matrix `A^T P + P A - P G P + Q` and its relative size
-///
-/// ```text
-/// ||A^T P + P A - P G P + Q||_F / (||A^T P||_F + ||P A||_F + ||P G P||_F + ||Q||_F)
-/// ```
-/// (0 when every term is 0).
-fn residual<T: Real, const N: usize>(
-    a: &SMatrix<T, N, N>,
-    g: &SMatrix<T, N, N>,
-    q: &SMatrix<T, N, N>,
-    p: &SMatrix<T, N, N>,
-) -> (SMatrix<T, N, N>, T) {
-    let atp = a.transpose() * p;
-    let pa = p * a;
-    let pgp = p * g * p;
-    let res = atp + pa - pgp + q;
-    let den = atp.norm() + pa.norm() + pgp.norm() + q.norm();
-    (res, relative(res.norm(), den))
-}
-
 /// Relative residual of a candidate CARE solution `P`:
 ///
 /// ```text
 /// ||A^T P + P A - P G P + Q||_F / (||A^T P||_F + ||P A||_F + ||P G P||_F + ||Q||_F),   G = B R^-1 B^T
 /// ```
 ///
-/// Dimensionless, in `[0, 1]` for finite inputs (0 when every term is 0). For a symmetric
-/// positive definite `R`, `P G P` is evaluated as `V V^T` with `V = P B L^-T` (`R = L L^T`),
-/// which rounds less than `(P G) P` when `P` is large and `P B` small; any other invertible
-/// `R` is applied by an LU solve. If `R` is singular, or an input or intermediate is not
-/// finite, the residual cannot be evaluated and `+inf` is returned.
+/// Dimensionless, in `[0, 1]` for finite inputs (0 when every term is 0). Every input is
+/// first split exactly into a mantissa at unit scale and a power of two, and each of the four
+/// terms is formed from the mantissas and scaled to the largest term only at the end, so no
+/// norm or product can overflow or underflow: the result is the residual of the equation as
+/// given, whatever its units (a term more than about `2^-1074` (`f64`) below the largest one
+/// counts as 0, which changes the result by less than that). For a symmetric positive
+/// definite `R`, `P G P` is evaluated as `V V^T` with `V = P B L^-T` (`R = L L^T`), which
+/// rounds less than `(P G) P` when `P` is large and `P B` small; any other invertible `R` is
+/// applied by an LU solve. If `R` is singular, or an input or intermediate is not finite, the
+/// residual cannot be evaluated and `+inf` is returned.
 pub fn care_residual<T: Real, const N: usize, const M: usize>(
     a: &SMatrix<T, N, N>,
     b: &SMatrix<T, N, M>,
@@ -423,13 +435,48 @@ pub fn care_residual<T: Real, const N: usize, const M: usize>(
     if !(all_finite(a) && all_finite(b) && all_finite(q) && all_finite(r) && all_finite(p)) {
         return inf;
     }
-    let rel = if let Some(l) = cholesky(r).filter(|_| is_symmetric(r)) {
-        residual_w(a, &solve_lower(&l, &b.transpose()), q, p).rel
-    } else if let Some(z) = solve(r, &b.transpose()) {
-        residual(a, &(b * z), q, p).1
+    let (a, b, q, p) = (
+        Scaled::new(a),
+        Scaled::new(b),
+        Scaled::new(q),
+        Scaled::new(p),
+    );
+    let r = Scaled::new_even(r);
+    let atp = a.m.transpose() * p.m;
+    let pa = p.m * a.m;
+    // P G P as a mantissa and its exponent.
+    let (pgp, e_pgp) = if let Some(l) = cholesky(&r.m).filter(|_| is_symmetric(&r.m)) {
+        let v = p.m * solve_lower(&l, &b.m.transpose()).transpose();
+        (v * v.transpose(), 2 * (p.exp + b.exp) - r.exp)
+    } else if let Some(z) = solve(&r.m, &b.m.transpose()) {
+        (p.m * (b.m * z) * p.m, 2 * (p.exp + b.exp) - r.exp)
     } else {
         return inf;
     };
+    let e_ap = a.exp + p.exp;
+    let terms = [(&atp, e_ap), (&pa, e_ap), (&pgp, e_pgp), (&q.m, q.exp)];
+    // The exponent of the largest term; everything is scaled to it.
+    let mut top: Option<i32> = None;
+    for (m, e) in terms {
+        let big = linalg::max_abs(m);
+        if !big.is_finite() {
+            return inf;
+        }
+        if big > T::zero() {
+            let x = scale::exponent(big) + e;
+            top = Some(top.map_or(x, |t| t.max(x)));
+        }
+    }
+    let Some(top) = top else {
+        return T::zero();
+    };
+    let res = ldexp_matrix(&(atp + pa), e_ap - top) - ldexp_matrix(&pgp, e_pgp - top)
+        + ldexp_matrix(&q.m, q.exp - top);
+    let mut den = T::zero();
+    for (m, e) in terms {
+        den += scale::ldexp(fro(m), e - top);
+    }
+    let rel = relative(fro(&res), den);
     if rel.is_finite() { rel } else { inf }
 }
 
