@@ -1,9 +1,12 @@
 //! The per-tick cost: the whole cascade (law + PID + mixer) and the inverse optimal law alone,
-//! in f32 and f64. `cargo bench --bench tick`.
+//! in f32 and f64, fed Euler angles or an estimator's quaternion. `cargo bench --bench tick`
+//! (`-- "cascade tick"` for the Euler/quaternion comparison in one run).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
-use quadctl_core::{Controller, InverseOptimal, PositionLaw, Real, Reference, State};
+use quadctl_core::{
+    Controller, EstimatedState, InverseOptimal, PositionLaw, Real, Reference, State,
+};
 use std::hint::black_box;
 
 fn inputs<T: Real>() -> (State<T>, Reference<T>) {
@@ -41,9 +44,11 @@ fn bench_law<T: Real>(c: &mut Criterion, name: &str) {
     });
 }
 
-/// The estimator's path: a quaternion and body rates turned into the state
-/// ([`State::from_quaternion`]) and one tick, for the same attitude as [`inputs`].
-fn bench_quaternion<T: Real>(c: &mut Criterion, name: &str) {
+/// The estimator's path: a quaternion and body rates turned into the state and one tick, for the
+/// same attitude as [`inputs`]. With `trig`, [`EstimatedState::from_quaternion`] (the rotation's
+/// `R33` and yaw sine/cosine carried into the tick, no trigonometry on the attitude); without,
+/// [`State::from_quaternion`] (Euler angles only; the tick recomputes `cos`, `cos`, `sin_cos`).
+fn bench_quaternion<T: Real>(c: &mut Criterion, name: &str, trig: bool) {
     let mut ctl = Controller::<T>::paper().expect("paper design");
     let (state, reference) = inputs::<T>();
     let a = state.attitude;
@@ -52,13 +57,19 @@ fn bench_quaternion<T: Real>(c: &mut Criterion, name: &str) {
     let dt = T::c(1e-3);
     c.bench_function(name, |b| {
         b.iter(|| {
-            let s = State::from_quaternion(
+            let (p, v, q, w) = (
                 black_box(state.position),
                 black_box(state.velocity),
                 black_box(&q),
                 black_box(body_rate),
             );
-            ctl.step(&s, black_box(&reference), black_box(dt))
+            if trig {
+                let s = EstimatedState::from_quaternion(p, v, q, w);
+                ctl.step(&s, black_box(&reference), black_box(dt))
+            } else {
+                let s = State::from_quaternion(p, v, q, w);
+                ctl.step(&s, black_box(&reference), black_box(dt))
+            }
         })
     });
 }
@@ -77,8 +88,10 @@ fn bench_vehicle<T: Real>(c: &mut Criterion, name: &str) {
 fn benches(c: &mut Criterion) {
     bench_cascade::<f64>(c, "cascade tick f64");
     bench_cascade::<f32>(c, "cascade tick f32");
-    bench_quaternion::<f64>(c, "cascade tick f64, quaternion input");
-    bench_quaternion::<f32>(c, "cascade tick f32, quaternion input");
+    bench_quaternion::<f64>(c, "cascade tick f64, quaternion input", true);
+    bench_quaternion::<f32>(c, "cascade tick f32, quaternion input", true);
+    bench_quaternion::<f64>(c, "cascade tick f64, quaternion via Euler state", false);
+    bench_quaternion::<f32>(c, "cascade tick f32, quaternion via Euler state", false);
     bench_vehicle::<f64>(c, "cascade tick f64, hummingbird, integral on");
     bench_vehicle::<f32>(c, "cascade tick f32, hummingbird, integral on");
     bench_law::<f64>(c, "ioc law f64");

@@ -14,6 +14,7 @@
 //! acceleration becomes thrust and attitude: LQR uses the small-angle map of [`crate::hover`],
 //! the inverse optimal law the exact inversion. The 6x3 CARE is solved by the same solver.
 
+use crate::attitude::AttitudeTrig;
 use crate::chi::ErrorState;
 use crate::command::PositionOutput;
 use crate::design::{Design, Gains};
@@ -113,9 +114,10 @@ impl<T: Real> LqrPosition<T> {
 impl<T: Real> PositionLaw<T> for LqrPosition<T> {
     /// The baselines have no integral action (as in the paper's comparison): `_integral` is
     /// ignored.
-    fn update(
+    fn evaluate(
         &self,
         state: &State<T>,
+        trig: &AttitudeTrig<T>,
         reference: &Reference<T>,
         _integral: &Vector3<T>,
     ) -> PositionOutput<T> {
@@ -129,7 +131,7 @@ impl<T: Real> PositionLaw<T> for LqrPosition<T> {
             err.chi_z[1],
         );
         let accel = -(self.k * x) + feedforward(&self.gains, reference);
-        hover_output(&self.gains, &err, state, accel, self.tilt_compensation)
+        hover_output(&self.gains, &err, trig, accel, self.tilt_compensation)
     }
     fn vehicle(&self) -> &Vehicle<T> {
         &self.gains.vehicle

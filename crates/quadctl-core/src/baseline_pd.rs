@@ -7,6 +7,7 @@
 //! `a = -(k_p e + k_d ev)` per axis becomes thrust and attitude with the small-angle map of
 //! [`crate::hover`], as for the LQR baseline.
 
+use crate::attitude::AttitudeTrig;
 use crate::chi::ErrorState;
 use crate::command::PositionOutput;
 use crate::design::{Design, Gains};
@@ -82,9 +83,10 @@ impl<T: Real> PdPosition<T> {
 impl<T: Real> PositionLaw<T> for PdPosition<T> {
     /// The baselines have no integral action (as in the paper's comparison): `_integral` is
     /// ignored.
-    fn update(
+    fn evaluate(
         &self,
         state: &State<T>,
+        trig: &AttitudeTrig<T>,
         reference: &Reference<T>,
         _integral: &Vector3<T>,
     ) -> PositionOutput<T> {
@@ -96,7 +98,7 @@ impl<T: Real> PositionLaw<T> for PdPosition<T> {
             -(pd.kp_xy * p[1] + pd.kd_xy * p[3]),
             -(pd.kp_z * z[0] + pd.kd_z * z[1]),
         ) + feedforward(&self.gains, reference);
-        hover_output(&self.gains, &err, state, accel, false)
+        hover_output(&self.gains, &err, trig, accel, false)
     }
     fn vehicle(&self) -> &Vehicle<T> {
         &self.gains.vehicle

@@ -1,6 +1,7 @@
 //! The cascade of Figure 2: position law -> reference attitude -> attitude PID -> mixer (52),
 //! one call per tick.
 
+use crate::attitude::Measurement;
 use crate::command::{Command, Diagnostics, Flags, PositionOutput, Wrench};
 use crate::design::Design;
 use crate::error::DesignError;
@@ -11,7 +12,7 @@ use crate::mixer::Mixer;
 use crate::pid::{AttitudePid, AttitudePidConfig, AttitudeSpec};
 use crate::position::{LawKind, PositionController, PositionLaw};
 use crate::real::Real;
-use crate::state::{Reference, State};
+use crate::state::Reference;
 use nalgebra::{Vector2, Vector3, Vector4};
 
 /// The full controller: a position law `L` (the inverse optimal law by default), the attitude PID
@@ -120,12 +121,26 @@ impl<T: Real, L: PositionLaw<T>> Controller<T, L> {
 
     /// One tick: cannot fail, never allocates, never returns NaN or Inf.
     ///
+    /// `measurement` is a [`crate::State`] (Euler angles: the attitude's trigonometry is computed
+    /// here) or an [`crate::EstimatedState`] (from a quaternion or rotation: the trigonometry
+    /// comes with it, and the tick does no `sin`/`cos` on the attitude).
+    ///
     /// Non-finite inputs, inputs beyond [`crate::Limits`] or `dt` outside `(0, max_dt]` give the
     /// safe command: hover thrust `m g` (within the thrust limits), zero torque, the PID state
     /// untouched, flagged [`Flags::SAFE_COMMAND`] plus the reason.
-    pub fn step(&mut self, state: &State<T>, reference: &Reference<T>, dt: T) -> Command<T> {
+    pub fn step<M: Measurement<T>>(
+        &mut self,
+        measurement: &M,
+        reference: &Reference<T>,
+        dt: T,
+    ) -> Command<T> {
         let limits = *self.law.limits();
-        let bad = screen(state, reference, dt, &limits);
+        let state = measurement.state();
+        let mut bad = screen(state, reference, dt, &limits);
+        let trig = measurement.trig();
+        if !trig.is_finite() {
+            bad.insert(Flags::NON_FINITE_INPUT);
+        }
         if !bad.is_empty() {
             return self.safe_command(bad | Flags::SAFE_COMMAND);
         }
@@ -135,7 +150,9 @@ impl<T: Real, L: PositionLaw<T>> Controller<T, L> {
             let error = state.position - reference.position;
             integral_held = self.integrator.update(&error, dt, &limit, self.limited);
         }
-        let out = self.law.update(state, reference, &self.integrator.value());
+        let out = self
+            .law
+            .evaluate(state, &trig, reference, &self.integrator.value());
         let mut flags = out.flags;
         if integral_held {
             flags.insert(Flags::POSITION_INTEGRAL_HELD);
@@ -188,6 +205,7 @@ impl<T: Real, L: PositionLaw<T>> Controller<T, L> {
         }
     }
 
+    #[cold]
     fn safe_command(&mut self, flags: Flags) -> Command<T> {
         let limits = self.law.limits();
         let vehicle = self.law.vehicle();
@@ -227,6 +245,7 @@ mod tests {
     use super::*;
     use crate::baseline_lqr::LqrPosition;
     use crate::ioc::InverseOptimal;
+    use crate::state::State;
 
     const TOL: f64 = 1e-12;
 
@@ -324,35 +343,108 @@ mod tests {
         assert!((k[(2, 5)] - kz[1]).abs() < 1e-9 * kz.amax());
     }
 
-    /// An estimator's quaternion and body rates give the Euler path's command, to 1e-12.
+    /// An estimator's quaternion (or rotation) and body rates give the Euler path's command, to
+    /// 1e-12, for every law, through the state alone ([`State::from_quaternion`], trigonometry
+    /// recomputed from the angles) and with the rotation's trigonometry
+    /// ([`crate::EstimatedState`], no trigonometry on the attitude in the tick). Attitudes cover
+    /// every yaw quadrant, yaw near +-pi and large tilts.
     #[test]
     fn quaternion_state_gives_the_euler_command() {
-        let (phi, theta, psi) = (0.2f64, -0.3f64, 1.1f64);
-        let q = nalgebra::UnitQuaternion::from_euler_angles(phi, theta, psi);
+        use crate::attitude::EstimatedState;
         let body_rate = nalgebra::Vector3::new(0.4, -0.2, 0.9);
         let p = nalgebra::Vector3::new(0.1, -0.2, 0.3);
         let v = nalgebra::Vector3::new(0.5, 0.1, -0.2);
-        let quat = State::from_quaternion(p, v, q.quaternion(), body_rate);
-        let euler = State {
-            position: p,
-            velocity: v,
-            attitude: nalgebra::Vector3::new(phi, theta, psi),
-            attitude_rate: crate::state::euler_rates(phi, theta, &body_rate),
-        };
         let target = Reference::setpoint(nalgebra::Vector3::new(1.0, 1.0, 1.0));
-        for vehicle in [crate::Vehicle::paper(), crate::Vehicle::hummingbird()] {
-            let mut a = Controller::<f64>::for_vehicle(&vehicle).unwrap();
-            let mut b = a;
-            for _ in 0..3 {
-                let ca = a.step(&quat, &target, 1e-3);
-                let cb = b.step(&euler, &target, 1e-3);
-                assert!((ca.wrench.thrust - cb.wrench.thrust).abs() < 1e-12);
-                assert!((ca.wrench.torque - cb.wrench.torque).amax() < 1e-12);
-                assert!(
-                    (ca.rotor_speed_sq - cb.rotor_speed_sq).amax()
-                        < 1e-12 * cb.rotor_speed_sq.amax()
-                );
-                assert_eq!(ca.diagnostics.flags, cb.diagnostics.flags);
+        let attitudes: [(f64, f64, f64); 6] = [
+            (0.2, -0.3, 1.1),
+            (-0.4, 0.5, -2.0),
+            (0.05, 0.02, core::f64::consts::PI - 1e-3),
+            (0.1, -0.1, 1e-4 - core::f64::consts::PI),
+            (0.9, -0.8, 2.5),
+            (0.0, 0.0, 0.0),
+        ];
+        let close = |a: &Command<f64>, b: &Command<f64>, what: &dyn core::fmt::Debug| {
+            assert!(
+                (a.wrench.thrust - b.wrench.thrust).abs() < 1e-12,
+                "{what:?}: {a:?} {b:?}"
+            );
+            assert!(
+                (a.wrench.torque - b.wrench.torque).amax() < 1e-12,
+                "{what:?}: {:?} {:?}",
+                a.wrench,
+                b.wrench
+            );
+            assert!(
+                (a.rotor_speed_sq - b.rotor_speed_sq).amax() < 1e-12 * b.rotor_speed_sq.amax(),
+                "{what:?}"
+            );
+            let (da, db) = (&a.diagnostics, &b.diagnostics);
+            assert!(
+                (da.attitude_ref - db.attitude_ref).amax() < 1e-12,
+                "{what:?}"
+            );
+            assert!(
+                (da.attitude_error - db.attitude_error).amax() < 1e-12,
+                "{what:?}"
+            );
+            assert!(
+                (da.position.u_p - db.position.u_p).amax() < 1e-12,
+                "{what:?}"
+            );
+            assert_eq!(da.flags, db.flags, "{what:?}");
+        };
+        for (phi, theta, psi) in attitudes {
+            let q = nalgebra::UnitQuaternion::from_euler_angles(phi, theta, psi);
+            let r = q.to_rotation_matrix().into_inner();
+            let euler = State {
+                position: p,
+                velocity: v,
+                attitude: nalgebra::Vector3::new(phi, theta, psi),
+                attitude_rate: crate::state::euler_rates(phi, theta, &body_rate),
+            };
+            let quat = State::from_quaternion(p, v, q.quaternion(), body_rate);
+            // Not normalised, and of the other sign: the same rotation.
+            let scaled = q.into_inner() * -2.5;
+            let fast = EstimatedState::from_quaternion(p, v, &scaled, body_rate);
+            let fast_r = EstimatedState::from_rotation(p, v, &r, body_rate);
+            let designs = [
+                (
+                    LawKind::InverseOptimal,
+                    Design::for_vehicle(&crate::Vehicle::paper()),
+                ),
+                (
+                    LawKind::InverseOptimal,
+                    Design::for_vehicle(&crate::Vehicle::hummingbird()),
+                ),
+                (LawKind::InverseOptimal, Ok(Design::paper())),
+                (LawKind::Lqr, Ok(Design::paper())),
+                (LawKind::LqrTilt, Ok(Design::paper())),
+                (LawKind::Pd, Ok(Design::paper())),
+            ];
+            for (kind, design) in designs {
+                let design = design.unwrap();
+                let mut e =
+                    Controller::<f64>::with_law(kind, &design, AttitudePidConfig::paper()).unwrap();
+                let (mut a, mut b, mut c) = (e, e, e);
+                for tick in 0..3 {
+                    let ce = e.step(&euler, &target, 1e-3);
+                    let what = |path: &'static str| (kind, path, (phi, theta, psi), tick);
+                    close(
+                        &a.step(&quat, &target, 1e-3),
+                        &ce,
+                        &what("State::from_quaternion"),
+                    );
+                    close(
+                        &b.step(&fast, &target, 1e-3),
+                        &ce,
+                        &what("EstimatedState quaternion"),
+                    );
+                    close(
+                        &c.step(&fast_r, &target, 1e-3),
+                        &ce,
+                        &what("EstimatedState rotation"),
+                    );
+                }
             }
         }
     }

@@ -4,7 +4,6 @@ use crate::command::Flags;
 use crate::limits::Limits;
 use crate::real::Real;
 use crate::state::{Reference, State};
-use nalgebra::Vector3;
 
 /// Screens one tick's inputs. Returns the flags that make the tick fall back to the safe
 /// command: [`Flags::NON_FINITE_INPUT`] for any NaN/Inf in the state, the reference or `dt`,
@@ -19,31 +18,45 @@ pub fn screen<T: Real>(
     dt: T,
     limits: &Limits<T>,
 ) -> Flags {
+    let groups = [
+        (&state.position, limits.max_position),
+        (&reference.position, limits.max_position),
+        (&state.velocity, limits.max_velocity),
+        (&reference.velocity, limits.max_velocity),
+        (&reference.acceleration, limits.max_velocity),
+        (&state.attitude, limits.max_angle),
+        (&state.attitude_rate, limits.max_rate),
+    ];
+    // Fast path: every magnitude within its bound, all bounds finite (a NaN fails the
+    // comparison, and a finite bound rejects Inf; the bounds' sum is finite only if each is).
+    // Only a tick that fails it pays for telling NaN/Inf from out-of-bounds.
+    let bounds = limits.max_position + limits.max_velocity + limits.max_angle + limits.max_rate;
+    let mut within = bounds.is_finite() & (reference.yaw.abs() <= limits.max_angle);
+    for (v, bound) in groups {
+        within &= (v.x.abs() <= bound) & (v.y.abs() <= bound) & (v.z.abs() <= bound);
+    }
+    let dt_ok = dt > T::zero() && dt <= limits.max_dt;
+    if within && dt_ok {
+        return Flags::NONE;
+    }
     let mut flags = Flags::NONE;
-    let mut check = |v: &Vector3<T>, bound: T| {
-        for &x in v.iter() {
-            if !x.is_finite() {
-                flags.insert(Flags::NON_FINITE_INPUT);
-            } else if x.abs() > bound {
-                flags.insert(Flags::INPUT_OUT_OF_BOUNDS);
-            }
+    let mut check = |x: T, bound: T| {
+        if !x.is_finite() {
+            flags.insert(Flags::NON_FINITE_INPUT);
+        } else if x.abs() > bound {
+            flags.insert(Flags::INPUT_OUT_OF_BOUNDS);
         }
     };
-    check(&state.position, limits.max_position);
-    check(&reference.position, limits.max_position);
-    check(&state.velocity, limits.max_velocity);
-    check(&reference.velocity, limits.max_velocity);
-    check(&reference.acceleration, limits.max_velocity);
-    check(&state.attitude, limits.max_angle);
-    check(
-        &Vector3::new(reference.yaw, T::zero(), T::zero()),
-        limits.max_angle,
-    );
-    check(&state.attitude_rate, limits.max_rate);
+    for (v, bound) in groups {
+        for &x in v.iter() {
+            check(x, bound);
+        }
+    }
+    check(reference.yaw, limits.max_angle);
     if !dt.is_finite() {
         flags.insert(Flags::NON_FINITE_INPUT);
     }
-    if !(dt > T::zero() && dt <= limits.max_dt) {
+    if !dt_ok {
         flags.insert(Flags::BAD_DT);
     }
     flags
@@ -52,6 +65,7 @@ pub fn screen<T: Real>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Vector3;
 
     /// `dt` is screened like every other input: NaN and +-Inf are non-finite inputs and bad
     /// periods at once; finite periods out of `(0, max_dt]` are only bad periods.
@@ -74,5 +88,98 @@ mod tests {
         for dt in [1e-3, limits.max_dt, f32::MIN_POSITIVE] {
             assert_eq!(screen(&state, &reference, dt, &limits), Flags::NONE);
         }
+    }
+
+    /// The value-by-value classification the fast path must agree with: NaN/Inf is a
+    /// non-finite input, a finite magnitude beyond its bound is out of bounds.
+    fn oracle(values: &[(f64, f64)], dt: f64, max_dt: f64) -> Flags {
+        let mut flags = Flags::NONE;
+        for &(x, bound) in values {
+            if !x.is_finite() {
+                flags.insert(Flags::NON_FINITE_INPUT);
+            } else if x.abs() > bound {
+                flags.insert(Flags::INPUT_OUT_OF_BOUNDS);
+            }
+        }
+        if !dt.is_finite() {
+            flags.insert(Flags::NON_FINITE_INPUT);
+        }
+        if !(dt > 0.0 && dt <= max_dt) {
+            flags.insert(Flags::BAD_DT);
+        }
+        flags
+    }
+
+    /// Every one of the 22 screened values, set in turn to NaN, +-Inf, just beyond, at and
+    /// within its bound, with the others fine: the screen gives the oracle's flags.
+    #[test]
+    fn every_input_is_screened_against_its_own_bound() {
+        let l = Limits::<f64>::default();
+        let bounds = [
+            [l.max_position; 3],
+            [l.max_position; 3],
+            [l.max_velocity; 3],
+            [l.max_velocity; 3],
+            [l.max_velocity; 3],
+            [l.max_angle; 3],
+            [l.max_rate; 3],
+        ];
+        for slot in 0..22 {
+            let bound = if slot == 21 {
+                l.max_angle
+            } else {
+                bounds[slot / 3][slot % 3]
+            };
+            for x in [
+                f64::NAN,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                -bound * (1.0 + 1e-15),
+                bound * 2.0,
+                bound,
+                -bound,
+                0.5,
+            ] {
+                let mut values = [0.25; 22];
+                values[slot] = x;
+                let v = |i: usize| Vector3::new(values[i], values[i + 1], values[i + 2]);
+                let state = State {
+                    position: v(0),
+                    velocity: v(6),
+                    attitude: v(15),
+                    attitude_rate: v(18),
+                };
+                let reference = Reference {
+                    position: v(3),
+                    velocity: v(9),
+                    acceleration: v(12),
+                    yaw: values[21],
+                };
+                let mut pairs = [(0.0, 0.0); 22];
+                for (i, p) in pairs.iter_mut().enumerate() {
+                    let b = if i == 21 {
+                        l.max_angle
+                    } else {
+                        bounds[i / 3][i % 3]
+                    };
+                    *p = (values[i], b);
+                }
+                assert_eq!(
+                    screen(&state, &reference, 1e-3, &l),
+                    oracle(&pairs, 1e-3, l.max_dt),
+                    "slot {slot} = {x}"
+                );
+            }
+        }
+        // A non-finite bound (unvalidated limits) still flags a non-finite input.
+        let mut open = l;
+        open.max_position = f64::INFINITY;
+        let mut state = State::at_rest(Vector3::zeros());
+        state.position.x = f64::INFINITY;
+        let reference = Reference::setpoint(Vector3::zeros());
+        assert_eq!(
+            screen(&state, &reference, 1e-3, &open),
+            Flags::NON_FINITE_INPUT
+        );
     }
 }

@@ -2,12 +2,13 @@
 //! into thrust and reference angles with small-angle formulas, without the inverse optimal law's
 //! exact inversion (`1/(cos phi cos theta)`, `T2^-1`, `atan`).
 
+use crate::attitude::AttitudeTrig;
 use crate::chi::ErrorState;
 use crate::command::{Flags, PositionOutput};
 use crate::design::Gains;
 use crate::ioc::{clamp_thrust, clamp_tilt, guarded_tilt_cosine};
 use crate::real::Real;
-use crate::state::{Reference, State};
+use crate::state::Reference;
 use nalgebra::{Vector2, Vector3};
 
 /// Linearised (5) about hover with yaw `psi`:
@@ -30,14 +31,14 @@ use nalgebra::{Vector2, Vector3};
 pub(crate) fn hover_output<T: Real>(
     gains: &Gains<T>,
     err: &ErrorState<T>,
-    state: &State<T>,
+    trig: &AttitudeTrig<T>,
     accel: Vector3<T>,
     tilt_compensation: bool,
 ) -> PositionOutput<T> {
     let vehicle = &gains.vehicle;
     let mut flags = Flags::NONE;
     let (lyapunov_z, lyapunov_p) = err.lyapunov(gains);
-    let (sin_psi, cos_psi) = state.attitude.z.sin_cos();
+    let (sin_psi, cos_psi) = (trig.sin_yaw, trig.cos_yaw);
     let inv_g = T::one() / vehicle.gravity;
     let max = gains.limits.max_tilt;
     let pitch_ref = clamp_tilt(
@@ -52,7 +53,7 @@ pub(crate) fn hover_output<T: Real>(
     );
     let mut thrust = vehicle.mass * (vehicle.gravity + accel.z);
     if tilt_compensation {
-        let (raw, c) = guarded_tilt_cosine(state, &gains.limits, &mut flags);
+        let (raw, c) = guarded_tilt_cosine(trig, &gains.limits, &mut flags);
         thrust = if raw <= T::zero() {
             gains.limits.min_thrust
         } else {

@@ -1,6 +1,7 @@
 //! The inverse optimal position law of the paper, Section 3: altitude (11)-(21), position
 //! (30)-(41) with the `T2` inverse, and the reference roll and pitch (43)-(44).
 
+use crate::attitude::AttitudeTrig;
 use crate::chi::ErrorState;
 use crate::command::{Flags, PositionOutput};
 use crate::design::Gains;
@@ -85,11 +86,11 @@ pub fn reference_angles<T: Real>(u_p: &Vector2<T>) -> (T, T) {
 /// `cos(phi) cos(theta)`, raw and clamped below by the Assumption 2 guard (flagged when it acted).
 #[inline]
 pub(crate) fn guarded_tilt_cosine<T: Real>(
-    state: &State<T>,
+    trig: &AttitudeTrig<T>,
     limits: &Limits<T>,
     flags: &mut Flags,
 ) -> (T, T) {
-    let c = state.attitude.x.cos() * state.attitude.y.cos();
+    let c = trig.tilt_cosine;
     if c < limits.min_tilt_cosine {
         flags.insert(Flags::TILT_GUARD);
         (c, limits.min_tilt_cosine)
@@ -147,9 +148,10 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
     /// Guards: `cos(phi) cos(theta)` is kept >= `limits.min_tilt_cosine` (Assumption 2, `T1`
     /// invertible); past 90 deg of tilt the thrust is cut to `min_thrust`; `u1` is clamped to the
     /// thrust range; `u1~` is kept >= `limits.min_vertical_accel` (`T2` invertible).
-    fn update(
+    fn evaluate(
         &self,
         state: &State<T>,
+        trig: &AttitudeTrig<T>,
         reference: &Reference<T>,
         integral: &Vector3<T>,
     ) -> PositionOutput<T> {
@@ -160,7 +162,7 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
         let (lyapunov_z, lyapunov_p) = err.lyapunov(g);
 
         // Altitude (11)-(21).
-        let (raw_c, c) = guarded_tilt_cosine(state, &g.limits, &mut flags);
+        let (raw_c, c) = guarded_tilt_cosine(trig, &g.limits, &mut flags);
         let t1 = c / vehicle.mass;
         // Without integral action the integral columns of the gains are zero: use the paper's
         // 1x2 and 2x4 gains directly (the paper's arithmetic, and fewer operations per tick).
@@ -214,8 +216,7 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
             flags.insert(Flags::THRUST_GUARD);
             u1_tilde = g.limits.min_vertical_accel;
         }
-        let (sin_psi, cos_psi) = state.attitude.z.sin_cos();
-        let u_p = t2_inverse_apply(u1_tilde, sin_psi, cos_psi, &accel);
+        let u_p = t2_inverse_apply(u1_tilde, trig.sin_yaw, trig.cos_yaw, &accel);
         let (roll_ref, pitch_ref) = reference_angles(&u_p);
 
         PositionOutput {

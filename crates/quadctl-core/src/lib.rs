@@ -14,6 +14,7 @@
 //! | [`riccati`] | the CAREs (20) and after (41), solved offline |
 //! | [`design`] | validated design, `P_z`, `P_p`, Table 1 defaults |
 //! | [`ioc`] | altitude (11)-(21), position (30)-(41), reference angles (43)-(44) |
+//! | [`attitude`] | the rotation (2) and rates (3): Euler angles and the tick's trigonometry |
 //! | [`pid`] | attitude PID, Section 4.1, Table 1 |
 //! | [`airframe`] | rotor geometry, the allocation matrix; (52) is the `+` frame |
 //! | [`mixer`] | the allocator: (52) both ways, attitude-first desaturation |
@@ -25,6 +26,7 @@
 #![forbid(unsafe_code)]
 
 pub mod airframe;
+pub mod attitude;
 pub mod baseline_lqr;
 pub mod baseline_pd;
 pub mod chi;
@@ -53,6 +55,7 @@ pub mod vehicle;
 pub mod waypoints;
 
 pub use airframe::{Airframe, Rotor, Spin};
+pub use attitude::{AttitudeTrig, EstimatedState, Measurement};
 pub use baseline_lqr::LqrPosition;
 pub use baseline_pd::{PdGains, PdPosition};
 pub use chi::ErrorState;

@@ -1,5 +1,6 @@
 //! The interface every position (outer-loop) law implements, and a run-time choice among them.
 
+use crate::attitude::AttitudeTrig;
 use crate::baseline_lqr::LqrPosition;
 use crate::baseline_pd::PdPosition;
 use crate::command::PositionOutput;
@@ -16,14 +17,33 @@ use nalgebra::Vector3;
 /// roll/pitch. It cannot fail; guards raise flags in the output instead.
 pub trait PositionLaw<T: Real> {
     /// One evaluation. Inputs are finite and within [`Limits`] (the cascade guarantees it).
-    /// `integral` is `(int e_x, int e_y, int e_z)` [m s] from the cascade's integrator; laws
-    /// without integral action ignore it.
+    /// `trig` is the attitude's trigonometry (`cos(phi) cos(theta)`, `sin/cos(psi)`), consistent
+    /// with `state.attitude`: computed from the Euler angles ([`AttitudeTrig::from_euler`]) or
+    /// read off an estimator's rotation ([`crate::EstimatedState`]). `integral` is
+    /// `(int e_x, int e_y, int e_z)` [m s] from the cascade's integrator; laws without integral
+    /// action ignore it.
+    fn evaluate(
+        &self,
+        state: &State<T>,
+        trig: &AttitudeTrig<T>,
+        reference: &Reference<T>,
+        integral: &Vector3<T>,
+    ) -> PositionOutput<T>;
+    /// [`PositionLaw::evaluate`] with the trigonometry computed from `state`'s Euler angles.
+    #[inline]
     fn update(
         &self,
         state: &State<T>,
         reference: &Reference<T>,
         integral: &Vector3<T>,
-    ) -> PositionOutput<T>;
+    ) -> PositionOutput<T> {
+        self.evaluate(
+            state,
+            &AttitudeTrig::from_euler(&state.attitude),
+            reference,
+            integral,
+        )
+    }
     /// Bounds on `|int e|` per axis [m s] if the law has integral action, else `None` (the
     /// cascade then does not integrate).
     fn integral_limit(&self) -> Option<Vector3<T>> {
@@ -118,16 +138,17 @@ impl<T: Real> PositionController<T> {
 
 impl<T: Real> PositionLaw<T> for PositionController<T> {
     #[inline]
-    fn update(
+    fn evaluate(
         &self,
         state: &State<T>,
+        trig: &AttitudeTrig<T>,
         reference: &Reference<T>,
         integral: &Vector3<T>,
     ) -> PositionOutput<T> {
         match self {
-            Self::InverseOptimal(l) => l.update(state, reference, integral),
-            Self::Lqr(l) => l.update(state, reference, integral),
-            Self::Pd(l) => l.update(state, reference, integral),
+            Self::InverseOptimal(l) => l.evaluate(state, trig, reference, integral),
+            Self::Lqr(l) => l.evaluate(state, trig, reference, integral),
+            Self::Pd(l) => l.evaluate(state, trig, reference, integral),
         }
     }
     fn integral_limit(&self) -> Option<Vector3<T>> {

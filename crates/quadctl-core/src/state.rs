@@ -1,5 +1,6 @@
 //! What the controller reads each tick: the measured state and the reference.
 
+use crate::attitude::EstimatedState;
 use crate::real::Real;
 use nalgebra::{Matrix3, Quaternion, Vector3};
 
@@ -18,68 +19,28 @@ pub struct State<T> {
 
 impl<T: Real> State<T> {
     /// The state from an estimator's rotation matrix `R` (body to earth, (2)) and body rates
-    /// `omega^B = (p, q, r)` [rad/s].
-    ///
-    /// ZYX Euler angles from (2) and Euler-angle rates from (3):
-    ///
-    /// ```text
-    /// phi = atan2(R32, R33),  theta = atan2(-R31, sqrt(R32^2 + R33^2)),  psi = atan2(R21, R11)
-    /// (phidot, thetadot, psidot) = T(phi, theta) omega^B                           (3)
-    /// ```
-    ///
-    /// `T` is computed from `R` without further trigonometry. At `theta = +-pi/2` (gimbal lock)
-    /// the rates are not finite, and the controller answers with its flagged safe command.
+    /// `omega^B = (p, q, r)` [rad/s]: the state part of [`EstimatedState::from_rotation`], which
+    /// also keeps the attitude's trigonometry for the tick (use it where speed matters).
     pub fn from_rotation(
         position: Vector3<T>,
         velocity: Vector3<T>,
         rotation: &Matrix3<T>,
         body_rate: Vector3<T>,
     ) -> Self {
-        let r = rotation;
-        let (r31, r32, r33) = (r[(2, 0)], r[(2, 1)], r[(2, 2)]);
-        let cos_theta = (r32 * r32 + r33 * r33).sqrt();
-        let attitude = Vector3::new(
-            r32.atan2(r33),
-            (-r31).atan2(cos_theta),
-            r[(1, 0)].atan2(r[(0, 0)]),
-        );
-        // sin(phi) = R32 / cos(theta), cos(phi) = R33 / cos(theta), tan(theta) = -R31 / cos(theta).
-        let inv = T::one() / cos_theta;
-        let (s_phi, c_phi, t_theta) = (r32 * inv, r33 * inv, -r31 * inv);
-        let w = body_rate;
-        let attitude_rate = Vector3::new(
-            w.x + (s_phi * w.y + c_phi * w.z) * t_theta,
-            c_phi * w.y - s_phi * w.z,
-            (s_phi * w.y + c_phi * w.z) * inv,
-        );
-        Self {
-            position,
-            velocity,
-            attitude,
-            attitude_rate,
-        }
+        *EstimatedState::from_rotation(position, velocity, rotation, body_rate).state()
     }
 
     /// The state from an estimator's attitude quaternion `q = w + x i + y j + z k` (body to
-    /// earth; normalised here) and body rates [rad/s]; see [`State::from_rotation`]. A zero or
-    /// non-finite quaternion gives a non-finite state, which the controller answers with its
-    /// flagged safe command.
+    /// earth; any non-zero finite norm) and body rates [rad/s]: the state part of
+    /// [`EstimatedState::from_quaternion`]. A zero or non-finite quaternion gives a non-finite
+    /// state, which the controller answers with its flagged safe command.
     pub fn from_quaternion(
         position: Vector3<T>,
         velocity: Vector3<T>,
         q: &Quaternion<T>,
         body_rate: Vector3<T>,
     ) -> Self {
-        let n = q.norm();
-        let (w, x, y, z) = (q.w / n, q.i / n, q.j / n, q.k / n);
-        let two = T::c(2.0);
-        #[rustfmt::skip]
-        let rotation = Matrix3::new(
-            T::one() - two * (y * y + z * z), two * (x * y - w * z), two * (x * z + w * y),
-            two * (x * y + w * z), T::one() - two * (x * x + z * z), two * (y * z - w * x),
-            two * (x * z - w * y), two * (y * z + w * x), T::one() - two * (x * x + y * y),
-        );
-        Self::from_rotation(position, velocity, &rotation, body_rate)
+        *EstimatedState::from_quaternion(position, velocity, q, body_rate).state()
     }
 
     /// At rest, level, at `position`.

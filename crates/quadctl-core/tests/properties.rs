@@ -1,12 +1,11 @@
 //! Properties of the tick over arbitrary inputs, NaN, Inf and huge values included: no panic,
 //! finite outputs, limits held. 10,000 cases per property (run the suite in release).
 
-use nalgebra::Quaternion;
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Quaternion, Vector3};
 use proptest::prelude::*;
 use quadctl_core::{
-    Command, Controller, Design, Flags, LawKind, PositionLaw, Real, Reference, State, Vehicle,
-    pid::AttitudePidConfig,
+    Command, Controller, Design, EstimatedState, Flags, LawKind, Measurement, PositionLaw, Real,
+    Reference, State, Vehicle, pid::AttitudePidConfig,
 };
 
 /// Any f64 at all, weighted towards the troublesome ones.
@@ -142,7 +141,9 @@ fn run<T: Real>(
 }
 
 /// A vehicle-derived cascade fed an estimator-style state: an arbitrary quaternion (zero, NaN,
-/// Inf and huge components included) and body rates.
+/// Inf, huge, tiny and non-unit components included) and body rates, through the state alone
+/// ([`State::from_quaternion`]) and with the rotation's trigonometry
+/// ([`EstimatedState::from_quaternion`]).
 fn run_vehicle<T: Real>(
     preset: usize,
     q: [f64; 4],
@@ -150,29 +151,38 @@ fn run_vehicle<T: Real>(
     r: &Reference<f64>,
     dt: f64,
 ) -> Result<(), TestCaseError> {
+    let q = Quaternion::new(T::c(q[0]), T::c(q[1]), T::c(q[2]), T::c(q[3]));
+    let (p, v, w) = (cast(&s.position), cast(&s.velocity), cast(&s.attitude_rate));
+    run_measured::<T, _>(preset, &State::from_quaternion(p, v, &q, w), r, dt)?;
+    run_measured::<T, _>(preset, &EstimatedState::from_quaternion(p, v, &q, w), r, dt)
+}
+
+/// Three ticks of a vehicle-derived cascade on `measurement`: the outputs are finite and within
+/// the limits, and the safe command comes exactly when the screen or the attitude's
+/// trigonometry says so.
+fn run_measured<T: Real, M: Measurement<T>>(
+    preset: usize,
+    measurement: &M,
+    r: &Reference<f64>,
+    dt: f64,
+) -> Result<(), TestCaseError> {
     let name = Vehicle::<f64>::PRESETS[preset % Vehicle::<f64>::PRESETS.len()];
     let design = Design::for_vehicle(&Vehicle::<f64>::preset(name).unwrap()).unwrap();
     let mut ctl = Controller::<T>::for_vehicle(&Vehicle::<T>::preset(name).unwrap()).unwrap();
-    let q = Quaternion::new(T::c(q[0]), T::c(q[1]), T::c(q[2]), T::c(q[3]));
-    let state = State::from_quaternion(
-        cast(&s.position),
-        cast(&s.velocity),
-        &q,
-        cast(&s.attitude_rate),
-    );
     let reference = Reference {
         position: cast(&r.position),
         velocity: cast(&r.velocity),
         acceleration: cast(&r.acceleration),
         yaw: T::c(r.yaw),
     };
+    let state = measurement.state();
     for _ in 0..3 {
-        let cmd = ctl.step(&state, &reference, T::c(dt));
+        let cmd = ctl.step(measurement, &reference, T::c(dt));
         check(&cmd, &design)?;
-        let screened =
-            quadctl_core::guard::screen(&state, &reference, T::c(dt), ctl.law().limits());
+        let screened = quadctl_core::guard::screen(state, &reference, T::c(dt), ctl.law().limits());
+        let expected = !screened.is_empty() || !measurement.trig().is_finite();
         prop_assert_eq!(
-            !screened.is_empty(),
+            expected,
             cmd.diagnostics.flags.contains(Flags::SAFE_COMMAND)
         );
     }
@@ -193,6 +203,24 @@ proptest! {
         let q = [q.0, q.1, q.2, q.3];
         run_vehicle::<f32>(preset, q, &s, &r, dt)?;
         run_vehicle::<f64>(preset, q, &s, &r, dt)?;
+    }
+
+    /// Arbitrary 3x3 matrices (not rotations, NaN, Inf, huge entries) as an estimator's
+    /// rotation: the same guarantees.
+    #[test]
+    fn rotation_states_are_total(
+        preset in 0usize..4,
+        m in (vec3(), vec3(), vec3()),
+        s in state(),
+        r in reference(),
+        dt in dt(),
+    ) {
+        let rot = Matrix3::from_columns(&[m.0, m.1, m.2]);
+        let (p, v, w) = (s.position, s.velocity, s.attitude_rate);
+        run_measured::<f64, _>(preset, &EstimatedState::from_rotation(p, v, &rot, w), &r, dt)?;
+        let rot32 = rot.map(|x| x as f32);
+        let (p, v, w) = (cast(&p), cast(&v), cast(&w));
+        run_measured::<f32, _>(preset, &EstimatedState::from_rotation(p, v, &rot32, w), &r, dt)?;
     }
 
     #[test]

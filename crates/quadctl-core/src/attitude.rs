@@ -1,0 +1,343 @@
+//! The attitude as the tick reads it: the ZYX Euler angles (for the attitude PID) and the three
+//! trigonometric values the position laws need, `cos(phi) cos(theta)` and the yaw's sine and
+//! cosine. From Euler angles they cost trigonometry; from an estimator's quaternion or rotation
+//! matrix they are entries of the rotation (2), and the tick does no trigonometry on the
+//! attitude at all.
+
+use crate::real::Real;
+use crate::state::State;
+use nalgebra::{Matrix3, Quaternion, Vector3};
+
+/// The attitude's trigonometry the position laws use: the tilt cosine of (13), (21) and the yaw's
+/// sine and cosine of `T2` (34).
+///
+/// ```text
+/// tilt_cosine = cos(phi) cos(theta) = R33     (2)
+/// sin_yaw     = sin(psi)            = R21 / cos(theta)
+/// cos_yaw     = cos(psi)            = R11 / cos(theta)
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AttitudeTrig<T> {
+    /// `cos(phi) cos(theta)`, the (3,3) entry of the rotation (2), in `[-1, 1]`.
+    pub tilt_cosine: T,
+    /// `sin(psi)`.
+    pub sin_yaw: T,
+    /// `cos(psi)`.
+    pub cos_yaw: T,
+}
+
+impl<T: Real> AttitudeTrig<T> {
+    /// From ZYX Euler angles `(phi, theta, psi)` [rad], by trigonometry: the Euler-angle path's
+    /// arithmetic (`cos(phi) * cos(theta)`, `sin_cos(psi)`), unchanged since the paper's
+    /// reproduction.
+    #[inline]
+    pub fn from_euler(attitude: &Vector3<T>) -> Self {
+        let (sin_yaw, cos_yaw) = attitude.z.sin_cos();
+        Self {
+            tilt_cosine: attitude.x.cos() * attitude.y.cos(),
+            sin_yaw,
+            cos_yaw,
+        }
+    }
+
+    /// True if all three values are finite.
+    #[inline]
+    pub fn is_finite(&self) -> bool {
+        self.tilt_cosine.is_finite() && self.sin_yaw.is_finite() && self.cos_yaw.is_finite()
+    }
+}
+
+/// What the tick reads: the state (angles for the PID, rates, position, velocity) and the
+/// attitude's trigonometry for the laws. A [`State`] computes the trigonometry from its Euler
+/// angles; an [`EstimatedState`] carries it from the rotation.
+pub trait Measurement<T: Real> {
+    /// The state.
+    fn state(&self) -> &State<T>;
+    /// The attitude's trigonometry.
+    fn trig(&self) -> AttitudeTrig<T>;
+}
+
+impl<T: Real> Measurement<T> for State<T> {
+    #[inline]
+    fn state(&self) -> &State<T> {
+        self
+    }
+    #[inline]
+    fn trig(&self) -> AttitudeTrig<T> {
+        AttitudeTrig::from_euler(&self.attitude)
+    }
+}
+
+/// An estimator's state: the [`State`] with its Euler angles and Euler-angle rates derived from a
+/// rotation (or quaternion) and body rates, and the attitude's trigonometry read off the rotation,
+/// so that a tick on it does no `sin`/`cos` on the attitude. Built only by its constructors, so the
+/// two always describe the same attitude.
+///
+/// ```
+/// use nalgebra::{Quaternion, Vector3};
+/// use quadctl_core::{Controller, EstimatedState, Flags, Reference};
+/// let mut ctl = Controller::<f64>::paper().unwrap();
+/// let level = Quaternion::new(1.0, 0.0, 0.0, 0.0);
+/// let s = EstimatedState::from_quaternion(Vector3::zeros(), Vector3::zeros(), &level, Vector3::zeros());
+/// let cmd = ctl.step(&s, &Reference::setpoint(Vector3::new(1.0, 1.0, 1.0)), 1e-3);
+/// assert!(!cmd.diagnostics.flags.contains(Flags::SAFE_COMMAND));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EstimatedState<T> {
+    state: State<T>,
+    trig: AttitudeTrig<T>,
+}
+
+impl<T: Real> Measurement<T> for EstimatedState<T> {
+    #[inline]
+    fn state(&self) -> &State<T> {
+        &self.state
+    }
+    #[inline]
+    fn trig(&self) -> AttitudeTrig<T> {
+        self.trig
+    }
+}
+
+impl<T: Real> EstimatedState<T> {
+    /// The state.
+    pub fn state(&self) -> &State<T> {
+        &self.state
+    }
+
+    /// The attitude's trigonometry, from the rotation.
+    pub fn trig(&self) -> &AttitudeTrig<T> {
+        &self.trig
+    }
+
+    /// From an estimator's rotation matrix `R` (body to earth, (2)) and body rates
+    /// `omega^B = (p, q, r)` [rad/s].
+    ///
+    /// ZYX Euler angles from (2), Euler-angle rates from (3), the trigonometry from `R`:
+    ///
+    /// ```text
+    /// cos(theta) = sqrt(R32^2 + R33^2)
+    /// phi = atan2(R32, R33),  theta = atan(-R31 / cos(theta)),  psi = atan2(R21, R11)
+    /// (phidot, thetadot, psidot) = T(phi, theta) omega^B                           (3)
+    /// cos(phi) cos(theta) = R33,  sin(psi) = R21 / cos(theta),  cos(psi) = R11 / cos(theta)
+    /// ```
+    ///
+    /// `atan2(y, x)` is taken as `atan(y / x)` (plus `+-pi` for `x < 0`), whose one division
+    /// costs less than a libm `atan2`; the angles agree with `atan2` to a few ulps. `sin(phi)`,
+    /// `cos(phi)` and `tan(theta)` in `T` are `R32`, `R33` and `-R31` over `cos(theta)`, so `T`
+    /// needs no trigonometry either. At `theta = +-pi/2` (gimbal lock) the rates are not finite,
+    /// and the controller answers with its flagged safe command.
+    pub fn from_rotation(
+        position: Vector3<T>,
+        velocity: Vector3<T>,
+        rotation: &Matrix3<T>,
+        body_rate: Vector3<T>,
+    ) -> Self {
+        let r = rotation;
+        Self::from_entries(
+            position,
+            velocity,
+            [r[(0, 0)], r[(1, 0)], r[(2, 0)], r[(2, 1)], r[(2, 2)]],
+            body_rate,
+        )
+    }
+
+    /// From an estimator's attitude quaternion `q = w + x i + y j + z k` (body to earth, any
+    /// non-zero finite norm) and body rates [rad/s]; see [`EstimatedState::from_rotation`].
+    ///
+    /// Only the five entries of `R` that the tick reads are formed, and the norm enters as one
+    /// division (no square root):
+    ///
+    /// ```text
+    /// s = 2 / (w^2 + x^2 + y^2 + z^2)
+    /// R11 = 1 - s (y^2 + z^2)   R21 = s (x y + w z)   R31 = s (x z - w y)
+    /// R32 = s (y z + w x)       R33 = 1 - s (x^2 + y^2)
+    /// ```
+    ///
+    /// A quaternion whose squared norm over- or underflows (components beyond about `1e154` or
+    /// below `1e-154` in f64) is first scaled by its largest component. A zero or non-finite
+    /// quaternion gives a non-finite state, which the controller answers with its flagged safe
+    /// command.
+    pub fn from_quaternion(
+        position: Vector3<T>,
+        velocity: Vector3<T>,
+        q: &Quaternion<T>,
+        body_rate: Vector3<T>,
+    ) -> Self {
+        let (mut w, mut x, mut y, mut z) = (q.w, q.i, q.j, q.k);
+        let mut n2 = w * w + x * x + y * y + z * z;
+        if !(n2.is_finite() && n2 > T::c(1e-30)) {
+            // Over- or underflow (or zero / NaN / Inf: the scale is then 0 or not finite and
+            // the state comes out non-finite).
+            let m = w.abs().max(x.abs()).max(y.abs()).max(z.abs());
+            let inv = T::one() / m;
+            (w, x, y, z) = (w * inv, x * inv, y * inv, z * inv);
+            n2 = w * w + x * x + y * y + z * z;
+        }
+        let s = T::c(2.0) / n2;
+        let one = T::one();
+        let entries = [
+            one - s * (y * y + z * z),
+            s * (x * y + w * z),
+            s * (x * z - w * y),
+            s * (y * z + w * x),
+            one - s * (x * x + y * y),
+        ];
+        Self::from_entries(position, velocity, entries, body_rate)
+    }
+
+    /// The conversion from `[R11, R21, R31, R32, R33]`.
+    #[inline]
+    fn from_entries(
+        position: Vector3<T>,
+        velocity: Vector3<T>,
+        [r11, r21, r31, r32, r33]: [T; 5],
+        body_rate: Vector3<T>,
+    ) -> Self {
+        let cos_theta = (r32 * r32 + r33 * r33).sqrt();
+        let inv = T::one() / cos_theta;
+        // sin(phi) = R32 / cos(theta), cos(phi) = R33 / cos(theta), tan(theta) = -R31 / cos(theta).
+        let (s_phi, c_phi, t_theta) = (r32 * inv, r33 * inv, -r31 * inv);
+        let attitude = Vector3::new(atan2(r32, r33), t_theta.atan(), atan2(r21, r11));
+        let w = body_rate;
+        let attitude_rate = Vector3::new(
+            w.x + (s_phi * w.y + c_phi * w.z) * t_theta,
+            c_phi * w.y - s_phi * w.z,
+            (s_phi * w.y + c_phi * w.z) * inv,
+        );
+        Self {
+            state: State {
+                position,
+                velocity,
+                attitude,
+                attitude_rate,
+            },
+            trig: AttitudeTrig {
+                tilt_cosine: r33,
+                sin_yaw: r21 * inv,
+                cos_yaw: r11 * inv,
+            },
+        }
+    }
+}
+
+impl<T: Real> From<State<T>> for EstimatedState<T> {
+    /// A state given by Euler angles, with its trigonometry computed from them.
+    fn from(state: State<T>) -> Self {
+        Self {
+            trig: AttitudeTrig::from_euler(&state.attitude),
+            state,
+        }
+    }
+}
+
+/// `atan2(y, x)` in `(-pi, pi]` as `atan(y / x)`, shifted by `+-pi` for `x < 0`. `x = 0` gives
+/// `+-pi/2` through `y / 0 = +-inf`; `x = y = 0` gives NaN (only at gimbal lock, which the rates
+/// flag anyway).
+#[inline]
+fn atan2<T: Real>(y: T, x: T) -> T {
+    let a = (y / x).atan();
+    if x < T::zero() {
+        if y < T::zero() {
+            a - T::pi()
+        } else {
+            a + T::pi()
+        }
+    } else {
+        a
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::UnitQuaternion;
+
+    /// `atan2` via `atan` agrees with libm's in every quadrant and on the axes.
+    #[test]
+    fn atan2_by_atan_agrees_with_libm() {
+        for i in 0..=720 {
+            let a = -core::f64::consts::PI + i as f64 * core::f64::consts::PI / 360.0;
+            for r in [1e-3, 1.0, 7.0] {
+                let (y, x) = (r * a.sin(), r * a.cos());
+                let want = y.atan2(x);
+                let got = atan2(y, x);
+                // The two can differ by 2 pi at -pi/pi (y = -0 or a rounded sign).
+                let d = (got - want).abs();
+                assert!(
+                    d < 4e-16 * 4.0 || (d - core::f64::consts::TAU).abs() < 1e-15,
+                    "{a}: {got} vs {want}"
+                );
+            }
+        }
+        assert_eq!(atan2(1.0, 0.0), core::f64::consts::FRAC_PI_2);
+        assert_eq!(atan2(-1.0, 0.0), -core::f64::consts::FRAC_PI_2);
+        assert!(atan2(0.0f64, 0.0).is_nan());
+    }
+
+    /// The rotation's trigonometry equals the Euler angles' to round-off, through both
+    /// constructors, for quaternions of any sign and scale.
+    #[test]
+    fn rotation_trig_equals_euler_trig() {
+        let w = Vector3::new(0.3, -0.7, 1.1);
+        let cases: [(f64, f64, f64); 6] = [
+            (0.1, -0.2, 0.3),
+            (-1.2, 0.9, -2.8),
+            (0.0, 0.0, 3.1),
+            (1.4, -1.3, 0.5),
+            (2.5, 0.4, -1.7),
+            (-0.3, 1.5, 1.6),
+        ];
+        for (phi, theta, psi) in cases {
+            let q = UnitQuaternion::from_euler_angles(phi, theta, psi);
+            let euler = AttitudeTrig::from_euler(&Vector3::new(phi, theta, psi));
+            for scale in [1.0, -3.0, 1e-200, 1e200, -1e300] {
+                let s = EstimatedState::from_quaternion(
+                    Vector3::zeros(),
+                    Vector3::zeros(),
+                    &(q.into_inner() * scale),
+                    w,
+                );
+                let t = s.trig();
+                let d = (t.tilt_cosine - euler.tilt_cosine)
+                    .abs()
+                    .max((t.sin_yaw - euler.sin_yaw).abs())
+                    .max((t.cos_yaw - euler.cos_yaw).abs());
+                assert!(
+                    d < 1e-14 / theta.cos(),
+                    "{phi} {theta} {psi} x{scale}: {t:?}"
+                );
+                let a = s.state().attitude;
+                assert!(
+                    (a - Vector3::new(phi, theta, psi)).amax() < 1e-14 / theta.cos(),
+                    "{a}"
+                );
+            }
+            let r = q.to_rotation_matrix().into_inner();
+            let s = EstimatedState::from_rotation(Vector3::zeros(), Vector3::zeros(), &r, w);
+            assert!((s.trig().tilt_cosine - euler.tilt_cosine).abs() < 1e-15);
+        }
+        for bad in [
+            Quaternion::new(0.0, 0.0, 0.0, 0.0),
+            Quaternion::new(f64::NAN, 0.0, 0.0, 1.0),
+            Quaternion::new(f64::INFINITY, 0.0, 0.0, 0.0),
+        ] {
+            let s = EstimatedState::from_quaternion(Vector3::zeros(), Vector3::zeros(), &bad, w);
+            assert!(!s.state().attitude.iter().all(|a| a.is_finite()), "{bad:?}");
+        }
+    }
+
+    /// A state converted from Euler angles carries exactly the Euler path's trigonometry.
+    #[test]
+    fn from_state_is_the_euler_path() {
+        let s = State {
+            position: Vector3::zeros(),
+            velocity: Vector3::zeros(),
+            attitude: Vector3::new(0.3f32, -0.2, 2.0),
+            attitude_rate: Vector3::zeros(),
+        };
+        let e = EstimatedState::from(s);
+        assert_eq!(e.trig(), &Measurement::trig(&s));
+        assert_eq!(e.state(), &s);
+    }
+}
