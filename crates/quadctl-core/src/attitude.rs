@@ -221,6 +221,34 @@ impl<T: Real> EstimatedState<T> {
     }
 }
 
+/// The estimator constructors of [`State`] (here, beside the conversion they use).
+impl<T: Real> State<T> {
+    /// The state from an estimator's rotation matrix `R` (body to earth, (2)) and body rates
+    /// `omega^B = (p, q, r)` [rad/s]: the state part of [`EstimatedState::from_rotation`], which
+    /// also keeps the attitude's trigonometry for the tick (use it where speed matters).
+    pub fn from_rotation(
+        position: Vector3<T>,
+        velocity: Vector3<T>,
+        rotation: &Matrix3<T>,
+        body_rate: Vector3<T>,
+    ) -> Self {
+        *EstimatedState::from_rotation(position, velocity, rotation, body_rate).state()
+    }
+
+    /// The state from an estimator's attitude quaternion `q = w + x i + y j + z k` (body to
+    /// earth; any non-zero finite norm) and body rates [rad/s]: the state part of
+    /// [`EstimatedState::from_quaternion`]. A zero or non-finite quaternion gives a non-finite
+    /// state, which the controller answers with its flagged safe command.
+    pub fn from_quaternion(
+        position: Vector3<T>,
+        velocity: Vector3<T>,
+        q: &Quaternion<T>,
+        body_rate: Vector3<T>,
+    ) -> Self {
+        *EstimatedState::from_quaternion(position, velocity, q, body_rate).state()
+    }
+}
+
 impl<T: Real> From<State<T>> for EstimatedState<T> {
     /// A state given by Euler angles, with its trigonometry computed from them.
     fn from(state: State<T>) -> Self {

@@ -5,9 +5,8 @@ use crate::attitude::Measurement;
 use crate::command::{Command, Diagnostics, Flags, PositionOutput, Wrench};
 use crate::design::Design;
 use crate::error::DesignError;
-use crate::guard::screen;
+use crate::guard::{clamp_tilt, screen};
 use crate::integral::{PositionIntegrator, WINDUP_FLAGS};
-use crate::ioc::clamp_tilt;
 use crate::mixer::Mixer;
 use crate::pid::{AttitudePid, AttitudePidConfig, AttitudeSpec};
 use crate::position::{LawKind, PositionController, PositionLaw};
@@ -243,8 +242,8 @@ impl<T: Real, L: PositionLaw<T>> Controller<T, L> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::baseline_lqr::LqrPosition;
-    use crate::ioc::InverseOptimal;
+    use crate::position::ioc::InverseOptimal;
+    use crate::position::lqr::LqrPosition;
     use crate::state::State;
 
     const TOL: f64 = 1e-12;

@@ -1,6 +1,9 @@
-//! Input screening for the tick: what counts as non-finite or absurd, and the safe command.
+//! The guards below every law: input screening (what counts as non-finite or absurd), the
+//! clamps of thrust and tilt, the Assumption 2 guard on the tilt cosine, and the last
+//! finite-or-zero guard of the PID and the mixer. Each raises its [`Flags`] when it acts.
 
-use crate::command::Flags;
+use crate::attitude::AttitudeTrig;
+use crate::flags::Flags;
 use crate::limits::Limits;
 use crate::real::Real;
 use crate::state::{Reference, State};
@@ -60,6 +63,67 @@ pub fn screen<T: Real>(
         flags.insert(Flags::BAD_DT);
     }
     flags
+}
+
+/// `cos(phi) cos(theta)`, raw and clamped below by the Assumption 2 guard (flagged when it acted).
+#[inline]
+pub fn guarded_tilt_cosine<T: Real>(
+    trig: &AttitudeTrig<T>,
+    limits: &Limits<T>,
+    flags: &mut Flags,
+) -> (T, T) {
+    let c = trig.tilt_cosine;
+    if c < limits.min_tilt_cosine {
+        flags.insert(Flags::TILT_GUARD);
+        (c, limits.min_tilt_cosine)
+    } else {
+        (c, c)
+    }
+}
+
+/// Clamps a reference angle to `[-max, max]`, flagging [`Flags::TILT_LIMIT`] when it acted.
+#[inline]
+pub fn clamp_tilt<T: Real>(angle: T, max: T, flags: &mut Flags) -> T {
+    if angle > max {
+        flags.insert(Flags::TILT_LIMIT);
+        max
+    } else if angle < -max {
+        flags.insert(Flags::TILT_LIMIT);
+        -max
+    } else {
+        angle
+    }
+}
+
+/// Clamps the thrust to `[min_thrust, max_thrust]`, flagging when it acted.
+#[inline]
+pub fn clamp_thrust<T: Real>(u1: T, limits: &Limits<T>, flags: &mut Flags) -> T {
+    if u1 > limits.max_thrust {
+        flags.insert(Flags::THRUST_LIMIT);
+        limits.max_thrust
+    } else if u1 < limits.min_thrust {
+        flags.insert(Flags::THRUST_LIMIT);
+        limits.min_thrust
+    } else {
+        u1
+    }
+}
+
+/// `x` if finite, else 0: the last guard that keeps an overflow from leaving a tick.
+#[inline]
+pub fn finite_or_zero<T: Real>(x: T) -> T {
+    if x.is_finite() { x } else { T::zero() }
+}
+
+/// [`finite_or_zero`] that also notes in `replaced` when it acted.
+#[inline]
+pub fn finite_or_zero_noted<T: Real>(x: T, replaced: &mut bool) -> T {
+    if x.is_finite() {
+        x
+    } else {
+        *replaced = true;
+        T::zero()
+    }
 }
 
 #[cfg(test)]

@@ -13,32 +13,29 @@
 //! |---|---|
 //! | [`riccati`] | the CAREs (20) and after (41), solved offline |
 //! | [`design`] | validated design, `P_z`, `P_p`, Table 1 defaults |
-//! | [`ioc`] | altitude (11)-(21), position (30)-(41), reference angles (43)-(44) |
+//! | [`position`] | the position laws: [`position::ioc`] altitude (11)-(21), position (30)-(41), reference angles (43)-(44); the LQR and PD baselines of Figures 11-15 |
+//! | [`guard`] | input screening, thrust and tilt clamps, the Assumption 2 guard |
 //! | [`attitude`] | the rotation (2) and rates (3): Euler angles and the tick's trigonometry |
 //! | [`pid`] | attitude PID, Section 4.1, Table 1 |
 //! | [`airframe`] | rotor geometry, the allocation matrix; (52) is the `+` frame |
 //! | [`mixer`] | the allocator: (52) both ways, attitude-first desaturation |
 //! | [`reference`] | setpoint, ascending circle (Figures 3-15) |
 //! | [`waypoints`], [`lemniscate`], [`sampled`], [`hover_reference`] | references beyond the paper |
-//! | [`baseline_lqr`], [`baseline_pd`] | the comparison of Figures 11-15 |
 //! | [`controller`] | the cascade of Figure 2 |
 #![no_std]
 #![forbid(unsafe_code)]
 
 pub mod airframe;
 pub mod attitude;
-pub mod baseline_lqr;
-pub mod baseline_pd;
 pub mod chi;
 pub mod command;
 pub mod controller;
 pub mod design;
 pub mod error;
+pub mod flags;
 pub mod guard;
-pub(crate) mod hover;
 pub mod hover_reference;
 pub mod integral;
-pub mod ioc;
 pub mod lemniscate;
 pub mod limits;
 pub mod mixer;
@@ -56,18 +53,20 @@ pub mod waypoints;
 
 pub use airframe::{Airframe, Rotor, Spin};
 pub use attitude::{AttitudeTrig, EstimatedState, Measurement};
-pub use baseline_lqr::LqrPosition;
-pub use baseline_pd::{PdGains, PdPosition};
 pub use chi::ErrorState;
 pub use command::{Command, Diagnostics, Flags, PositionOutput, Wrench};
 pub use controller::Controller;
 pub use design::{Design, Gains, IntegralAction};
 pub use error::{DesignError, RiccatiError};
 pub use hover_reference::Hover;
-pub use ioc::InverseOptimal;
 pub use lemniscate::Lemniscate;
 pub use limits::Limits;
+pub use position::ioc::InverseOptimal;
+pub use position::lqr::LqrPosition;
+pub use position::pd::{PdGains, PdPosition};
 pub use position::{LawKind, PositionController, PositionLaw};
+/// The module paths before the laws moved into [`position`] (kept for downstream code).
+pub use position::{ioc, lqr as baseline_lqr, pd as baseline_pd};
 pub use real::Real;
 pub use sampled::Sampled;
 pub use state::{Reference, State};

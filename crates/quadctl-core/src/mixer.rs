@@ -17,20 +17,10 @@
 use crate::airframe::Airframe;
 use crate::command::Wrench;
 use crate::error::DesignError;
+use crate::guard::finite_or_zero_noted;
 use crate::real::Real;
 use crate::vehicle::Vehicle;
 use nalgebra::{Matrix4, Vector3, Vector4};
-
-/// `x` if finite, else 0 (and a flag).
-#[inline]
-fn finite_or_zero<T: Real>(x: T, replaced: &mut bool) -> T {
-    if x.is_finite() {
-        x
-    } else {
-        *replaced = true;
-        T::zero()
-    }
-}
 
 /// `x` clamped to `[lo, hi]`; NaN maps to `lo`.
 #[inline]
@@ -261,10 +251,10 @@ impl<T: Real> Mixer<T> {
         let room = wmax - wmin;
 
         let mut saturated = false;
-        let u1 = finite_or_zero(command.thrust, &mut saturated);
-        let u2 = finite_or_zero(command.torque.x, &mut saturated);
-        let u3 = finite_or_zero(command.torque.y, &mut saturated);
-        let u4 = finite_or_zero(command.torque.z, &mut saturated);
+        let u1 = finite_or_zero_noted(command.thrust, &mut saturated);
+        let u2 = finite_or_zero_noted(command.torque.x, &mut saturated);
+        let u3 = finite_or_zero_noted(command.torque.y, &mut saturated);
+        let u4 = finite_or_zero_noted(command.torque.z, &mut saturated);
 
         // Thrust share h = u1 / (4 b) and the highest thrust share roll/pitch may use.
         let h_cmd = u1 * self.inv_thrust_factor * quarter;

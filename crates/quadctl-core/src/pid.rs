@@ -14,6 +14,7 @@
 //! every `Vector3` here is ordered `(roll, pitch, yaw)`.
 
 use crate::error::DesignError;
+use crate::guard::finite_or_zero;
 use crate::real::Real;
 use crate::vehicle::Vehicle;
 use nalgebra::Vector3;
@@ -54,12 +55,6 @@ pub fn wrap_angle<T: Real>(a: T) -> T {
         w += two_pi;
     }
     if w > -pi && w <= pi { w } else { T::zero() }
-}
-
-/// `x` if finite, else 0: the last guard that keeps an overflow from leaving a tick.
-#[inline]
-fn finite_or_zero<T: Real>(x: T) -> T {
-    if x.is_finite() { x } else { T::zero() }
 }
 
 /// The largest attitude error [rad] for which a vehicle-derived attitude loop stays linear: its

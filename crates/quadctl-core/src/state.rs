@@ -1,8 +1,7 @@
 //! What the controller reads each tick: the measured state and the reference.
 
-use crate::attitude::EstimatedState;
 use crate::real::Real;
-use nalgebra::{Matrix3, Quaternion, Vector3};
+use nalgebra::Vector3;
 
 /// Measured (or estimated) vehicle state, Assumption 1. Earth frame `E` of Section 2, z up.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -18,31 +17,6 @@ pub struct State<T> {
 }
 
 impl<T: Real> State<T> {
-    /// The state from an estimator's rotation matrix `R` (body to earth, (2)) and body rates
-    /// `omega^B = (p, q, r)` [rad/s]: the state part of [`EstimatedState::from_rotation`], which
-    /// also keeps the attitude's trigonometry for the tick (use it where speed matters).
-    pub fn from_rotation(
-        position: Vector3<T>,
-        velocity: Vector3<T>,
-        rotation: &Matrix3<T>,
-        body_rate: Vector3<T>,
-    ) -> Self {
-        *EstimatedState::from_rotation(position, velocity, rotation, body_rate).state()
-    }
-
-    /// The state from an estimator's attitude quaternion `q = w + x i + y j + z k` (body to
-    /// earth; any non-zero finite norm) and body rates [rad/s]: the state part of
-    /// [`EstimatedState::from_quaternion`]. A zero or non-finite quaternion gives a non-finite
-    /// state, which the controller answers with its flagged safe command.
-    pub fn from_quaternion(
-        position: Vector3<T>,
-        velocity: Vector3<T>,
-        q: &Quaternion<T>,
-        body_rate: Vector3<T>,
-    ) -> Self {
-        *EstimatedState::from_quaternion(position, velocity, q, body_rate).state()
-    }
-
     /// At rest, level, at `position`.
     pub fn at_rest(position: Vector3<T>) -> Self {
         Self {
@@ -96,7 +70,7 @@ pub(crate) fn euler_rates(phi: f64, theta: f64, w: &Vector3<f64>) -> Vector3<f64
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::UnitQuaternion;
+    use nalgebra::{Matrix3, Quaternion, UnitQuaternion};
 
     /// (2) written out from the Euler angles.
     fn rotation(phi: f64, theta: f64, psi: f64) -> Matrix3<f64> {

@@ -5,16 +5,15 @@
 //! of the altitude input were selected in comparison with the other two control methods". The
 //! defaults of [`PdGains::paper`] follow that rule (see there); the acceleration command
 //! `a = -(k_p e + k_d ev)` per axis becomes thrust and attitude with the small-angle map of
-//! [`crate::hover`], as for the LQR baseline.
+//! `position::hover`, as for the LQR baseline.
 
+use super::hover::hover_output;
+use super::law::{PositionLaw, PositionOutput, feedforward};
 use crate::attitude::AttitudeTrig;
 use crate::chi::ErrorState;
-use crate::command::PositionOutput;
 use crate::design::{Design, Gains};
 use crate::error::DesignError;
-use crate::hover::{feedforward, hover_output};
 use crate::limits::Limits;
-use crate::position::PositionLaw;
 use crate::real::Real;
 use crate::state::{Reference, State};
 use crate::vehicle::Vehicle;
@@ -97,7 +96,8 @@ impl<T: Real> PositionLaw<T> for PdPosition<T> {
             -(pd.kp_xy * p[0] + pd.kd_xy * p[2]),
             -(pd.kp_xy * p[1] + pd.kd_xy * p[3]),
             -(pd.kp_z * z[0] + pd.kd_z * z[1]),
-        ) + feedforward(&self.gains, reference);
+        ) + feedforward(self.gains.acceleration_feedforward, reference)
+            .unwrap_or_else(Vector3::zeros);
         hover_output(&self.gains, &err, trig, accel, false)
     }
     fn vehicle(&self) -> &Vehicle<T> {

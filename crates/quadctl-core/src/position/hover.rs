@@ -2,13 +2,13 @@
 //! into thrust and reference angles with small-angle formulas, without the inverse optimal law's
 //! exact inversion (`1/(cos phi cos theta)`, `T2^-1`, `atan`).
 
+use super::law::PositionOutput;
 use crate::attitude::AttitudeTrig;
 use crate::chi::ErrorState;
-use crate::command::{Flags, PositionOutput};
 use crate::design::Gains;
-use crate::ioc::{clamp_thrust, clamp_tilt, guarded_tilt_cosine};
+use crate::flags::Flags;
+use crate::guard::{clamp_thrust, clamp_tilt, guarded_tilt_cosine};
 use crate::real::Real;
-use crate::state::Reference;
 use nalgebra::{Vector2, Vector3};
 
 /// Linearised (5) about hover with yaw `psi`:
@@ -40,17 +40,9 @@ pub(crate) fn hover_output<T: Real>(
     let (lyapunov_z, lyapunov_p) = err.lyapunov(gains);
     let (sin_psi, cos_psi) = (trig.sin_yaw, trig.cos_yaw);
     let inv_g = T::one() / vehicle.gravity;
-    let max = gains.limits.max_tilt;
-    let pitch_ref = clamp_tilt(
-        (cos_psi * accel.x + sin_psi * accel.y) * inv_g,
-        max,
-        &mut flags,
-    );
-    let roll_ref = clamp_tilt(
-        (sin_psi * accel.x - cos_psi * accel.y) * inv_g,
-        max,
-        &mut flags,
-    );
+    // The angles the law asks for; the cascade applies the tilt limit to them.
+    let pitch_ref = (cos_psi * accel.x + sin_psi * accel.y) * inv_g;
+    let roll_ref = (sin_psi * accel.x - cos_psi * accel.y) * inv_g;
     let mut thrust = vehicle.mass * (vehicle.gravity + accel.z);
     if tilt_compensation {
         let (raw, c) = guarded_tilt_cosine(trig, &gains.limits, &mut flags);
@@ -61,8 +53,14 @@ pub(crate) fn hover_output<T: Real>(
         };
     }
     let thrust = clamp_thrust(thrust, &gains.limits, &mut flags);
-    // |angles| <= max_tilt < pi/2, so tan and sec are finite.
-    let u_p = Vector2::new(pitch_ref.tan(), roll_ref.tan() / pitch_ref.cos());
+    // u_p of (42) at the angles the cascade will command: within the tilt limit (the clamp
+    // here only evaluates the diagnostic; its flag is the cascade's), |angle| <= max_tilt <
+    // pi/2, so tan and sec are finite.
+    let max = gains.limits.max_tilt;
+    let mut evaluated_only = Flags::NONE;
+    let pitch = clamp_tilt(pitch_ref, max, &mut evaluated_only);
+    let roll = clamp_tilt(roll_ref, max, &mut evaluated_only);
+    let u_p = Vector2::new(pitch.tan(), roll.tan() / pitch.cos());
     let c = vehicle.mass.recip();
     PositionOutput {
         thrust,
@@ -78,15 +76,5 @@ pub(crate) fn hover_output<T: Real>(
         gamma_pos: gains.gamma_p * vehicle.gravity * vehicle.gravity,
         integral: Vector3::zeros(),
         flags,
-    }
-}
-
-/// The reference acceleration to feed forward, or zero when the design has it off.
-#[inline]
-pub(crate) fn feedforward<T: Real>(gains: &Gains<T>, reference: &Reference<T>) -> Vector3<T> {
-    if gains.acceleration_feedforward {
-        reference.acceleration
-    } else {
-        Vector3::zeros()
     }
 }

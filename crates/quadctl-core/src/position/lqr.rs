@@ -11,17 +11,16 @@
 //!
 //! These are exactly the inverse optimal costs (10), (25), (48) evaluated at hover (`u1~ = g`,
 //! `T1 = 1/m`), so at hover both laws command the same acceleration; they differ only in how the
-//! acceleration becomes thrust and attitude: LQR uses the small-angle map of [`crate::hover`],
+//! acceleration becomes thrust and attitude: LQR uses the small-angle map of `position::hover`,
 //! the inverse optimal law the exact inversion. The 6x3 CARE is solved by the same solver.
 
+use super::hover::hover_output;
+use super::law::{PositionLaw, PositionOutput, feedforward};
 use crate::attitude::AttitudeTrig;
 use crate::chi::ErrorState;
-use crate::command::PositionOutput;
 use crate::design::{Design, Gains};
 use crate::error::DesignError;
-use crate::hover::{feedforward, hover_output};
 use crate::limits::Limits;
-use crate::position::PositionLaw;
 use crate::real::Real;
 use crate::riccati::lqr;
 use crate::state::{Reference, State};
@@ -130,7 +129,9 @@ impl<T: Real> PositionLaw<T> for LqrPosition<T> {
             err.chi_p[3],
             err.chi_z[1],
         );
-        let accel = -(self.k * x) + feedforward(&self.gains, reference);
+        let accel = -(self.k * x)
+            + feedforward(self.gains.acceleration_feedforward, reference)
+                .unwrap_or_else(Vector3::zeros);
         hover_output(&self.gains, &err, trig, accel, self.tilt_compensation)
     }
     fn vehicle(&self) -> &Vehicle<T> {

@@ -1,59 +1,35 @@
-//! The interface every position (outer-loop) law implements, and a run-time choice among them.
+//! The position (outer-loop) laws, one file each, and a run-time choice among them:
+//!
+//! | file | law |
+//! |---|---|
+//! | [`law`] (private; re-exported here) | the [`PositionLaw`] trait, [`PositionOutput`], feed-forward |
+//! | [`ioc`] | the paper's inverse optimal law, (11)-(21), (30)-(44) |
+//! | [`lqr`] | LQR on the hover linearisation (baseline of Figures 11-15) |
+//! | [`pd`] | PD on the hover linearisation (baseline) |
+//! | `hover` | the hover linearisation's small-angle map, shared by LQR and PD |
+//!
+//! The trait lives in `law.rs`, not here, so that the laws import it without importing the
+//! dispatch below that imports them (no import circle).
+
+pub(crate) mod hover;
+pub mod ioc;
+mod law;
+pub mod lqr;
+pub mod pd;
+
+pub use law::{PositionLaw, PositionOutput};
 
 use crate::attitude::AttitudeTrig;
-use crate::baseline_lqr::LqrPosition;
-use crate::baseline_pd::PdPosition;
-use crate::command::PositionOutput;
 use crate::design::Design;
 use crate::error::DesignError;
-use crate::ioc::InverseOptimal;
 use crate::limits::Limits;
 use crate::real::Real;
 use crate::state::{Reference, State};
 use crate::vehicle::Vehicle;
+use ioc::InverseOptimal;
+use lqr::LqrPosition;
 use nalgebra::Vector3;
-
-/// An outer-loop law: from the measured state and the reference to thrust and reference
-/// roll/pitch. It cannot fail; guards raise flags in the output instead.
-pub trait PositionLaw<T: Real> {
-    /// One evaluation. Inputs are finite and within [`Limits`] (the cascade guarantees it).
-    /// `trig` is the attitude's trigonometry (`cos(phi) cos(theta)`, `sin/cos(psi)`), consistent
-    /// with `state.attitude`: computed from the Euler angles ([`AttitudeTrig::from_euler`]) or
-    /// read off an estimator's rotation ([`crate::EstimatedState`]). `integral` is
-    /// `(int e_x, int e_y, int e_z)` [m s] from the cascade's integrator; laws without integral
-    /// action ignore it.
-    fn evaluate(
-        &self,
-        state: &State<T>,
-        trig: &AttitudeTrig<T>,
-        reference: &Reference<T>,
-        integral: &Vector3<T>,
-    ) -> PositionOutput<T>;
-    /// [`PositionLaw::evaluate`] with the trigonometry computed from `state`'s Euler angles.
-    #[inline]
-    fn update(
-        &self,
-        state: &State<T>,
-        reference: &Reference<T>,
-        integral: &Vector3<T>,
-    ) -> PositionOutput<T> {
-        self.evaluate(
-            state,
-            &AttitudeTrig::from_euler(&state.attitude),
-            reference,
-            integral,
-        )
-    }
-    /// Bounds on `|int e|` per axis [m s] if the law has integral action, else `None` (the
-    /// cascade then does not integrate).
-    fn integral_limit(&self) -> Option<Vector3<T>> {
-        None
-    }
-    /// The vehicle the law was designed for.
-    fn vehicle(&self) -> &Vehicle<T>;
-    /// The limits the law enforces.
-    fn limits(&self) -> &Limits<T>;
-}
+use pd::PdPosition;
 
 /// Which position law, by name (`"ioc" | "lqr" | "pd" | "lqr_tilt"`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -70,25 +46,33 @@ pub enum LawKind {
 }
 
 impl LawKind {
-    /// The short name: `"ioc"`, `"lqr"` or `"pd"`.
+    /// Every law with its short name: the one table [`LawKind::name`] and
+    /// [`LawKind::from_name`] read (and the CLI and bindings through them).
+    pub const NAMES: [(Self, &'static str); 4] = [
+        (Self::InverseOptimal, "ioc"),
+        (Self::Lqr, "lqr"),
+        (Self::Pd, "pd"),
+        (Self::LqrTilt, "lqr_tilt"),
+    ];
+
+    /// The short name: `"ioc"`, `"lqr"`, `"pd"` or `"lqr_tilt"`.
     pub const fn name(self) -> &'static str {
-        match self {
-            Self::InverseOptimal => "ioc",
-            Self::Lqr => "lqr",
-            Self::Pd => "pd",
-            Self::LqrTilt => "lqr_tilt",
+        let mut i = 0;
+        while i < Self::NAMES.len() {
+            if Self::NAMES[i].0 as u8 == self as u8 {
+                return Self::NAMES[i].1;
+            }
+            i += 1;
         }
+        "" // unreachable: every variant is in NAMES (tested)
     }
 
-    /// Parses `"ioc"`, `"lqr"`, `"pd"` or `"lqr_tilt"`.
+    /// Parses a short name of [`LawKind::NAMES`].
     pub fn from_name(name: &str) -> Option<Self> {
-        match name {
-            "ioc" => Some(Self::InverseOptimal),
-            "lqr" => Some(Self::Lqr),
-            "pd" => Some(Self::Pd),
-            "lqr_tilt" => Some(Self::LqrTilt),
-            _ => None,
-        }
+        Self::NAMES
+            .iter()
+            .find(|(_, n)| *n == name)
+            .map(|(kind, _)| *kind)
     }
 
     /// The paper's laws, in its order of comparison (Figures 11-15).
@@ -118,10 +102,7 @@ impl<T: Real> PositionController<T> {
             LawKind::InverseOptimal => Self::InverseOptimal(InverseOptimal::new(design.build()?)),
             LawKind::Lqr => Self::Lqr(LqrPosition::new(design)?),
             LawKind::LqrTilt => Self::Lqr(LqrPosition::tilt_compensated(design)?),
-            LawKind::Pd => Self::Pd(PdPosition::new(
-                design,
-                crate::baseline_pd::PdGains::paper(),
-            )?),
+            LawKind::Pd => Self::Pd(PdPosition::new(design, pd::PdGains::paper())?),
         })
     }
 
@@ -171,5 +152,23 @@ impl<T: Real> PositionLaw<T> for PositionController<T> {
             Self::Lqr(l) => l.limits(),
             Self::Pd(l) => l.limits(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every variant has one name, and the names parse back.
+    #[test]
+    fn names_round_trip() {
+        for (kind, name) in LawKind::NAMES {
+            assert_eq!(kind.name(), name);
+            assert_eq!(LawKind::from_name(name), Some(kind));
+        }
+        for kind in LawKind::WITH_TILT_COMPENSATED_LQR {
+            assert!(!kind.name().is_empty(), "{kind:?}");
+        }
+        assert_eq!(LawKind::from_name("IOC"), None);
     }
 }

@@ -1,12 +1,13 @@
 //! The inverse optimal position law of the paper, Section 3: altitude (11)-(21), position
 //! (30)-(41) with the `T2` inverse, and the reference roll and pitch (43)-(44).
 
+use super::law::{PositionLaw, PositionOutput, feedforward};
 use crate::attitude::AttitudeTrig;
 use crate::chi::ErrorState;
-use crate::command::{Flags, PositionOutput};
 use crate::design::Gains;
+use crate::flags::Flags;
+use crate::guard::{clamp_thrust, guarded_tilt_cosine};
 use crate::limits::Limits;
-use crate::position::PositionLaw;
 use crate::real::Real;
 use crate::state::{Reference, State};
 use crate::vehicle::Vehicle;
@@ -83,50 +84,6 @@ pub fn reference_angles<T: Real>(u_p: &Vector2<T>) -> (T, T) {
     (phi_d, theta_d)
 }
 
-/// `cos(phi) cos(theta)`, raw and clamped below by the Assumption 2 guard (flagged when it acted).
-#[inline]
-pub(crate) fn guarded_tilt_cosine<T: Real>(
-    trig: &AttitudeTrig<T>,
-    limits: &Limits<T>,
-    flags: &mut Flags,
-) -> (T, T) {
-    let c = trig.tilt_cosine;
-    if c < limits.min_tilt_cosine {
-        flags.insert(Flags::TILT_GUARD);
-        (c, limits.min_tilt_cosine)
-    } else {
-        (c, c)
-    }
-}
-
-/// Clamps a reference angle to `[-max, max]`, flagging [`Flags::TILT_LIMIT`] when it acted.
-#[inline]
-pub(crate) fn clamp_tilt<T: Real>(angle: T, max: T, flags: &mut Flags) -> T {
-    if angle > max {
-        flags.insert(Flags::TILT_LIMIT);
-        max
-    } else if angle < -max {
-        flags.insert(Flags::TILT_LIMIT);
-        -max
-    } else {
-        angle
-    }
-}
-
-/// Clamps the thrust to `[min_thrust, max_thrust]`, flagging when it acted.
-#[inline]
-pub(crate) fn clamp_thrust<T: Real>(u1: T, limits: &Limits<T>, flags: &mut Flags) -> T {
-    if u1 > limits.max_thrust {
-        flags.insert(Flags::THRUST_LIMIT);
-        limits.max_thrust
-    } else if u1 < limits.min_thrust {
-        flags.insert(Flags::THRUST_LIMIT);
-        limits.min_thrust
-    } else {
-        u1
-    }
-}
-
 impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
     /// One evaluation of the law.
     ///
@@ -178,9 +135,10 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
             )
         };
         let v1 = -kz_chi / t1;
+        let feedforward = feedforward(g.acceleration_feedforward, reference);
         let mut gravity = vehicle.gravity;
-        if g.acceleration_feedforward {
-            gravity += reference.acceleration.z;
+        if let Some(a) = feedforward {
+            gravity += a.z;
         }
         let u1_law = v1 + gravity * vehicle.mass / c;
         let u1 = if raw_c <= T::zero() {
@@ -191,9 +149,9 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
 
         // Position (30)-(41).
         let mut accel = -kp_chi;
-        if g.acceleration_feedforward {
-            accel.x += reference.acceleration.x;
-            accel.y += reference.acceleration.y;
+        if let Some(a) = feedforward {
+            accel.x += a.x;
+            accel.y += a.y;
         }
         let mut u1_tilde = t1 * u1;
         if u1_law > g.limits.max_thrust && raw_c > T::zero() {
