@@ -260,9 +260,6 @@ impl<T: Real> Design<T> {
             k_p,
             integral: self.integral.enabled,
             integral_limit,
-            acceleration_feedforward: self.acceleration_feedforward,
-            vehicle: self.vehicle,
-            limits: self.limits,
         })
     }
 
@@ -374,7 +371,10 @@ fn check_weight<T: Real, const N: usize>(
     Ok(())
 }
 
-/// The designed gains: immutable, `Copy`, ready for the per-tick laws.
+/// The designed gains: immutable, `Copy`, ready for the per-tick laws. Only what the Riccati
+/// solve gives (with the weights it was solved for, which `alpha_z`/`alpha_p` need); the vehicle,
+/// the limits and the feed-forward switch stay in the [`Design`], which every law keeps beside
+/// its gains.
 ///
 /// The matrices are over the augmented error states of [`IntegralAction`]:
 /// `chi_z = [int e_z, e_z, de_z]`, `chi_p = [int e_x, int e_y, e_x, e_y, de_x, de_y]`. Without
@@ -382,10 +382,6 @@ fn check_weight<T: Real, const N: usize>(
 /// `P_z` (20) and `P_p`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gains<T> {
-    /// The vehicle the gains were designed for.
-    pub vehicle: Vehicle<T>,
-    /// The limits the laws enforce.
-    pub limits: Limits<T>,
     /// The (augmented) altitude state weight of (20), 3x3.
     pub q_z: Matrix3<T>,
     /// `gamma_z` of (19).
@@ -408,8 +404,6 @@ pub struct Gains<T> {
     /// Bounds on `|int e_x|, |int e_y|, |int e_z|` [m s] (anti-windup); zero without integral
     /// action.
     pub integral_limit: Vector3<T>,
-    /// Whether the reference acceleration is fed forward (extension; default off).
-    pub acceleration_feedforward: bool,
 }
 
 impl<T: Real> Gains<T> {

@@ -5,7 +5,7 @@
 use super::law::PositionOutput;
 use crate::attitude::AttitudeTrig;
 use crate::chi::ErrorState;
-use crate::design::Gains;
+use crate::design::{Design, Gains};
 use crate::flags::Flags;
 use crate::guard::{clamp_thrust, clamp_tilt, guarded_tilt_cosine};
 use crate::real::Real;
@@ -29,13 +29,14 @@ use nalgebra::{Vector2, Vector3};
 /// inverse optimal law's (21) does (cut to `min_thrust` past 90 deg of tilt), so the vertical
 /// acceleration survives a tilt; without it the thrust is the hover linearisation's.
 pub(crate) fn hover_output<T: Real>(
+    design: &Design<T>,
     gains: &Gains<T>,
     err: &ErrorState<T>,
     trig: &AttitudeTrig<T>,
     accel: Vector3<T>,
     tilt_compensation: bool,
 ) -> PositionOutput<T> {
-    let vehicle = &gains.vehicle;
+    let vehicle = &design.vehicle;
     let mut flags = Flags::NONE;
     let (lyapunov_z, lyapunov_p) = err.lyapunov(gains);
     let (sin_psi, cos_psi) = (trig.sin_yaw, trig.cos_yaw);
@@ -45,18 +46,18 @@ pub(crate) fn hover_output<T: Real>(
     let roll_ref = (sin_psi * accel.x - cos_psi * accel.y) * inv_g;
     let mut thrust = vehicle.mass * (vehicle.gravity + accel.z);
     if tilt_compensation {
-        let (raw, c) = guarded_tilt_cosine(trig, &gains.limits, &mut flags);
+        let (raw, c) = guarded_tilt_cosine(trig, &design.limits, &mut flags);
         thrust = if raw <= T::zero() {
-            gains.limits.min_thrust
+            design.limits.min_thrust
         } else {
             thrust / c
         };
     }
-    let thrust = clamp_thrust(thrust, &gains.limits, &mut flags);
+    let thrust = clamp_thrust(thrust, &design.limits, &mut flags);
     // u_p of (42) at the angles the cascade will command: within the tilt limit (the clamp
     // here only evaluates the diagnostic; its flag is the cascade's), |angle| <= max_tilt <
     // pi/2, so tan and sec are finite.
-    let max = gains.limits.max_tilt;
+    let max = design.limits.max_tilt;
     let mut evaluated_only = Flags::NONE;
     let pitch = clamp_tilt(pitch_ref, max, &mut evaluated_only);
     let roll = clamp_tilt(roll_ref, max, &mut evaluated_only);

@@ -4,7 +4,7 @@
 use super::law::{PositionLaw, PositionOutput, feedforward};
 use crate::attitude::AttitudeTrig;
 use crate::chi::ErrorState;
-use crate::design::Gains;
+use crate::design::{Design, Gains};
 use crate::flags::Flags;
 use crate::guard::{clamp_thrust, guarded_tilt_cosine};
 use crate::limits::Limits;
@@ -16,18 +16,32 @@ use nalgebra::{Vector2, Vector3};
 /// The inverse optimal position controller (Theorems 1 and 2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct InverseOptimal<T> {
+    design: Design<T>,
     gains: Gains<T>,
 }
 
 impl<T: Real> InverseOptimal<T> {
-    /// Wraps designed gains.
-    pub fn new(gains: Gains<T>) -> Self {
-        Self { gains }
+    /// Designs the law: [`Design::build`], once.
+    pub fn new(design: &Design<T>) -> Result<Self, crate::DesignError> {
+        Ok(Self::from_parts(design, design.build()?))
+    }
+
+    /// Wraps `gains` already built from `design` (no second solve).
+    pub fn from_parts(design: &Design<T>, gains: Gains<T>) -> Self {
+        Self {
+            design: *design,
+            gains,
+        }
+    }
+
+    /// The design (vehicle, limits, weights, switches).
+    pub fn design(&self) -> &Design<T> {
+        &self.design
     }
 
     /// The paper's controller (Table 1, `Q = I`).
     pub fn paper() -> Result<Self, crate::DesignError> {
-        Gains::paper().map(Self::new)
+        Self::new(&Design::paper())
     }
 
     /// The gains this law runs with.
@@ -113,13 +127,14 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
         integral: &Vector3<T>,
     ) -> PositionOutput<T> {
         let g = &self.gains;
-        let vehicle = &g.vehicle;
+        let d = &self.design;
+        let vehicle = &d.vehicle;
         let mut flags = Flags::NONE;
         let err = ErrorState::new(state, reference, integral);
         let (lyapunov_z, lyapunov_p) = err.lyapunov(g);
 
         // Altitude (11)-(21).
-        let (raw_c, c) = guarded_tilt_cosine(trig, &g.limits, &mut flags);
+        let (raw_c, c) = guarded_tilt_cosine(trig, &d.limits, &mut flags);
         let t1 = c / vehicle.mass;
         // Without integral action the integral columns of the gains are zero: use the paper's
         // 1x2 and 2x4 gains directly (the paper's arithmetic, and fewer operations per tick).
@@ -135,16 +150,16 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
             )
         };
         let v1 = -kz_chi / t1;
-        let feedforward = feedforward(g.acceleration_feedforward, reference);
+        let feedforward = feedforward(d.acceleration_feedforward, reference);
         let mut gravity = vehicle.gravity;
         if let Some(a) = feedforward {
             gravity += a.z;
         }
         let u1_law = v1 + gravity * vehicle.mass / c;
         let u1 = if raw_c <= T::zero() {
-            g.limits.min_thrust
+            d.limits.min_thrust
         } else {
-            clamp_thrust(u1_law, &g.limits, &mut flags)
+            clamp_thrust(u1_law, &d.limits, &mut flags)
         };
 
         // Position (30)-(41).
@@ -154,14 +169,14 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
             accel.y += a.y;
         }
         let mut u1_tilde = t1 * u1;
-        if u1_law > g.limits.max_thrust && raw_c > T::zero() {
+        if u1_law > d.limits.max_thrust && raw_c > T::zero() {
             // Thrust limit (not in the paper): altitude first. Keep the vertical specific force
             // the altitude law asked for, up to what the limit allows, and shorten the
             // horizontal acceleration to the rest of the thrust vector, so that the reference
             // tilt is one the limited thrust can hold: m |(a_h, u1~)| <= max_thrust. Using
             // `T1 u1` of the clamped thrust instead would tilt the vehicle further the harder
             // the limit binds, and it would sink.
-            let total = g.limits.max_thrust / vehicle.mass;
+            let total = d.limits.max_thrust / vehicle.mass;
             let vertical = (t1 * u1_law).min(total);
             let room = (total * total - vertical * vertical).max(T::zero()).sqrt();
             let norm = accel.norm();
@@ -170,9 +185,9 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
             }
             u1_tilde = vertical;
         }
-        if u1_tilde < g.limits.min_vertical_accel {
+        if u1_tilde < d.limits.min_vertical_accel {
             flags.insert(Flags::THRUST_GUARD);
-            u1_tilde = g.limits.min_vertical_accel;
+            u1_tilde = d.limits.min_vertical_accel;
         }
         let u_p = t2_inverse_apply(u1_tilde, trig.sin_yaw, trig.cos_yaw, &accel);
         let (roll_ref, pitch_ref) = reference_angles(&u_p);
@@ -195,7 +210,7 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
     }
 
     fn vehicle(&self) -> &Vehicle<T> {
-        &self.gains.vehicle
+        &self.design.vehicle
     }
 
     fn integral_limit(&self) -> Option<Vector3<T>> {
@@ -203,7 +218,7 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
     }
 
     fn limits(&self) -> &Limits<T> {
-        &self.gains.limits
+        &self.design.limits
     }
 }
 
@@ -397,11 +412,10 @@ mod tests {
         assert!((off.thrust - 9.806).abs() < TOL_F64);
         let mut design = Design::paper();
         design.acceleration_feedforward = true;
-        let on = InverseOptimal::new(design.build().unwrap()).update(
-            &state,
-            &reference,
-            &Vector3::zeros(),
-        );
+        let on =
+            InverseOptimal::new(&design)
+                .unwrap()
+                .update(&state, &reference, &Vector3::zeros());
         assert!((on.thrust - 1.0 * (9.806 + 0.5)).abs() < TOL_F64 * 10.0);
         let u1_tilde = on.thrust; // level: T1 = 1/m = 1
         let a = t2_apply(u1_tilde, 0.0, 1.0, &on.u_p);

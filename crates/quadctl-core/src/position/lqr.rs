@@ -35,6 +35,7 @@ const Z_INDEX: [usize; 2] = [2, 5];
 /// LQR position law on the hover linearisation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LqrPosition<T> {
+    design: Design<T>,
     gains: Gains<T>,
     /// LQR gain `K` (3x6): `a = -K x`.
     k: SMatrix<T, 3, 6>,
@@ -44,10 +45,15 @@ pub struct LqrPosition<T> {
 }
 
 impl<T: Real> LqrPosition<T> {
-    /// Designs the LQR from the same weights as the inverse optimal `design`.
-    #[allow(non_snake_case)]
+    /// Designs the LQR from the same weights as the inverse optimal `design` (whose gains give
+    /// the comparable Lyapunov diagnostics; built once here).
     pub fn new(design: &Design<T>) -> Result<Self, DesignError> {
-        let gains = design.build()?;
+        Self::from_parts(design, design.build()?)
+    }
+
+    /// The LQR for `design`, whose inverse optimal `gains` are already built (no second solve).
+    #[allow(non_snake_case)]
+    pub fn from_parts(design: &Design<T>, gains: Gains<T>) -> Result<Self, DesignError> {
         let mut A = SMatrix::<T, 6, 6>::zeros();
         let mut B = SMatrix::<T, 6, 3>::zeros();
         for i in 0..3 {
@@ -77,6 +83,7 @@ impl<T: Real> LqrPosition<T> {
             })?
             .k;
         Ok(Self {
+            design: *design,
             gains,
             k,
             tilt_compensation: false,
@@ -88,10 +95,15 @@ impl<T: Real> LqrPosition<T> {
     /// shows how much of the inverse optimal law's advantage on the circle (Figures 11-15) comes
     /// from that compensation, which keeps the lift of a tilted vehicle.
     pub fn tilt_compensated(design: &Design<T>) -> Result<Self, DesignError> {
-        Ok(Self {
+        Ok(Self::new(design)?.with_tilt_compensation())
+    }
+
+    /// This LQR with its thrust tilt-compensated (see [`LqrPosition::tilt_compensated`]).
+    pub fn with_tilt_compensation(self) -> Self {
+        Self {
             tilt_compensation: true,
-            ..Self::new(design)?
-        })
+            ..self
+        }
     }
 
     /// Whether the thrust is tilt-compensated.
@@ -130,14 +142,21 @@ impl<T: Real> PositionLaw<T> for LqrPosition<T> {
             err.chi_z[1],
         );
         let accel = -(self.k * x)
-            + feedforward(self.gains.acceleration_feedforward, reference)
+            + feedforward(self.design.acceleration_feedforward, reference)
                 .unwrap_or_else(Vector3::zeros);
-        hover_output(&self.gains, &err, trig, accel, self.tilt_compensation)
+        hover_output(
+            &self.design,
+            &self.gains,
+            &err,
+            trig,
+            accel,
+            self.tilt_compensation,
+        )
     }
     fn vehicle(&self) -> &Vehicle<T> {
-        &self.gains.vehicle
+        &self.design.vehicle
     }
     fn limits(&self) -> &Limits<T> {
-        &self.gains.limits
+        &self.design.limits
     }
 }

@@ -98,11 +98,17 @@ pub enum PositionController<T> {
 impl<T: Real> PositionController<T> {
     /// Designs the chosen law from `design` (the PD law uses its documented default gains).
     pub fn from_design(kind: LawKind, design: &Design<T>) -> Result<Self, DesignError> {
+        // One Riccati solve, whichever the law.
+        let gains = design.build()?;
         Ok(match kind {
-            LawKind::InverseOptimal => Self::InverseOptimal(InverseOptimal::new(design.build()?)),
-            LawKind::Lqr => Self::Lqr(LqrPosition::new(design)?),
-            LawKind::LqrTilt => Self::Lqr(LqrPosition::tilt_compensated(design)?),
-            LawKind::Pd => Self::Pd(PdPosition::new(design, pd::PdGains::paper())?),
+            LawKind::InverseOptimal => {
+                Self::InverseOptimal(InverseOptimal::from_parts(design, gains))
+            }
+            LawKind::Lqr => Self::Lqr(LqrPosition::from_parts(design, gains)?),
+            LawKind::LqrTilt => {
+                Self::Lqr(LqrPosition::from_parts(design, gains)?.with_tilt_compensation())
+            }
+            LawKind::Pd => Self::Pd(PdPosition::from_parts(design, gains, pd::PdGains::paper())?),
         })
     }
 

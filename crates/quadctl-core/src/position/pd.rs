@@ -58,6 +58,7 @@ impl<T: Real> PdGains<T> {
 /// PD position law on the hover linearisation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PdPosition<T> {
+    design: Design<T>,
     gains: Gains<T>,
     pd: PdGains<T>,
 }
@@ -67,8 +68,20 @@ impl<T: Real> PdPosition<T> {
     /// diagnostics; `pd` the gains.
     pub fn new(design: &Design<T>, pd: PdGains<T>) -> Result<Self, DesignError> {
         pd.validate()?;
+        Self::from_parts(design, design.build()?, pd)
+    }
+
+    /// The PD law for `design`, whose inverse optimal `gains` are already built (no second
+    /// solve).
+    pub fn from_parts(
+        design: &Design<T>,
+        gains: Gains<T>,
+        pd: PdGains<T>,
+    ) -> Result<Self, DesignError> {
+        pd.validate()?;
         Ok(Self {
-            gains: design.build()?,
+            design: *design,
+            gains,
             pd,
         })
     }
@@ -96,14 +109,14 @@ impl<T: Real> PositionLaw<T> for PdPosition<T> {
             -(pd.kp_xy * p[0] + pd.kd_xy * p[2]),
             -(pd.kp_xy * p[1] + pd.kd_xy * p[3]),
             -(pd.kp_z * z[0] + pd.kd_z * z[1]),
-        ) + feedforward(self.gains.acceleration_feedforward, reference)
+        ) + feedforward(self.design.acceleration_feedforward, reference)
             .unwrap_or_else(Vector3::zeros);
-        hover_output(&self.gains, &err, trig, accel, false)
+        hover_output(&self.design, &self.gains, &err, trig, accel, false)
     }
     fn vehicle(&self) -> &Vehicle<T> {
-        &self.gains.vehicle
+        &self.design.vehicle
     }
     fn limits(&self) -> &Limits<T> {
-        &self.gains.limits
+        &self.design.limits
     }
 }
