@@ -11,7 +11,7 @@ use crate::state::{Reference, State};
 /// Screens one tick's inputs. Returns the flags that make the tick fall back to the safe
 /// command: [`Flags::NON_FINITE_INPUT`] for any NaN/Inf in the state, the reference or `dt`,
 /// [`Flags::INPUT_OUT_OF_BOUNDS`] for any magnitude beyond [`Limits`] (`max_position`,
-/// `max_velocity` (also bounds the reference acceleration), `max_angle`, `max_rate`),
+/// `max_velocity`, `max_acceleration` (the reference acceleration), `max_angle`, `max_rate`),
 /// [`Flags::BAD_DT`] for `dt` not in `(0, max_dt]`. A NaN or infinite `dt` raises both
 /// `NON_FINITE_INPUT` and `BAD_DT`: it is a non-finite input and a `dt` outside the range.
 /// Bounding magnitudes, not only finiteness, keeps every product of the laws finite in `f32`.
@@ -26,14 +26,18 @@ pub fn screen<T: Real>(
         (&reference.position, limits.max_position),
         (&state.velocity, limits.max_velocity),
         (&reference.velocity, limits.max_velocity),
-        (&reference.acceleration, limits.max_velocity),
+        (&reference.acceleration, limits.max_acceleration),
         (&state.attitude, limits.max_angle),
         (&state.attitude_rate, limits.max_rate),
     ];
     // Fast path: every magnitude within its bound, all bounds finite (a NaN fails the
     // comparison, and a finite bound rejects Inf; the bounds' sum is finite only if each is).
     // Only a tick that fails it pays for telling NaN/Inf from out-of-bounds.
-    let bounds = limits.max_position + limits.max_velocity + limits.max_angle + limits.max_rate;
+    let bounds = limits.max_position
+        + limits.max_velocity
+        + limits.max_acceleration
+        + limits.max_angle
+        + limits.max_rate;
     let mut within = bounds.is_finite() & (reference.yaw.abs() <= limits.max_angle);
     for (v, bound) in groups {
         within &= (v.x.abs() <= bound) & (v.y.abs() <= bound) & (v.z.abs() <= bound);
@@ -184,7 +188,7 @@ mod tests {
             [l.max_position; 3],
             [l.max_velocity; 3],
             [l.max_velocity; 3],
-            [l.max_velocity; 3],
+            [l.max_acceleration; 3],
             [l.max_angle; 3],
             [l.max_rate; 3],
         ];

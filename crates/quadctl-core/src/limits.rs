@@ -33,9 +33,11 @@ pub struct Limits<T> {
     pub max_dt: T,
     /// Largest magnitude of any position (state and reference) component [m]. Default 1e4.
     pub max_position: T,
-    /// Largest magnitude of any velocity or reference acceleration component [m/s], [m/s^2].
-    /// Default 1e3.
+    /// Largest magnitude of any velocity component (state and reference) [m/s]. Default 1e3.
     pub max_velocity: T,
+    /// Largest magnitude of any reference acceleration component [m/s^2]. Default 1e3 (the
+    /// bound `max_velocity` gave it before it had its own).
+    pub max_acceleration: T,
     /// Largest magnitude of any angle (attitude, reference yaw) [rad]. Default 1e3.
     pub max_angle: T,
     /// Largest magnitude of any angle rate [rad/s]. Default 1e4.
@@ -56,7 +58,7 @@ pub const MAX_DERIVED_TILT: f64 = core::f64::consts::FRAC_PI_3;
 impl<T: Real> Limits<T> {
     /// The defaults for the paper's vehicle: tilt 80 deg, thrust in `[0, 0.8 * 39.3 N]`
     /// ([`THRUST_HEADROOM`] below the rotors' capacity), guards `cos(85 deg)` and `0.1 g`,
-    /// input bounds 1e4 m, 1e3 m/s, 1e3 rad, 1e4 rad/s. The paper states no limits; these do not
+    /// input bounds 1e4 m, 1e3 m/s, 1e3 m/s^2, 1e3 rad, 1e4 rad/s. The paper states no limits; these do not
     /// change its results beyond the first tenths of a second of the step, whose first ticks ask
     /// for more than the rotors have (47.6 N; see `tests/paper_claims.rs`).
     pub fn paper() -> Self {
@@ -70,6 +72,7 @@ impl<T: Real> Limits<T> {
             max_dt: T::one(),
             max_position: T::c(1e4),
             max_velocity: T::c(1e3),
+            max_acceleration: T::c(1e3),
             max_angle: T::c(1e3),
             max_rate: T::c(1e4),
         }
@@ -151,6 +154,11 @@ impl<T: Real> Limits<T> {
             "limits.max_velocity",
             self.max_velocity.to_f64(),
             "finite and > 0 [m/s]",
+        )?;
+        DesignError::positive(
+            "limits.max_acceleration",
+            self.max_acceleration.to_f64(),
+            "finite and > 0 [m/s^2]",
         )?;
         DesignError::positive(
             "limits.max_angle",

@@ -195,6 +195,8 @@ impl Limits {
             max_dt: field!(max_dt),
             max_position: field!(max_position),
             max_velocity: field!(max_velocity),
+            // The core's own bound since issue 12 (default as before); not yet a Python argument.
+            max_acceleration: p.max_acceleration,
             max_angle: field!(max_angle),
             max_rate: field!(max_rate),
         };
