@@ -1,0 +1,233 @@
+//! Refactors must not move a single bit: every scenario's trace, hashed, against the hashes of
+//! main at 806fc32 (2026-12-15, before the single-source refactor of issue 12).
+//!
+//! Each case runs the simulator through its public API and hashes the trace's time, true state,
+//! references, command, rotor speeds, internal signals and flags (FNV-1a over the IEEE bits),
+//! then the metrics. The cases cover every scenario with every position law on the paper's
+//! model, every vehicle preset on the rigid body, ideal attitude, disturbances (drag, wind
+//! gusts, sensor noise, mismatch), timed events, integral action and a Monte Carlo batch.
+//!
+//! A refactor that changes any number fails here. If a change of numbers is intended (a
+//! corrected law, a new default), say so in its commit and CHANGELOG.md, then print the new
+//! table with `QUADCTL_PRINT_HASHES=1 cargo test --release --test bit_identical -- --nocapture`
+//! and paste it below.
+
+use quadctl_core::{LawKind, Vehicle};
+use quadctl_sim::events::{Event, Events};
+use quadctl_sim::{
+    McConfig, ModelKind, NullSink, Scenario, SimConfig, SimResult, monte_carlo, simulate,
+};
+
+/// FNV-1a, 64 bit.
+struct Fnv(u64);
+
+impl Fnv {
+    fn new() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+    fn bytes(&mut self, b: &[u8]) {
+        for &x in b {
+            self.0 ^= u64::from(x);
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    fn f(&mut self, x: f64) {
+        self.bytes(&x.to_bits().to_le_bytes());
+    }
+    fn fs(&mut self, xs: &[f64]) {
+        xs.iter().for_each(|&x| self.f(x));
+    }
+    fn opt(&mut self, x: Option<f64>) {
+        // `None` hashes as a NaN pattern no finite metric can take.
+        self.f(x.unwrap_or(f64::from_bits(0x7ff8_dead_beef_0001)));
+    }
+}
+
+fn hash_run(r: &SimResult) -> u64 {
+    let tr = &r.trace;
+    let mut h = Fnv::new();
+    for k in 0..tr.len() {
+        h.f(tr.t[k]);
+        h.fs(&tr.position[k]);
+        h.fs(&tr.velocity[k]);
+        h.fs(&tr.attitude[k]);
+        h.fs(&tr.attitude_rate[k]);
+        h.fs(&tr.position_ref[k]);
+        h.fs(&tr.velocity_ref[k]);
+        h.fs(&tr.attitude_ref[k]);
+        h.f(tr.thrust[k]);
+        h.fs(&tr.torque[k]);
+        h.fs(&tr.rotor_speed[k]);
+        h.fs(&tr.chi_z[k]);
+        h.fs(&tr.chi_p[k]);
+        h.fs(&tr.integral[k]);
+        h.f(tr.lyapunov_z[k]);
+        h.f(tr.lyapunov_p[k]);
+        h.f(tr.v1[k]);
+        h.f(tr.gamma_alt[k]);
+        h.fs(&tr.u_p[k]);
+        h.f(tr.gamma_pos[k]);
+        h.bytes(&tr.flags[k].to_le_bytes());
+    }
+    let m = &r.metrics;
+    h.fs(&m.rmse);
+    h.fs(&[m.rmse_3d, m.max_error, m.final_error, m.max_tilt]);
+    h.opt(m.settling_time);
+    m.settling_time_axis.iter().for_each(|&s| h.opt(s));
+    m.overshoot.iter().for_each(|&s| h.opt(s));
+    h.fs(&[m.time_saturated, m.time_rotor_saturated]);
+    h.fs(&[m.thrust_effort, m.torque_effort, m.cost_z, m.cost_p]);
+    h.0
+}
+
+/// Every case, by name.
+fn cases() -> Vec<(String, SimConfig)> {
+    let mut out = Vec::new();
+    for scenario in Scenario::ALL {
+        for law in LawKind::WITH_TILT_COMPENSATED_LQR {
+            out.push((
+                format!("paper/{}/{}", scenario.name(), law.name()),
+                SimConfig::paper(scenario, law),
+            ));
+        }
+    }
+    for name in Vehicle::<f64>::PRESETS {
+        let vehicle = Vehicle::preset(name).unwrap();
+        for scenario in Scenario::ALL {
+            let config =
+                SimConfig::for_vehicle(scenario, LawKind::InverseOptimal, &vehicle).unwrap();
+            out.push((format!("rigid/{name}/{}", scenario.name()), config));
+        }
+    }
+    for scenario in [Scenario::Step, Scenario::Circle] {
+        let mut c = SimConfig::paper(scenario, LawKind::InverseOptimal);
+        c.ideal_attitude = true;
+        out.push((format!("ideal/{}", scenario.name()), c));
+        let mut c = SimConfig::paper(scenario, LawKind::InverseOptimal);
+        c.model = ModelKind::Rigid;
+        out.push((format!("paper-design-rigid/{}", scenario.name()), c));
+    }
+    let mut c = SimConfig::paper(Scenario::Circle, LawKind::InverseOptimal);
+    c.seed = 3;
+    c.options.drag = [0.3, 0.3, 0.1];
+    c.options.wind.mean = [1.0, -0.5, 0.0];
+    c.options.wind.gust_std = 0.5;
+    c.options.noise.position_std = 0.01;
+    c.options.noise.velocity_std = 0.05;
+    c.options.noise.attitude_std = 0.002;
+    c.options.noise.rate_std = 0.01;
+    c.options.mismatch.mass_scale = 1.08;
+    out.push(("disturbed/circle".into(), c));
+    let vehicle = Vehicle::preset("x500").unwrap();
+    let mut c = SimConfig::for_vehicle(Scenario::Step, LawKind::InverseOptimal, &vehicle).unwrap();
+    c.options.drag = [0.2; 3];
+    c.events = Events::new(&[
+        Event::mass_step(3.0, 1.2),
+        Event::thrust_factor_step(5.0, 0.9),
+        Event::external_force(6.0, [0.5, 0.0, -1.0]),
+        Event::wind_step(7.0, [2.0, 0.0, 0.0]),
+    ])
+    .unwrap();
+    out.push(("events/x500/step".into(), c));
+    out
+}
+
+fn hash_monte_carlo() -> u64 {
+    let mut mc = McConfig::new(SimConfig::paper(Scenario::Step, LawKind::InverseOptimal));
+    mc.runs = 12;
+    mc.seed = 7;
+    mc.base.duration = 4.0;
+    let s = monte_carlo(&mc).unwrap();
+    let mut h = Fnv::new();
+    for run in &s.results {
+        h.bytes(&run.seed.to_le_bytes());
+        h.f(run.mass_scale);
+        h.fs(&run.inertia_scale);
+        h.fs(&run.wind_mean);
+        h.opt(run.final_window_error);
+        if let Some(m) = run.outcome.metrics() {
+            h.fs(&[m.rmse_3d, m.max_error, m.final_error, m.max_tilt]);
+        }
+    }
+    h.0
+}
+
+/// The hashes of main at 806fc32.
+const EXPECTED: &[(&str, u64)] = &[
+    ("paper/step/ioc", 0x7a060b90de0cd54c),
+    ("paper/step/lqr", 0x3190656380067040),
+    ("paper/step/pd", 0xd8b697842c8d865b),
+    ("paper/step/lqr_tilt", 0x34adcc3c414f8d4d),
+    ("paper/circle/ioc", 0x899728d38d324e05),
+    ("paper/circle/lqr", 0x435ad0502bfdfa43),
+    ("paper/circle/pd", 0x787df185f45ce847),
+    ("paper/circle/lqr_tilt", 0x37891907be4698df),
+    ("paper/figure8/ioc", 0xac45cead0e64e83d),
+    ("paper/figure8/lqr", 0x8a5f29d1d87701c7),
+    ("paper/figure8/pd", 0x080974315de21a36),
+    ("paper/figure8/lqr_tilt", 0x3ec1e469655b9a7e),
+    ("paper/mission/ioc", 0xf8ca0a2a27f5557c),
+    ("paper/mission/lqr", 0xfa44ade3b0210fea),
+    ("paper/mission/pd", 0x5867aef121c72cc2),
+    ("paper/mission/lqr_tilt", 0x72a8e3b5ae6b7ace),
+    ("rigid/paper/step", 0xeed8631fbc3bb69d),
+    ("rigid/paper/circle", 0x9cea9b1dcea7182c),
+    ("rigid/paper/figure8", 0xf84333dee423272e),
+    ("rigid/paper/mission", 0x5fd8f36430cbb0e5),
+    ("rigid/crazyflie/step", 0x3d509c4d8243abd5),
+    ("rigid/crazyflie/circle", 0x82d467fdb7fe372e),
+    ("rigid/crazyflie/figure8", 0x11a7d712da1824fd),
+    ("rigid/crazyflie/mission", 0xa1736f6c59b9aafd),
+    ("rigid/hummingbird/step", 0xb3a68e4bf3bca385),
+    ("rigid/hummingbird/circle", 0x98b4242d02840b41),
+    ("rigid/hummingbird/figure8", 0x1b3e21e78a15e6a0),
+    ("rigid/hummingbird/mission", 0xf0d703d08e3273b8),
+    ("rigid/x500/step", 0xff30a5dbedb572a8),
+    ("rigid/x500/circle", 0x692a6b85b563434a),
+    ("rigid/x500/figure8", 0xd13c0ee7a62ccf60),
+    ("rigid/x500/mission", 0x2ff94555a944890f),
+    ("ideal/step", 0x1ae6b18fda12e1ca),
+    ("paper-design-rigid/step", 0xf6b69674d0334872),
+    ("ideal/circle", 0x7c7ed436c0024b44),
+    ("paper-design-rigid/circle", 0xcc361d94497c7ab3),
+    ("disturbed/circle", 0xe5cee411a63e8bbf),
+    ("events/x500/step", 0xfd7ab57ec21e52ec),
+    ("monte_carlo/step/12", 0xb17f845d293c2ecc),
+];
+
+#[test]
+fn every_scenario_is_bit_identical_to_the_recorded_main() {
+    let mut got: Vec<(String, u64)> = cases()
+        .into_iter()
+        .map(|(name, config)| {
+            let r = simulate(&config, &mut NullSink).unwrap_or_else(|e| panic!("{name}: {e}"));
+            (name, hash_run(&r))
+        })
+        .collect();
+    got.push(("monte_carlo/step/12".into(), hash_monte_carlo()));
+    if std::env::var_os("QUADCTL_PRINT_HASHES").is_some() {
+        for (name, h) in &got {
+            println!("    (\"{name}\", 0x{h:016x}),");
+        }
+    }
+    let mut wrong = Vec::new();
+    for (name, h) in &got {
+        match EXPECTED.iter().find(|(n, _)| n == name) {
+            Some((_, want)) if want == h => {}
+            Some((_, want)) => wrong.push(format!("{name}: 0x{h:016x}, recorded 0x{want:016x}")),
+            None => wrong.push(format!("{name}: no recorded hash")),
+        }
+    }
+    for (name, _) in EXPECTED {
+        if !got.iter().any(|(n, _)| n == name) {
+            wrong.push(format!("{name}: recorded but no longer run"));
+        }
+    }
+    assert!(
+        wrong.is_empty(),
+        "{} of {} cases differ from the recorded main:\n{}",
+        wrong.len(),
+        got.len(),
+        wrong.join("\n")
+    );
+}
