@@ -208,8 +208,13 @@ def main() -> int:
     if not ticks:
         raise SystemExit("no tick was traced")
     raw = GOLDEN.read_bytes()
+    # Header: magic, version, count, record size, then the gains; the records fill the rest
+    # (tests/embedded/src/golden.rs), so the header's size follows from the file's.
     count, size = struct.unpack_from("<II", raw, 12)
-    groups = [struct.unpack_from("<I", raw, 140 + i * size + 4)[0] for i in range(count)]
+    header = len(raw) - count * size
+    if raw[:8] != b"QCGOLDEN" or header < 20:
+        raise SystemExit(f"{GOLDEN} is not a golden-vector file this script can read")
+    groups = [struct.unpack_from("<I", raw, header + i * size + 4)[0] for i in range(count)]
     if len(groups) != len(ticks):
         raise SystemExit(f"{len(ticks)} ticks traced, the golden file has {len(groups)}")
     print(f"{len(ticks)} ticks traced in {elf}; cycles per tick on a Cortex-M4 (TRM, zero-wait memory)")
