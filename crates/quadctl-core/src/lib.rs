@@ -49,6 +49,7 @@ pub mod riccati;
 pub mod sampled;
 pub mod state;
 pub mod trajectory_error;
+pub mod trig;
 pub mod vehicle;
 pub mod waypoints;
 
