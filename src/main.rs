@@ -459,15 +459,9 @@ fn run(
 fn reproduce(out: &Path) -> Result<(), Box<dyn std::error::Error>> {
     std::fs::create_dir_all(out).map_err(|e| format!("--out {}: {e}", out.display()))?;
     let mut results = Vec::new();
-    let step = SimConfig::paper(Scenario::Step, LawKind::InverseOptimal);
-    let file = McapFile::create("--out", &out.join("step-ioc.mcap"))?;
-    results.push(("step ioc".to_owned(), run("step ioc", &step, Some(file))?));
-    // The paper's comparison, plus the tilt-compensated LQR (how much of the inverse optimal
-    // law's lead is its division by cos(phi) cos(theta)).
-    for law in LawKind::WITH_TILT_COMPENSATED_LQR {
-        let config = SimConfig::paper(Scenario::Circle, law);
-        let label = format!("circle {}", law.name());
-        let file = McapFile::create("--out", &out.join(format!("circle-{}.mcap", law.name())))?;
+    for (name, config) in report::reproduce_runs() {
+        let label = name.replace('-', " ");
+        let file = McapFile::create("--out", &out.join(format!("{name}.mcap")))?;
         results.push((label.clone(), run(&label, &config, Some(file))?));
     }
     let rows: Vec<(&str, &SimResult)> = results.iter().map(|(l, r)| (l.as_str(), r)).collect();

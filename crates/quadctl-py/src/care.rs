@@ -1,9 +1,10 @@
 //! `solve_care` and `lqr` for every size the core supports (`n` in 1..=12 states, `m` in 1..=4
 //! inputs): the run-time sizes are dispatched to const-generic instantiations by a macro.
 
-use crate::convert::{Mat, arr2, matrix};
+use crate::convert::matrix;
 use crate::errors::{Exc, err, invalid, riccati};
 use nalgebra::{DMatrix, SMatrix};
+use numpy::ndarray::Array2;
 use numpy::{Complex64, PyArray1, PyArray2};
 use pyo3::prelude::*;
 use quadctl_core::RiccatiError;
@@ -14,53 +15,36 @@ pub(crate) const MAX_N: usize = 12;
 /// Largest number of inputs.
 pub(crate) const MAX_M: usize = 4;
 
-/// What one solve returns: `P` (n x n) and, for the LQR, `K` (m x n) and the closed-loop matrix
-/// `A - B K` (n x n), all row-major.
-struct Solution {
-    p: Vec<f64>,
-    k: Option<Vec<f64>>,
-    closed_loop: Option<Vec<f64>>,
-}
+/// A matrix argument: `(rows, cols, row-major entries)` (see [`matrix`]).
+type Mat = (usize, usize, Vec<f64>);
+
+/// What one solve returns, row-major: `P` (n x n) and, for the LQR, `K` (m x n) and the
+/// closed-loop matrix `A - B K` (n x n).
+type Solution = (Vec<f64>, Option<(Vec<f64>, Vec<f64>)>);
 
 fn row_major<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Vec<f64> {
-    let mut out = Vec::with_capacity(R * C);
-    for i in 0..R {
-        for j in 0..C {
-            out.push(m[(i, j)]);
-        }
-    }
-    out
+    m.transpose().as_slice().to_vec()
 }
 
 #[allow(non_snake_case)]
 fn solve_nm<const N: usize, const M: usize>(
-    a: &Mat,
-    b: &Mat,
-    q: &Mat,
-    r: &Mat,
+    [a, b, q, r]: &[Mat; 4],
     with_gain: bool,
 ) -> Result<Solution, RiccatiError> {
-    // Shapes were checked by `check_shapes`, so every slice has the right length.
-    let A = SMatrix::<f64, N, N>::from_row_slice(&a.data);
-    let B = SMatrix::<f64, N, M>::from_row_slice(&b.data);
-    let Q = SMatrix::<f64, N, N>::from_row_slice(&q.data);
-    let R = SMatrix::<f64, M, M>::from_row_slice(&r.data);
-    if with_gain {
-        let sol = core_lqr(&A, &B, &Q, &R)?;
-        let closed = A - B * sol.k;
-        Ok(Solution {
-            p: row_major(&sol.p),
-            k: Some(row_major(&sol.k)),
-            closed_loop: Some(row_major(&closed)),
-        })
-    } else {
-        let p = core_solve_care(&A, &B, &Q, &R)?;
-        Ok(Solution {
-            p: row_major(&p),
-            k: None,
-            closed_loop: None,
-        })
+    // Shapes were checked by `check`, so every slice has the right length.
+    let A = SMatrix::<f64, N, N>::from_row_slice(&a.2);
+    let B = SMatrix::<f64, N, M>::from_row_slice(&b.2);
+    let Q = SMatrix::<f64, N, N>::from_row_slice(&q.2);
+    let R = SMatrix::<f64, M, M>::from_row_slice(&r.2);
+    if !with_gain {
+        return Ok((row_major(&core_solve_care(&A, &B, &Q, &R)?), None));
     }
+    let sol = core_lqr(&A, &B, &Q, &R)?;
+    let closed = A - B * sol.k;
+    Ok((
+        row_major(&sol.p),
+        Some((row_major(&sol.k), row_major(&closed))),
+    ))
 }
 
 macro_rules! dispatch_m {
@@ -95,45 +79,34 @@ macro_rules! dispatch {
     };
 }
 
-fn shape(m: &Mat) -> String {
-    format!("({}, {})", m.rows, m.cols)
-}
-
 /// Checks the shapes of `(A, B, Q, R)` and their finiteness; returns `(n, m)`.
-#[allow(non_snake_case)]
-fn check(A: &Mat, B: &Mat, Q: &Mat, R: &Mat) -> PyResult<(usize, usize)> {
-    let n = A.rows;
-    if A.rows != A.cols || !(1..=MAX_N).contains(&n) {
+fn check(mats: &[Mat; 4]) -> PyResult<(usize, usize)> {
+    let [(ar, ac, _), (br, bc, _), (qr, qc, _), (rr, rc, _)] = mats;
+    let (n, m) = (*ar, *bc);
+    if ar != ac || !(1..=MAX_N).contains(&n) {
         return Err(invalid(format!(
-            "A: expected a square (n, n) matrix with n in 1..={MAX_N}, got shape {}",
-            shape(A)
+            "A: expected a square (n, n) matrix with n in 1..={MAX_N}, got shape ({ar}, {ac})"
         )));
     }
-    let m = B.cols;
-    if B.rows != n || !(1..=MAX_M).contains(&m) {
+    if *br != n || !(1..=MAX_M).contains(&m) {
         return Err(invalid(format!(
-            "B: expected shape (n, m) = ({n}, m) with m in 1..={MAX_M}, got shape {}",
-            shape(B)
+            "B: expected shape (n, m) = ({n}, m) with m in 1..={MAX_M}, got shape ({br}, {bc})"
         )));
     }
-    if Q.rows != n || Q.cols != n {
+    if (*qr, *qc) != (n, n) {
         return Err(invalid(format!(
-            "Q: expected shape (n, n) = ({n}, {n}), got shape {}",
-            shape(Q)
+            "Q: expected shape (n, n) = ({n}, {n}), got shape ({qr}, {qc})"
         )));
     }
-    if R.rows != m || R.cols != m {
+    if (*rr, *rc) != (m, m) {
         return Err(invalid(format!(
-            "R: expected shape (m, m) = ({m}, {m}), got shape {}",
-            shape(R)
+            "R: expected shape (m, m) = ({m}, {m}), got shape ({rr}, {rc})"
         )));
     }
-    for (name, mat) in [("A", A), ("B", B), ("Q", Q), ("R", R)] {
-        if !mat.is_finite() {
-            return Err(err(
-                Exc::NonFiniteError,
-                format!("{name}: every entry must be finite (no NaN or Inf)"),
-            ));
+    for (name, mat) in ["A", "B", "Q", "R"].iter().zip(mats) {
+        if mat.2.iter().any(|x| !x.is_finite()) {
+            let msg = format!("{name}: every entry must be finite (no NaN or Inf)");
+            return Err(err(Exc::NonFiniteError, msg));
         }
     }
     Ok((n, m))
@@ -141,26 +114,30 @@ fn check(A: &Mat, B: &Mat, Q: &Mat, R: &Mat) -> PyResult<(usize, usize)> {
 
 #[allow(non_snake_case)]
 fn solve(
-    A: &Bound<'_, PyAny>,
-    B: &Bound<'_, PyAny>,
-    Q: &Bound<'_, PyAny>,
-    R: &Bound<'_, PyAny>,
+    args: [(&Bound<'_, PyAny>, &str); 4],
     with_gain: bool,
 ) -> PyResult<(usize, usize, Solution)> {
-    let (a, b, q, r) = (
-        matrix(A, "A")?,
-        matrix(B, "B")?,
-        matrix(Q, "Q")?,
-        matrix(R, "R")?,
-    );
-    let (n, m) = check(&a, &b, &q, &r)?;
-    match dispatch!(n, m, (&a, &b, &q, &r, with_gain)) {
+    let [a, b, q, r] = args.map(|(o, name)| matrix(o, name));
+    let mats = [a?, b?, q?, r?];
+    let (n, m) = check(&mats)?;
+    match dispatch!(n, m, (&mats, with_gain)) {
         Some(Ok(sol)) => Ok((n, m, sol)),
         Some(Err(e)) => Err(riccati(e)),
         None => Err(invalid(format!(
             "(n, m) = ({n}, {m}): n must be in 1..={MAX_N} and m in 1..={MAX_M}"
         ))),
     }
+}
+
+/// A writable `(rows, cols)` array from row-major entries.
+fn out(
+    py: Python<'_>,
+    rows: usize,
+    cols: usize,
+    data: Vec<f64>,
+) -> PyResult<Bound<'_, PyArray2<f64>>> {
+    let a = Array2::from_shape_vec((rows, cols), data).map_err(|e| invalid(e.to_string()))?;
+    Ok(PyArray2::from_owned_array(py, a))
 }
 
 /// The stabilizing solution `P` of the continuous algebraic Riccati equation
@@ -175,8 +152,8 @@ pub(crate) fn solve_care<'py>(
     Q: &Bound<'py, PyAny>,
     R: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let (n, _, sol) = solve(A, B, Q, R, false)?;
-    arr2(py, n, n, sol.p)
+    let (n, _, (p, _)) = solve([(A, "A"), (B, "B"), (Q, "Q"), (R, "R")], false)?;
+    out(py, n, n, p)
 }
 
 /// Eigenvalues of a square row-major matrix, by the real Schur form.
@@ -204,9 +181,8 @@ pub(crate) fn lqr<'py>(
     Bound<'py, PyArray2<f64>>,
     Bound<'py, PyArray1<Complex64>>,
 )> {
-    let (n, m, sol) = solve(A, B, Q, R, true)?;
-    let k = sol.k.unwrap_or_default();
-    let closed = sol.closed_loop.unwrap_or_default();
+    let (n, m, (p, gain)) = solve([(A, "A"), (B, "B"), (Q, "Q"), (R, "R")], true)?;
+    let (k, closed) = gain.unwrap_or_default();
     let e = eigenvalues(n, &closed).ok_or_else(|| {
         err(
             Exc::NoConvergenceError,
@@ -214,8 +190,8 @@ pub(crate) fn lqr<'py>(
         )
     })?;
     Ok((
-        arr2(py, m, n, k)?,
-        arr2(py, n, n, sol.p)?,
+        out(py, m, n, k)?,
+        out(py, n, n, p)?,
         PyArray1::from_vec(py, e),
     ))
 }

@@ -1,14 +1,11 @@
-//! Timed events (`quadctl.Event`) and the `events=` argument: the Rust `quadctl_sim::events`,
-//! made with one static constructor per kind, validated when made.
+//! Timed events (`quadctl.Event`, the Rust `quadctl_sim::events`), made with one static
+//! constructor per kind and validated when made, and the `events=` argument.
 
-use crate::convert::{boolean, real, string, vector};
+use crate::convert::{Bool, Conv, Real, V, real, string, type_name, unknown};
 use crate::errors::{invalid, invalid_type, sim};
-use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 use quadctl_sim::events::{AppliedEvent, Event as CoreEvent, EventKind, Events, MAX_EVENTS};
-
-const KINDS: &str = "\"mass_step\", \"thrust_factor_step\", \"external_force\", \"wind_step\"";
 
 /// A timed plant change. Make one with `Event.mass_step(t, factor, scale_inertia=False)`
 /// (mass x factor, factor in [0.1, 10]; inertia too if `scale_inertia`),
@@ -24,23 +21,42 @@ pub(crate) struct Event {
     pub(crate) inner: CoreEvent,
 }
 
-/// `o` unless it is missing or None.
-fn given<'a, 'py>(o: Option<&'a Bound<'py, PyAny>>) -> Option<&'a Bound<'py, PyAny>> {
-    o.filter(|o| !o.is_none())
-}
-
-/// `o`, or an error naming the field `name` a `kind` event needs.
-fn need<'a, 'py>(
-    o: Option<&'a Bound<'py, PyAny>>,
-    name: &str,
-    kind: &str,
-) -> PyResult<&'a Bound<'py, PyAny>> {
-    o.ok_or_else(|| invalid(format!("{name}: required for a {kind} event")))
-}
+/// The kinds and the fields each has besides `t`, in constructor order.
+const KINDS: [(&str, &[&str]); 4] = [
+    ("mass_step", &["factor", "scale_inertia"]),
+    ("thrust_factor_step", &["factor"]),
+    ("external_force", &["force"]),
+    ("wind_step", &["mean"]),
+];
 
 fn made(inner: CoreEvent) -> PyResult<Event> {
     inner.validate().map_err(sim)?;
     Ok(Event { inner })
+}
+
+impl Event {
+    /// `(field, value)` of the kind's own fields.
+    fn fields<'py>(&self, py: Python<'py>) -> PyResult<Vec<(&'static str, Bound<'py, PyAny>)>> {
+        Ok(match self.inner.kind {
+            EventKind::MassStep {
+                factor,
+                scale_inertia,
+            } => vec![
+                ("factor", Real::show(py, &factor)?),
+                ("scale_inertia", Bool::show(py, &scale_inertia)?),
+            ],
+            EventKind::ThrustFactorStep { factor } => vec![("factor", Real::show(py, &factor)?)],
+            EventKind::ExternalForce { force } => vec![("force", V::<3>::show(py, &force)?)],
+            EventKind::WindStep { mean } => vec![("mean", V::<3>::show(py, &mean)?)],
+        })
+    }
+    fn field<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
+        Ok(self
+            .fields(py)?
+            .into_iter()
+            .find(|(k, _)| *k == name)
+            .map(|(_, v)| v))
+    }
 }
 
 #[pymethods]
@@ -49,63 +65,52 @@ impl Event {
     /// "external_force", "wind_step", and exactly the fields of that kind.
     #[new]
     #[pyo3(signature = (kind, t, factor=None, force=None, mean=None, scale_inertia=None))]
-    fn new(
-        kind: &Bound<'_, PyAny>,
-        t: &Bound<'_, PyAny>,
-        factor: Option<&Bound<'_, PyAny>>,
-        force: Option<&Bound<'_, PyAny>>,
-        mean: Option<&Bound<'_, PyAny>>,
-        scale_inertia: Option<&Bound<'_, PyAny>>,
+    fn new<'py>(
+        kind: &Bound<'py, PyAny>,
+        t: &Bound<'py, PyAny>,
+        factor: Option<&Bound<'py, PyAny>>,
+        force: Option<&Bound<'py, PyAny>>,
+        mean: Option<&Bound<'py, PyAny>>,
+        scale_inertia: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Self> {
-        let kind = string(kind, "kind")?;
+        let k = string(kind, "kind")?;
         let t = real(t, "t")?;
-        let (factor, force, mean, scale_inertia) = (
-            given(factor),
-            given(force),
-            given(mean),
-            given(scale_inertia),
-        );
-        let allowed: &[&str] = match kind.as_str() {
-            "mass_step" => &["factor", "scale_inertia"],
-            "thrust_factor_step" => &["factor"],
-            "external_force" => &["force"],
-            "wind_step" => &["mean"],
-            other => {
-                return Err(invalid(format!(
-                    "kind: unknown event kind {other:?}; valid: {KINDS}"
-                )));
-            }
+        let Some((_, allowed)) = KINDS.iter().find(|(name, _)| *name == k) else {
+            let names = KINDS.map(|(n, _)| n);
+            return Err(unknown("kind", "event kind", &k, &names, ""));
         };
-        for (name, value) in [
+        let given = [
             ("factor", factor),
             ("force", force),
             ("mean", mean),
             ("scale_inertia", scale_inertia),
-        ] {
+        ];
+        for (name, value) in given {
             if value.is_some() && !allowed.contains(&name) {
                 return Err(invalid(format!(
-                    "{name}: not a field of a {kind} event (its fields: {})",
+                    "{name}: not a field of a {k} event (its fields: {})",
                     allowed.join(", ")
                 )));
             }
         }
-        let k = kind.as_str();
-        let kind = match k {
+        let need = |o: Option<&Bound<'py, PyAny>>, name: &str| -> PyResult<Bound<'py, PyAny>> {
+            o.cloned()
+                .ok_or_else(|| invalid(format!("{name}: required for a {k} event")))
+        };
+        let kind = match k.as_str() {
             "mass_step" => EventKind::MassStep {
-                factor: real(need(factor, "factor", k)?, "factor")?,
-                scale_inertia: match scale_inertia {
-                    Some(o) => boolean(o, "scale_inertia")?,
-                    None => false,
-                },
+                factor: real(&need(factor, "factor")?, "factor")?,
+                scale_inertia: scale_inertia
+                    .map_or(Ok(false), |o| Bool::load(o, "scale_inertia"))?,
             },
             "thrust_factor_step" => EventKind::ThrustFactorStep {
-                factor: real(need(factor, "factor", k)?, "factor")?,
+                factor: real(&need(factor, "factor")?, "factor")?,
             },
             "external_force" => EventKind::ExternalForce {
-                force: vector::<3>(need(force, "force", k)?, "force")?,
+                force: V::<3>::load(&need(force, "force")?, "force")?,
             },
             _ => EventKind::WindStep {
-                mean: vector::<3>(need(mean, "mean", k)?, "mean")?,
+                mean: V::<3>::load(&need(mean, "mean")?, "mean")?,
             },
         };
         made(CoreEvent { t, kind })
@@ -120,20 +125,19 @@ impl Event {
         factor: &Bound<'_, PyAny>,
         scale_inertia: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let scale_inertia = scale_inertia.map_or(Ok(false), |o| Bool::load(o, "scale_inertia"))?;
+        let kind = EventKind::MassStep {
+            factor: real(factor, "factor")?,
+            scale_inertia,
+        };
         made(CoreEvent {
             t: real(t, "t")?,
-            kind: EventKind::MassStep {
-                factor: real(factor, "factor")?,
-                scale_inertia: match given(scale_inertia) {
-                    Some(o) => boolean(o, "scale_inertia")?,
-                    None => false,
-                },
-            },
+            kind,
         })
     }
 
-    /// At `t` [s] the rotors' thrust factor b is multiplied by `factor` (in [0.1, 2]). The paper
-    /// model, which has no rotors, scales the applied u1, u2, u3 alike.
+    /// At `t` [s] the rotors' thrust factor b is multiplied by `factor` (in [0.1, 2]). The
+    /// paper model, which has no rotors, scales the applied u1, u2, u3 alike.
     #[staticmethod]
     fn thrust_factor_step(t: &Bound<'_, PyAny>, factor: &Bound<'_, PyAny>) -> PyResult<Self> {
         made(CoreEvent::thrust_factor_step(
@@ -147,11 +151,8 @@ impl Event {
     #[staticmethod]
     #[pyo3(signature = (force, t=None), text_signature = "(force, t=0.0)")]
     fn external_force(force: &Bound<'_, PyAny>, t: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
-        let t = match t {
-            Some(t) => real(t, "t")?,
-            None => 0.0,
-        };
-        made(CoreEvent::external_force(t, vector::<3>(force, "force")?))
+        let t = t.map_or(Ok(0.0), |t| real(t, "t"))?;
+        made(CoreEvent::external_force(t, V::<3>::load(force, "force")?))
     }
 
     /// At `t` [s] the mean wind becomes `mean` [m/s] (each component in [-50, 50]); needs drag.
@@ -159,7 +160,7 @@ impl Event {
     fn wind_step(t: &Bound<'_, PyAny>, mean: &Bound<'_, PyAny>) -> PyResult<Self> {
         made(CoreEvent::wind_step(
             real(t, "t")?,
-            vector::<3>(mean, "mean")?,
+            V::<3>::load(mean, "mean")?,
         ))
     }
 
@@ -175,29 +176,18 @@ impl Event {
     }
     /// The factor of a mass or thrust-factor step, else None.
     #[getter]
-    fn factor(&self) -> Option<f64> {
-        match self.inner.kind {
-            EventKind::MassStep { factor, .. } | EventKind::ThrustFactorStep { factor } => {
-                Some(factor)
-            }
-            _ => None,
-        }
+    fn factor<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.field(py, "factor")
     }
     /// The force [N] of an external-force event, else None.
     #[getter]
-    fn force<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
-        match self.inner.kind {
-            EventKind::ExternalForce { force } => Some(PyArray1::from_slice(py, &force)),
-            _ => None,
-        }
+    fn force<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.field(py, "force")
     }
     /// The mean wind [m/s] of a wind step, else None.
     #[getter]
-    fn mean<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
-        match self.inner.kind {
-            EventKind::WindStep { mean } => Some(PyArray1::from_slice(py, &mean)),
-            _ => None,
-        }
+    fn mean<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.field(py, "mean")
     }
     /// Whether a mass step scales the inertia too (False for the other kinds).
     #[getter]
@@ -215,93 +205,67 @@ impl Event {
         let d = PyDict::new(py);
         d.set_item("kind", self.kind())?;
         d.set_item("t", self.inner.t)?;
-        match self.inner.kind {
-            EventKind::MassStep {
-                factor,
-                scale_inertia,
-            } => {
-                d.set_item("factor", factor)?;
-                d.set_item("scale_inertia", scale_inertia)?;
-            }
-            EventKind::ThrustFactorStep { factor } => d.set_item("factor", factor)?,
-            EventKind::ExternalForce { force } => {
-                d.set_item("force", PyList::new(py, force.iter())?)?
-            }
-            EventKind::WindStep { mean } => d.set_item("mean", PyList::new(py, mean.iter())?)?,
+        for (k, v) in self.fields(py)? {
+            d.set_item(k, v)?;
         }
         Ok(d)
     }
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let py = slf.py();
-        let e = slf.get();
-        let none = || py.None().into_bound(py);
-        let scale_inertia = match e.inner.kind {
-            EventKind::MassStep { scale_inertia, .. } => {
-                pyo3::types::PyBool::new(py, scale_inertia)
-                    .to_owned()
-                    .into_any()
-            }
-            _ => none(),
-        };
-        let args = PyTuple::new(
-            py,
-            [
-                PyString::new(py, e.kind()).into_any(),
-                e.inner.t.into_pyobject(py)?.into_any(),
-                e.factor().into_pyobject(py)?.into_any(),
-                e.force(py).map_or_else(none, Bound::into_any),
-                e.mean(py).map_or_else(none, Bound::into_any),
-                scale_inertia,
-            ],
-        )?;
-        PyTuple::new(py, [slf.get_type().into_any(), args.into_any()])
+        let (py, e) = (slf.py(), slf.get());
+        let mut args = vec![
+            PyString::new(py, e.kind()).into_any(),
+            Real::show(py, &e.inner.t)?,
+        ];
+        for name in ["factor", "force", "mean", "scale_inertia"] {
+            args.push(
+                e.field(py, name)?
+                    .unwrap_or_else(|| py.None().into_bound(py)),
+            );
+        }
+        (slf.get_type(), PyTuple::new(py, args)?).into_pyobject(py)
     }
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        let d = self.to_dict(py)?;
-        let mut parts = Vec::new();
-        for (k, v) in d.iter().skip(1) {
-            parts.push(format!("{}={}", k, v.repr()?));
-        }
-        Ok(format!("Event.{}({})", self.kind(), parts.join(", ")))
+        let name = format!("Event.{}", self.kind());
+        let t = ("t", Real::show(py, &self.inner.t)?);
+        crate::class::repr(&name, std::iter::once(t).chain(self.fields(py)?).collect())
     }
 }
 
 /// The `events` argument: a list or tuple of at most 8 `Event`s.
-pub(crate) fn events_arg(obj: &Bound<'_, PyAny>) -> PyResult<Events> {
-    if obj.is_instance_of::<PyString>() || obj.cast::<Event>().is_ok() {
-        return Err(invalid_type(
-            "events: expected a list of quadctl.Event (wrap a single event in a list)",
-        ));
+pub(crate) struct EventList;
+impl Conv<Events> for EventList {
+    fn load(obj: &Bound<'_, PyAny>, _: &str) -> PyResult<Events> {
+        if obj.is_instance_of::<PyString>() || obj.cast::<Event>().is_ok() {
+            return Err(invalid_type(
+                "events: expected a list of quadctl.Event (wrap a single event in a list)",
+            ));
+        }
+        let items: Vec<Bound<'_, PyAny>> = obj
+            .try_iter()
+            .map_err(|_| invalid_type("events: expected a list of quadctl.Event"))?
+            .collect::<PyResult<_>>()?;
+        if items.len() > MAX_EVENTS {
+            let n = items.len();
+            return Err(invalid(format!(
+                "events: at most {MAX_EVENTS} events, got {n}"
+            )));
+        }
+        let mut out = Events::NONE;
+        for (i, item) in items.iter().enumerate() {
+            let e = item.cast::<Event>().map_err(|_| {
+                invalid_type(format!(
+                    "events[{i}]: expected a quadctl.Event (e.g. Event.mass_step(t=5.0, factor=1.2)), got {}",
+                    type_name(item)
+                ))
+            })?;
+            out.push(e.get().inner).map_err(sim)?;
+        }
+        Ok(out)
     }
-    let items: Vec<Bound<'_, PyAny>> = obj
-        .try_iter()
-        .map_err(|_| invalid_type("events: expected a list of quadctl.Event"))?
-        .collect::<PyResult<_>>()?;
-    if items.len() > MAX_EVENTS {
-        return Err(invalid(format!(
-            "events: at most {MAX_EVENTS} events, got {}",
-            items.len()
-        )));
+    fn show<'py>(py: Python<'py>, events: &Events) -> PyResult<Bound<'py, PyAny>> {
+        let items = events.as_slice().iter().map(|e| Event { inner: *e });
+        Ok(PyList::new(py, items)?.into_any())
     }
-    let mut out = Events::NONE;
-    for (i, item) in items.iter().enumerate() {
-        let e = item.cast::<Event>().map_err(|_| {
-            invalid_type(format!(
-                "events[{i}]: expected a quadctl.Event (e.g. Event.mass_step(t=5.0, factor=1.2)), got {}",
-                item.get_type()
-                    .name()
-                    .map(|n| n.to_string())
-                    .unwrap_or_default()
-            ))
-        })?;
-        out.push(e.get().inner).map_err(sim)?;
-    }
-    Ok(out)
-}
-
-/// `events` as a list of `Event`s.
-pub(crate) fn events_list<'py>(py: Python<'py>, events: &Events) -> PyResult<Bound<'py, PyList>> {
-    PyList::new(py, events.as_slice().iter().map(|e| Event { inner: *e }))
 }
 
 /// One applied event as a dict: `tick`, `t` (the tick's time [s]), `event`, and the plant after
@@ -315,7 +279,7 @@ pub(crate) fn applied_dict<'py>(py: Python<'py>, a: &AppliedEvent) -> PyResult<B
     d.set_item("mass_scale", fx.mass_scale)?;
     d.set_item("inertia_scale", fx.inertia_scale)?;
     d.set_item("thrust_scale", fx.thrust_scale)?;
-    d.set_item("external_force", PyList::new(py, fx.external_force.iter())?)?;
-    d.set_item("wind_mean", PyList::new(py, fx.wind_mean.iter())?)?;
+    d.set_item("external_force", fx.external_force)?;
+    d.set_item("wind_mean", fx.wind_mean)?;
     Ok(d)
 }

@@ -5,7 +5,8 @@
 //! class ([`errors`]), and returns trajectories as numpy arrays built in one go. Long runs
 //! release the GIL. Nothing here computes what the Rust crates already compute.
 
-mod attitude;
+#[macro_use]
+mod class;
 mod care;
 mod controller;
 mod convert;
@@ -28,20 +29,20 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     let flags = PyDict::new(py);
     for (name, f) in controller::flag_table() {
-        flags.set_item(name, f.0)?;
+        flags.set_item(name, f)?;
     }
     m.add("FLAGS", flags)?;
     m.add_function(wrap_pyfunction!(care::solve_care, m)?)?;
     m.add_function(wrap_pyfunction!(care::lqr, m)?)?;
-    m.add_function(wrap_pyfunction!(controller::py_flag_names, m)?)?;
+    m.add_function(wrap_pyfunction!(controller::flag_names, m)?)?;
     m.add_class::<vehicle::Vehicle>()?;
     m.add_class::<design::Limits>()?;
     m.add_class::<design::IntegralAction>()?;
     m.add_class::<design::Design>()?;
     m.add_class::<design::Gains>()?;
-    m.add_class::<attitude::PidGains>()?;
-    m.add_class::<attitude::AttitudeSpec>()?;
-    m.add_class::<attitude::AttitudePidConfig>()?;
+    m.add_class::<design::PidGains>()?;
+    m.add_class::<design::AttitudeSpec>()?;
+    m.add_class::<design::AttitudePidConfig>()?;
     m.add_class::<design::PdGains>()?;
     m.add_class::<controller::State>()?;
     m.add_class::<controller::Reference>()?;
@@ -58,6 +59,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::compare, m)?)?;
     m.add_function(wrap_pyfunction!(sim::monte_carlo, m)?)?;
     m.add_function(wrap_pyfunction!(sim::_sim_result, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::reproduce, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::reproduce_runs, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::metrics_table, m)?)?;
     sim::add_constants(m)?;
     Ok(())
 }

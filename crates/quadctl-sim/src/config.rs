@@ -10,7 +10,7 @@ use crate::plant::DEFAULT_ROTOR_TIME_CONSTANT;
 use nalgebra::Vector3;
 use quadctl_core::pid::AttitudePidConfig;
 use quadctl_core::reference::{AscendingCircle, PATH_WAYPOINTS, Path, Setpoint, Trajectory};
-use quadctl_core::{Design, LawKind, State};
+use quadctl_core::{Design, LawKind, PdGains, State};
 use quadctl_core::{Lemniscate, Waypoint, Waypoints};
 
 /// Longest simulated time a configuration may ask for [s].
@@ -192,6 +192,9 @@ pub struct SimConfig {
     pub design: Design<f64>,
     /// The attitude PID. Default [`AttitudePidConfig::paper`] (Table 1).
     pub attitude_pid: AttitudePidConfig<f64>,
+    /// Gains of the PD position law, used when `law` is [`LawKind::Pd`]. Default
+    /// [`PdGains::paper`].
+    pub pd: PdGains<f64>,
     /// Seed of every random draw of the run (wind gusts, sensor noise). Any value; default 0.
     pub seed: u64,
     /// Timed plant changes (mass step, thrust-factor step, external force, wind step), at most
@@ -217,6 +220,7 @@ impl SimConfig {
             options: Options::default(),
             design: Design::paper(),
             attitude_pid: AttitudePidConfig::paper(),
+            pd: PdGains::paper(),
             seed: 0,
             events: Events::NONE,
         }
@@ -311,6 +315,7 @@ impl SimConfig {
         self.options.validate()?;
         self.events.validate(self.duration, &self.options.drag)?;
         self.attitude_pid.validate()?;
+        self.pd.validate()?;
         self.design.build()?;
         self.options
             .mismatch

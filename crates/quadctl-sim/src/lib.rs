@@ -16,6 +16,7 @@
 //! | [`mod@monte_carlo`] | [`monte_carlo()`] over mismatch, wind and noise, thread-count independent |
 //! | [`sink`], [`mcap_sink`] | the injected logging sink, the MCAP file sink for Foxglove |
 //! | [`rng`] | the seeded, platform-independent PRNG |
+//! | [`report`] | the runs of `reproduce` and the metrics table of the CLI and Python |
 //!
 //! ```
 //! use quadctl_core::LawKind;
@@ -36,6 +37,7 @@ pub mod metrics;
 pub mod monte_carlo;
 pub mod paper_model;
 pub mod plant;
+pub mod report;
 pub mod rigid_body;
 pub mod rng;
 pub mod runner;

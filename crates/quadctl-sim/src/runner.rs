@@ -53,7 +53,9 @@ use crate::sink::{NullSink, RunInfo, Sink, TickRecord};
 use crate::trace::Trace;
 use nalgebra::Vector3;
 use quadctl_core::reference::{Path, Trajectory};
-use quadctl_core::{Command, Controller, LawKind, PositionLaw, Reference, State};
+use quadctl_core::{
+    Command, Controller, LawKind, PdPosition, PositionController, PositionLaw, Reference, State,
+};
 use rayon::prelude::*;
 
 /// Stream id of the wind gusts in [`Rng::new`].
@@ -108,7 +110,11 @@ pub fn simulate<S: Sink + ?Sized>(config: &SimConfig, sink: &mut S) -> Result<Si
         // saturation of torques that are never applied.
         attitude_pid.derivative = quadctl_core::pid::DerivativePolicy::OnMeasurement;
     }
-    let controller = Controller::with_law(config.law, &config.design, attitude_pid)?;
+    let law = match config.law {
+        LawKind::Pd => PositionController::Pd(PdPosition::new(&config.design, config.pd)?),
+        kind => PositionController::from_design(kind, &config.design)?,
+    };
+    let controller = Controller::new(law, attitude_pid)?;
     let trace = run_controller(config, controller, sink)?;
     let metrics = Metrics::from_trace(&trace, &config.design.q_z, &config.design.q_p);
     Ok(SimResult {
