@@ -5,7 +5,7 @@ SI units and radians. "None" for an optional field means the Rust default (the p
 
 from collections.abc import Sequence
 from os import PathLike
-from typing import Any, ClassVar, Final, Literal, Self, SupportsIndex, TypeAlias, final
+from typing import Any, ClassVar, Final, Literal, Self, SupportsIndex, TypeAlias, TypedDict, Unpack, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -69,6 +69,9 @@ __all__ = [
     "compare",
     "monte_carlo",
     "_sim_result",
+    "reproduce_runs",
+    "reproduce",
+    "metrics_table",
     "MAX_DURATION",
     "MIN_DT",
     "MAX_DT",
@@ -93,6 +96,14 @@ _ScenarioName: TypeAlias = Literal["step", "circle", "figure8", "mission"]
 _ModelName: TypeAlias = Literal["paper", "rigid"]
 _IntegratorName: TypeAlias = Literal["rk4", "euler"]
 _EventKind: TypeAlias = Literal["mass_step", "thrust_factor_step", "external_force", "wind_step"]
+
+class _Frozen:
+    """What every frozen configuration class has (made in Rust from one field list)."""
+
+    def to_dict(self) -> dict[str, Any]: ...
+    def replace(self, **changes: Any) -> Self: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+    def __eq__(self, value: object, /) -> bool: ...
 
 # ----------------------------------------------------------------------------------- exceptions
 
@@ -160,7 +171,7 @@ def flag_names(flags: int) -> list[str]: ...
 # -------------------------------------------------------------------------------------- design
 
 @final
-class Vehicle:
+class Vehicle(_Frozen):
     PRESETS: ClassVar[tuple[str, ...]]
     def __new__(
         cls,
@@ -212,13 +223,9 @@ class Vehicle:
     def allocation(self) -> _FloatArray: ...
     def hover_thrust(self) -> float: ...
     def max_thrust(self) -> float: ...
-    def to_dict(self) -> dict[str, Any]: ...
-    def replace(self, **changes: Any) -> Vehicle: ...
-    def __reduce__(self) -> tuple[Any, ...]: ...
-    def __eq__(self, value: object, /) -> bool: ...
 
 @final
-class Limits:
+class Limits(_Frozen):
     def __new__(
         cls,
         max_tilt: _Real | None = None,
@@ -256,13 +263,9 @@ class Limits:
     def max_angle(self) -> float: ...
     @property
     def max_rate(self) -> float: ...
-    def to_dict(self) -> dict[str, Any]: ...
-    def replace(self, **changes: Any) -> Limits: ...
-    def __reduce__(self) -> tuple[Any, ...]: ...
-    def __eq__(self, value: object, /) -> bool: ...
 
 @final
-class IntegralAction:
+class IntegralAction(_Frozen):
     def __new__(
         cls,
         enabled: bool | None = None,
@@ -285,13 +288,9 @@ class IntegralAction:
     def max_accel_z(self) -> float: ...
     @property
     def max_accel_p(self) -> float: ...
-    def to_dict(self) -> dict[str, Any]: ...
-    def replace(self, **changes: Any) -> IntegralAction: ...
-    def __reduce__(self) -> tuple[Any, ...]: ...
-    def __eq__(self, value: object, /) -> bool: ...
 
 @final
-class Design:
+class Design(_Frozen):
     def __new__(
         cls,
         vehicle: Vehicle | None = None,
@@ -324,10 +323,6 @@ class Design:
     @property
     def integral(self) -> IntegralAction: ...
     def build(self) -> Gains: ...
-    def to_dict(self) -> dict[str, Any]: ...
-    def replace(self, **changes: Any) -> Design: ...
-    def __reduce__(self) -> tuple[Any, ...]: ...
-    def __eq__(self, value: object, /) -> bool: ...
 
 @final
 class Gains:
@@ -351,9 +346,10 @@ class Gains:
     def alpha_z(self) -> float: ...
     @property
     def alpha_p(self) -> float: ...
+    def to_dict(self) -> dict[str, Any]: ...
 
 @final
-class PidGains:
+class PidGains(_Frozen):
     def __new__(
         cls, kp: ArrayLike | None = None, ki: ArrayLike | None = None, kd: ArrayLike | None = None) -> Self: ...
     @staticmethod
@@ -364,13 +360,9 @@ class PidGains:
     def ki(self) -> _FloatArray: ...
     @property
     def kd(self) -> _FloatArray: ...
-    def to_dict(self) -> dict[str, Any]: ...
-    def replace(self, **changes: Any) -> PidGains: ...
-    def __reduce__(self) -> tuple[Any, ...]: ...
-    def __eq__(self, value: object, /) -> bool: ...
 
 @final
-class AttitudeSpec:
+class AttitudeSpec(_Frozen):
     def __new__(
         cls,
         bandwidth: ArrayLike | None = None,
@@ -383,13 +375,9 @@ class AttitudeSpec:
     def damping(self) -> _FloatArray: ...
     @property
     def integral_rate(self) -> float: ...
-    def to_dict(self) -> dict[str, Any]: ...
-    def replace(self, **changes: Any) -> AttitudeSpec: ...
-    def __reduce__(self) -> tuple[Any, ...]: ...
-    def __eq__(self, value: object, /) -> bool: ...
 
 @final
-class AttitudePidConfig:
+class AttitudePidConfig(_Frozen):
     def __new__(
         cls,
         gains: PidGains | None = None,
@@ -408,13 +396,9 @@ class AttitudePidConfig:
     def integral_limit(self) -> _FloatArray: ...
     @property
     def derivative(self) -> _DerivativePolicy: ...
-    def to_dict(self) -> dict[str, Any]: ...
-    def replace(self, **changes: Any) -> AttitudePidConfig: ...
-    def __reduce__(self) -> tuple[Any, ...]: ...
-    def __eq__(self, value: object, /) -> bool: ...
 
 @final
-class PdGains:
+class PdGains(_Frozen):
     def __new__(
         cls,
         kp_xy: _Real | None = None,
@@ -432,15 +416,11 @@ class PdGains:
     def kp_z(self) -> float: ...
     @property
     def kd_z(self) -> float: ...
-    def to_dict(self) -> dict[str, Any]: ...
-    def replace(self, **changes: Any) -> PdGains: ...
-    def __reduce__(self) -> tuple[Any, ...]: ...
-    def __eq__(self, value: object, /) -> bool: ...
 
 # ---------------------------------------------------------------------------------- controller
 
 @final
-class State:
+class State(_Frozen):
     def __new__(
         cls,
         position: ArrayLike | None = None,
@@ -469,11 +449,9 @@ class State:
     @property
     def attitude_rate(self) -> _FloatArray: ...
     def to_array(self) -> _FloatArray: ...
-    def __reduce__(self) -> tuple[Any, ...]: ...
-    def __eq__(self, value: object, /) -> bool: ...
 
 @final
-class Reference:
+class Reference(_Frozen):
     def __new__(
         cls,
         position: ArrayLike | None = None,
@@ -494,8 +472,6 @@ class Reference:
     @property
     def yaw(self) -> float: ...
     def to_array(self) -> _FloatArray: ...
-    def __reduce__(self) -> tuple[Any, ...]: ...
-    def __eq__(self, value: object, /) -> bool: ...
 
 @final
 class Command:
@@ -549,10 +525,11 @@ class Command:
 class Controller:
     def __new__(
         cls,
-        law: _LawName = "ioc",
+        law: _LawName | None = None,
         design: Design | None = None,
-        attitude: AttitudePidConfig | None = None,
+        attitude_pid: AttitudePidConfig | None = None,
         pd: PdGains | None = None,
+        attitude: AttitudePidConfig | None = None,  # deprecated name of attitude_pid
     ) -> Self: ...
     @staticmethod
     def paper() -> Controller: ...
@@ -563,7 +540,9 @@ class Controller:
     @property
     def design(self) -> Design: ...
     @property
-    def attitude(self) -> AttitudePidConfig: ...
+    def attitude_pid(self) -> AttitudePidConfig: ...
+    @property
+    def attitude(self) -> AttitudePidConfig: ...  # deprecated name of attitude_pid
     @property
     def pd(self) -> PdGains | None: ...
     @property
@@ -577,7 +556,7 @@ class Controller:
 # ------------------------------------------------------------------------------------ simulator
 
 @final
-class Wind:
+class Wind(_Frozen):
     def __new__(
         cls,
         mean: ArrayLike | None = None,
@@ -590,12 +569,9 @@ class Wind:
     def gust_std(self) -> float: ...
     @property
     def gust_time_constant(self) -> float: ...
-    def to_dict(self) -> dict[str, Any]: ...
-    def __reduce__(self) -> tuple[Any, ...]: ...
-    def __eq__(self, value: object, /) -> bool: ...
 
 @final
-class SensorNoise:
+class SensorNoise(_Frozen):
     def __new__(
         cls,
         position_std: _Real | None = None,
@@ -611,21 +587,15 @@ class SensorNoise:
     def attitude_std(self) -> float: ...
     @property
     def rate_std(self) -> float: ...
-    def to_dict(self) -> dict[str, Any]: ...
-    def __reduce__(self) -> tuple[Any, ...]: ...
-    def __eq__(self, value: object, /) -> bool: ...
 
 @final
-class Mismatch:
+class Mismatch(_Frozen):
     def __new__(
         cls, mass_scale: _Real | None = None, inertia_scale: ArrayLike | None = None) -> Self: ...
     @property
     def mass_scale(self) -> float: ...
     @property
     def inertia_scale(self) -> _FloatArray: ...
-    def to_dict(self) -> dict[str, Any]: ...
-    def __reduce__(self) -> tuple[Any, ...]: ...
-    def __eq__(self, value: object, /) -> bool: ...
 
 @final
 class Event:
@@ -670,26 +640,28 @@ _NoiseLike: TypeAlias = SensorNoise | dict[str, Any]
 _MismatchLike: TypeAlias = Mismatch | dict[str, Any]
 
 @final
-class SimConfig:
+class SimConfig(_Frozen):
     def __new__(
         cls,
-        scenario: _ScenarioName = "step",
-        law: _LawName = "ioc",
-        model: _ModelName = "paper",
-        integrator: _IntegratorName = "rk4",
+        scenario: _ScenarioName | None = None,
+        law: _LawName | None = None,
+        model: _ModelName | None = None,
+        integrator: _IntegratorName | None = None,
         duration: _Real | None = None,
-        dt: _Real = 0.001,
-        control_period: _Real = 0.001,
-        ideal_attitude: bool = False,
-        rotor_time_constant: _Real = 0.005,
+        dt: _Real | None = None,
+        control_period: _Real | None = None,
+        ideal_attitude: bool | None = None,
+        rotor_time_constant: _Real | None = None,
         drag: ArrayLike | None = None,
         wind: _WindLike | None = None,
         noise: _NoiseLike | None = None,
         mismatch: _MismatchLike | None = None,
-        design: Design | None = None,
-        attitude: AttitudePidConfig | None = None,
-        seed: SupportsIndex = 0,
+        design: Design | dict[str, Any] | None = None,
+        attitude_pid: AttitudePidConfig | dict[str, Any] | None = None,
+        seed: SupportsIndex | None = None,
         events: Sequence[Event] | None = None,
+        pd: PdGains | dict[str, Any] | None = None,
+        attitude: AttitudePidConfig | dict[str, Any] | None = None,  # deprecated name of attitude_pid
     ) -> Self: ...
     @property
     def scenario(self) -> str: ...
@@ -720,17 +692,17 @@ class SimConfig:
     @property
     def design(self) -> Design: ...
     @property
-    def attitude(self) -> AttitudePidConfig: ...
+    def attitude_pid(self) -> AttitudePidConfig: ...
+    @property
+    def attitude(self) -> AttitudePidConfig: ...  # deprecated name of attitude_pid
     @property
     def seed(self) -> int: ...
     @property
     def ticks(self) -> int: ...
     @property
     def events(self) -> list[Event]: ...
-    def to_dict(self) -> dict[str, Any]: ...
-    def replace(self, **changes: Any) -> SimConfig: ...
-    def __reduce__(self) -> tuple[Any, ...]: ...
-    def __eq__(self, value: object, /) -> bool: ...
+    @property
+    def pd(self) -> PdGains: ...
 
 @final
 class SimResult:
@@ -803,54 +775,49 @@ class MonteCarloResult:
     def metrics(self) -> dict[str, NDArray[Any]]: ...
     def __len__(self) -> int: ...
 
+class _SimFields(TypedDict, total=False):
+    """The `SimConfig` fields, as keywords of `simulate` and `compare`."""
+
+    law: _LawName
+    model: _ModelName
+    integrator: _IntegratorName
+    duration: _Real
+    dt: _Real
+    control_period: _Real
+    ideal_attitude: bool
+    rotor_time_constant: _Real
+    drag: ArrayLike
+    wind: _WindLike
+    noise: _NoiseLike
+    mismatch: _MismatchLike
+    design: Design | dict[str, Any]
+    attitude_pid: AttitudePidConfig | dict[str, Any]
+    seed: SupportsIndex
+    events: Sequence[Event]
+    pd: PdGains | dict[str, Any]
+    attitude: AttitudePidConfig  # deprecated name of attitude_pid
+
 def simulate(
-    scenario: _ScenarioName | SimConfig = "step",
-    controller: _LawName | Controller = "ioc",
-    model: _ModelName = "paper",
-    duration: _Real | None = None,
-    dt: _Real = 0.001,
-    control_period: _Real = 0.001,
-    integrator: _IntegratorName = "rk4",
-    ideal_attitude: bool = False,
-    wind: _WindLike | None = None,
-    noise: _NoiseLike | None = None,
-    mismatch: _MismatchLike | None = None,
-    drag: ArrayLike | None = None,
-    design: Design | None = None,
-    attitude: AttitudePidConfig | None = None,
-    rotor_time_constant: _Real = 0.005,
-    seed: SupportsIndex = 0,
+    scenario: _ScenarioName | SimConfig | None = None,
+    controller: Controller | _LawName | None = None,
     mcap: str | PathLike[str] | None = None,
-    events: Sequence[Event] | None = None,
+    **fields: Unpack[_SimFields],
 ) -> SimResult: ...
-def compare(
-    scenario: _ScenarioName | SimConfig = "circle",
-    model: _ModelName = "paper",
-    duration: _Real | None = None,
-    dt: _Real = 0.001,
-    control_period: _Real = 0.001,
-    integrator: _IntegratorName = "rk4",
-    ideal_attitude: bool = False,
-    wind: _WindLike | None = None,
-    noise: _NoiseLike | None = None,
-    mismatch: _MismatchLike | None = None,
-    drag: ArrayLike | None = None,
-    design: Design | None = None,
-    attitude: AttitudePidConfig | None = None,
-    rotor_time_constant: _Real = 0.005,
-    seed: SupportsIndex = 0,
-    events: Sequence[Event] | None = None,
-) -> list[SimResult]: ...
+def compare(scenario: _ScenarioName | SimConfig | None = None, **fields: Unpack[_SimFields]) -> list[SimResult]: ...
 def monte_carlo(
-    base: _ScenarioName | SimConfig = "step",
-    controller: _LawName = "ioc",
-    runs: SupportsIndex = 100,
-    seed: SupportsIndex = 0,
-    mass_spread: _Real = 0.1,
-    inertia_spread: _Real = 0.2,
+    base: _ScenarioName | SimConfig | None = None,
+    law: _LawName | None = None,
+    runs: SupportsIndex | None = None,
+    seed: SupportsIndex | None = None,
+    mass_spread: _Real | None = None,
+    inertia_spread: _Real | None = None,
     wind_speed_max: _Real | None = None,
-    converged_tolerance: _Real = 0.1,
-    converged_window: _Real = 1.0,
-    lost_control_distance: _Real = 5.0,
+    converged_tolerance: _Real | None = None,
+    converged_window: _Real | None = None,
+    lost_control_distance: _Real | None = None,
+    controller: _LawName | None = None,  # deprecated name of law
 ) -> MonteCarloResult: ...
-def _sim_result(config: SimConfig, pd: PdGains | None, arrays: dict[str, NDArray[Any]]) -> SimResult: ...
+def _sim_result(config: SimConfig, arrays: dict[str, NDArray[Any]], pd: PdGains | None = None) -> SimResult: ...
+def reproduce_runs() -> list[tuple[str, SimConfig]]: ...
+def reproduce(out: str | PathLike[str]) -> list[tuple[str, SimResult]]: ...
+def metrics_table(runs: Sequence[tuple[str, SimResult]]) -> str: ...

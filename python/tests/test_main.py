@@ -39,7 +39,7 @@ def test_writes_every_figure(out: Path) -> None:
 def test_writes_one_valid_mcap_per_run(out: Path) -> None:
     names = sorted(p.stem for p in out.glob("*.mcap"))
     assert names == sorted(name for name, _, _ in RUNS)
-    assert names == ["circle-ioc", "compare-ioc", "compare-lqr", "compare-pd", "step-ioc"]
+    assert names == ["circle-ioc", "circle-lqr", "circle-lqr_tilt", "circle-pd", "step-ioc"]
     for name, scenario, law in RUNS:
         info = check_file(out / f"{name}.mcap", validate_every=50)
         assert info["metadata"]["quadctl.run"]["scenario"] == scenario
@@ -51,7 +51,7 @@ def test_metrics_table(out: Path) -> None:
     table = (out / "metrics.md").read_text()
     lines = table.strip().splitlines()
     assert lines[0].startswith("| run | RMSE x [m]")
-    assert [ln.split("|")[1].strip() for ln in lines[2:]] == ["step ioc", "circle ioc", "compare ioc", "compare lqr", "compare pd"]
+    assert [ln.split("|")[1].strip() for ln in lines[2:]] == ["step ioc", "circle ioc", "circle lqr", "circle pd", "circle lqr_tilt"]
     # The table is the metrics of the runs.
     step = quadctl.simulate("step")
     assert metrics_table([("step ioc", step)]).splitlines()[2] == lines[2]

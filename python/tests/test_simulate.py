@@ -4,6 +4,7 @@ and bit-for-bit agreement with the Rust CLI (`quadctl simulate ... --mcap FILE`)
 from __future__ import annotations
 
 import os
+import pickle
 import shutil
 import subprocess
 import sys
@@ -223,3 +224,25 @@ def test_simulate_releases_the_gil(tmp_path: Path) -> None:
     assert bytes.fromhex(magic) == b"\x89MCAP0\r\n"  # read by this thread while Rust was writing
     # A FIFO cannot seek, so the MCAP writer fails after the header: the documented McapError.
     assert error == "McapError"
+
+
+def test_law_is_the_name_and_the_old_spellings_warn() -> None:
+    a = quadctl.simulate("step", law="lqr", duration=0.5)
+    with pytest.warns(DeprecationWarning, match="use law="):
+        b = quadctl.simulate("step", controller="lqr", duration=0.5)
+    np.testing.assert_array_equal(a.position, b.position)
+    pid = quadctl.AttitudePidConfig.paper().replace(derivative="on_measurement")
+    with pytest.warns(DeprecationWarning, match="use attitude_pid="):
+        c = quadctl.SimConfig(attitude=pid)
+    assert c.attitude_pid == pid and c == quadctl.SimConfig(attitude_pid=pid)
+    with pytest.raises(quadctl.InvalidArgumentError, match="simulate: unknown field speed"):
+        quadctl.simulate("step", speed=1.0)  # type: ignore[call-arg]
+
+
+def test_pd_gains_are_a_config_field() -> None:
+    pd = quadctl.PdGains(kp_xy=4.0, kd_xy=4.0)
+    r = quadctl.simulate("step", controller=quadctl.Controller(law="pd", pd=pd), duration=0.5)
+    assert r.config == quadctl.SimConfig(law="pd", pd=pd, duration=0.5)
+    again = quadctl.simulate(r.config)
+    np.testing.assert_array_equal(again.position, r.position)
+    assert pickle.loads(pickle.dumps(r)).config.pd == pd
