@@ -1,6 +1,9 @@
-"""Python vs CLI overhead for the 10 s step: run from the repository root after
-`cargo build --release` and `pip install .` (see BENCHMARKS.md)."""
+"""Python vs Rust overhead: the 10 s step and the 4x4 CARE. Run from the repository root after
+`cargo build --release` and `pip install .`, in the same session as
+`cargo bench --bench sim -- "step scenario"` and `cargo bench --bench care -- "care 4x4"`
+(see BENCHMARKS.md)."""
 import statistics, subprocess, time, timeit
+import numpy as np
 import quadctl
 py = statistics.median(t / 5 for t in timeit.repeat(lambda: quadctl.simulate("step"), number=5, repeat=15))
 cli = []
@@ -9,3 +12,9 @@ for _ in range(15):
     subprocess.run(["target/release/quadctl", "simulate", "--scenario", "step"], check=True, capture_output=True)
     cli.append(time.perf_counter() - t0)
 print(f"python quadctl.simulate('step') median {py*1e3:.2f} ms; CLI process 'quadctl simulate --scenario step' median {statistics.median(cli)*1e3:.2f} ms")
+# The 4x4 double integrator of the position law (20), gamma_p = 0.001: benches/care.rs "care 4x4 f64".
+A = np.zeros((4, 4)); A[0, 2] = A[1, 3] = 1.0
+B = np.zeros((4, 2)); B[2, 0] = B[3, 1] = 1.0
+Q, R = np.eye(4), 0.001 * np.eye(2)
+care = statistics.median(t / 2000 for t in timeit.repeat(lambda: quadctl.solve_care(A, B, Q, R), number=2000, repeat=15))
+print(f"python quadctl.solve_care(4x4) median {care*1e6:.2f} us")
