@@ -359,8 +359,7 @@ impl Controller {
 #[pymethods]
 impl Controller {
     #[new]
-    #[pyo3(signature = (law=None, design=None, attitude_pid=None, pd=None, attitude=None),
-        text_signature = "(law='ioc', design=None, attitude_pid=None, pd=None)")]
+    #[pyo3(signature = (law=None, design=None, attitude_pid=None, pd=None, attitude=None))]
     fn new(
         py: Python<'_>,
         law: Option<&Bound<'_, PyAny>>,

@@ -156,7 +156,7 @@ impl Column for Vec<f64> {
         arr1(py, self)
     }
     fn from_py(a: &Bound<'_, PyAny>) -> Option<Self> {
-        Some(a.cast::<PyArray1<f64>>().ok()?.to_vec().ok()?)
+        a.cast::<PyArray1<f64>>().ok()?.to_vec().ok()
     }
 }
 impl Column for Vec<u32> {
@@ -164,7 +164,7 @@ impl Column for Vec<u32> {
         arr1(py, self)
     }
     fn from_py(a: &Bound<'_, PyAny>) -> Option<Self> {
-        Some(a.cast::<PyArray1<u32>>().ok()?.to_vec().ok()?)
+        a.cast::<PyArray1<u32>>().ok()?.to_vec().ok()
     }
 }
 impl<const N: usize> Column for Vec<[f64; N]> {
@@ -752,8 +752,7 @@ impl MonteCarloResult {
 #[pyfunction]
 #[pyo3(signature = (base=None, law=None, runs=None, seed=None, mass_spread=None, inertia_spread=None,
     wind_speed_max=None, converged_tolerance=None, converged_window=None, lost_control_distance=None,
-    controller=None),
-    text_signature = "(base='step', law='ioc', runs=100, seed=0, mass_spread=0.1, inertia_spread=0.2, wind_speed_max=None, converged_tolerance=0.1, converged_window=1.0, lost_control_distance=5.0)")]
+    controller=None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn monte_carlo(
     py: Python<'_>,
