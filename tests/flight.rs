@@ -159,7 +159,7 @@ fn integral_action_removes_the_steady_error_of_a_mass_error() {
     };
     for i in 0..=12 {
         let scale = 0.7 + 0.05 * i as f64;
-        let mut c = base;
+        let mut c = base.clone();
         c.options.mismatch.mass_scale = scale;
         let on = max_error_after(&run(&c), 10.0);
         c.design.integral.enabled = false;

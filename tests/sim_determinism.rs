@@ -184,3 +184,72 @@ fn identical_on_one_and_two_threads(mc: McConfig) {
         .collect();
     assert!(rmse.windows(2).all(|w| w[0] != w[1]));
 }
+
+/// Issue 11: a batch with every quantity dispersed; any chunk of it run alone (`run_range`, one
+/// thread) gives those runs of the full batch bit for bit, and the chunks put together summarise
+/// to the full batch's summary.
+#[test]
+fn chunks_reproduce_the_full_batch_bit_for_bit() {
+    use quadctl_sim::{Dispersion, Distribution, McSummary, McTable, run_range};
+    let mut mc = batch();
+    mc.base.model = ModelKind::Rigid;
+    mc.dispersion = Dispersion {
+        mass_scale: Distribution::normal(1.0, 0.05, 0.9, 1.1),
+        inertia_scale: Distribution::uniform(0.9, 1.1),
+        thrust_factor_scale: Distribution::normal(1.0, 0.03, 0.9, 1.05),
+        rotor_time_constant: Distribution::uniform(0.003, 0.008),
+        gust_std: Distribution::uniform(0.0, 1.0),
+        noise_scale: Distribution::uniform(0.5, 2.0),
+        initial_position: Distribution::normal(0.0, 0.1, -0.3, 0.3),
+        initial_velocity: Distribution::uniform(-0.2, 0.2),
+        initial_attitude: Distribution::normal(0.0, 0.05, -0.15, 0.15),
+        initial_attitude_rate: Distribution::uniform(-0.1, 0.1),
+    };
+    let full = monte_carlo(&mc).unwrap();
+    let mut chunks = Vec::new();
+    for range in [0..5, 5..6, 6..12] {
+        chunks.extend(run_range(&mc, range).unwrap());
+    }
+    assert_eq!(format!("{chunks:?}"), format!("{:?}", full.results));
+    assert_eq!(chunks, full.results);
+    assert_eq!(McSummary::from_runs(&mc, chunks), full);
+    // A single run alone, too.
+    assert_eq!(run_range(&mc, 7..8).unwrap()[0], full.results[7]);
+    // Every dispersed quantity differs between runs and stays within its bounds.
+    let t = McTable::from_runs(&full.results);
+    assert_eq!(t.len(), 12);
+    for k in 1..12 {
+        assert_ne!(t.thrust_factor_scale[k], t.thrust_factor_scale[0]);
+        assert_ne!(t.rotor_time_constant[k], t.rotor_time_constant[0]);
+        assert_ne!(t.initial_position[k], t.initial_position[0]);
+        assert_ne!(t.noise_std[k], t.noise_std[0]);
+    }
+    assert!(
+        t.rotor_time_constant
+            .iter()
+            .all(|x| (0.003..0.008).contains(x))
+    );
+    assert!(
+        t.initial_attitude
+            .iter()
+            .all(|a| a.iter().all(|x| x.abs() <= 0.15))
+    );
+    assert!(
+        t.mass_scale
+            .iter()
+            .all(|m| (0.9 * 0.9..=1.1 * 1.1).contains(m))
+    );
+    assert!(t.outcome.iter().all(|&o| o == 0), "{:?}", t.outcome);
+    assert!(t.rmse_3d.iter().all(|x| x.is_finite()));
+    // Bad ranges are typed errors naming the argument.
+    let err = run_range(&mc, 4..13).unwrap_err();
+    assert!(err.to_string().contains("range"), "{err}");
+    let mut bad = mc.clone();
+    bad.dispersion.rotor_time_constant = Distribution::uniform(0.001, 0.008);
+    let err = monte_carlo(&bad).unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("dispersion.rotor_time_constant.low"),
+        "{err}"
+    );
+}

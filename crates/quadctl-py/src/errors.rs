@@ -278,6 +278,16 @@ pub(crate) fn sim(e: SimError) -> PyErr {
             set_attr(py, &pe, "quantity", quantity.name());
             pe
         }
+        SimError::InvalidArgument { name, value, valid } => {
+            let pe = PyErr::from_type(class(py, Exc::InvalidConfigError), (e.to_string(),));
+            set_attr(py, &pe, "field", name);
+            set_attr(py, &pe, "value", value);
+            set_attr(py, &pe, "valid", valid);
+            pe
+        }
+        SimError::Trajectory(_) | SimError::Reference(_) | SimError::WrongStateKind { .. } => {
+            PyErr::from_type(class(py, Exc::InvalidConfigError), (e.to_string(),))
+        }
         SimError::Log(l) => log(l),
     })
 }

@@ -310,6 +310,7 @@ impl Mismatch {
             inertia_scale: or(inertia_scale, [1.0; 3], |o| {
                 arr3_or_scalar(o, "options.mismatch.inertia_scale")
             })?,
+            ..CoreMismatch::NONE
         };
         inner.validate().map_err(sim)?;
         Ok(Self { inner })
@@ -606,7 +607,7 @@ fn run<S: Sink + ?Sized>(
             let trace = quadctl_sim::run_controller(config, ctl, sink)?;
             let metrics = Metrics::from_trace(&trace, &config.design.q_z, &config.design.q_p);
             Ok(CoreResult {
-                config: *config,
+                config: config.clone(),
                 trace,
                 metrics,
                 events: quadctl_sim::events::schedule(config),
@@ -864,10 +865,10 @@ pub(crate) fn _sim_result(
     SimResult::from_core(
         py,
         CoreResult {
+            events: quadctl_sim::events::schedule(&config),
             config,
             trace,
             metrics,
-            events: quadctl_sim::events::schedule(&config),
         },
         pd,
     )
@@ -985,7 +986,9 @@ impl SimResult {
     /// The configuration that was run.
     #[getter]
     fn config(&self) -> SimConfig {
-        SimConfig { inner: self.config }
+        SimConfig {
+            inner: self.config.clone(),
+        }
     }
     /// `"step"` or `"circle"`.
     #[getter]
@@ -1034,7 +1037,7 @@ impl SimResult {
     /// the GIL released, and checked to reproduce this result bit for bit.
     fn to_mcap(&self, py: Python<'_>, path: &Bound<'_, PyAny>) -> PyResult<()> {
         let path = path_arg(py, path)?;
-        let config = self.config;
+        let config = self.config.clone();
         let pd = self.pd;
         let res = py.detach(move || -> Result<CoreResult, SimError> {
             let mut sink = McapSink::create(&path)?;
@@ -1073,7 +1076,11 @@ impl SimResult {
         let args = PyTuple::new(
             py,
             [
-                SimConfig { inner: s.config }.into_pyobject(py)?.into_any(),
+                SimConfig {
+                    inner: s.config.clone(),
+                }
+                .into_pyobject(py)?
+                .into_any(),
                 pd,
                 s.arrays(py).into_any(),
             ],
@@ -1133,7 +1140,7 @@ fn config_from_args<'py>(
                     given.join(", ")
                 )));
             }
-            return Ok(c.get().inner);
+            return Ok(c.get().inner.clone());
         }
     }
     let kw = PyDict::new(py);
@@ -1155,7 +1162,7 @@ fn config_from_args<'py>(
         kw.set_item("attitude", a)?;
     }
     let made = py.get_type::<SimConfig>().call((), Some(&kw))?;
-    Ok(made.cast::<SimConfig>()?.get().inner)
+    Ok(made.cast::<SimConfig>()?.get().inner.clone())
 }
 
 /// `controller` as (law name object, design, attitude, pd): a str passes through; a

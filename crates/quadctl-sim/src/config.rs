@@ -1,10 +1,12 @@
-//! What to simulate: the scenarios of the paper's Section 4.2, the plant model, the numerics and
-//! the options, in one `Copy` configuration ([`SimConfig`]) with a [`SimConfig::validate`] that
-//! names the offending field and its valid range.
+//! What to simulate: the scenarios of the paper's Section 4.2 or any reference
+//! ([`FlightReference`]), the initial state, the plant model, the numerics and the options, in
+//! one configuration ([`SimConfig`]) with a [`SimConfig::validate`] that names the offending
+//! field and its valid range.
 
 use crate::disturbance::Options;
 use crate::error::SimError;
 use crate::events::Events;
+use crate::flight_reference::FlightReference;
 use crate::integrator::IntegratorKind;
 use crate::plant::DEFAULT_ROTOR_TIME_CONSTANT;
 use nalgebra::Vector3;
@@ -149,17 +151,28 @@ impl ModelKind {
     }
 }
 
-/// Everything one run needs. `Copy`; check it with [`SimConfig::validate`] (the runner does).
+/// Everything one run needs. `Clone` (a user's waypoint list or sampled arrays are shared, so a
+/// clone is cheap); check it with [`SimConfig::validate`] (the runner does).
 ///
 /// The run covers `[0, N T_c]` with `N = ceil(duration / T_c)` control ticks (a duration within
 /// [`MULTIPLE_TOL`] of a multiple of `T_c` counts as that multiple). The controller ticks at
 /// `t_k = k T_c`, `k = 0..=N`; its command is held over `[t_k, t_k+1)` while the plant is
 /// integrated with `T_c / dt` steps of `dt`. The command of the last tick, at `t_N`, is recorded
 /// but never applied.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct SimConfig {
-    /// The scenario (reference and initial state).
+    /// The scenario: its reference and initial state unless [`SimConfig::reference`] and
+    /// [`SimConfig::initial_state`] say otherwise.
     pub scenario: Scenario,
+    /// What to fly. Default [`FlightReference::Scenario`] (the scenario's path); see
+    /// [`SimConfig::with_reference`], which also sets the duration from the reference.
+    pub reference: FlightReference,
+    /// The plant's state at `t = 0` (position [m], velocity [m/s], Euler angles [rad], Euler
+    /// angle rates [rad/s]; [`State::from_quaternion`] builds one from a quaternion and body
+    /// rates), checked by [`check_initial_state`]. Default `None`: the reference's start
+    /// ([`FlightReference::start`]: at rest at the reference's position at `t = 0`). The rigid
+    /// model's rotors start at hover speed.
+    pub initial_state: Option<State<f64>>,
     /// The position law: inverse optimal (the paper's), LQR or PD.
     pub law: LawKind,
     /// The plant model. Default [`ModelKind::Paper`].
@@ -206,6 +219,8 @@ impl SimConfig {
     pub fn paper(scenario: Scenario, law: LawKind) -> Self {
         Self {
             scenario,
+            reference: FlightReference::Scenario,
+            initial_state: None,
             law,
             model: ModelKind::Paper,
             integrator: IntegratorKind::Rk4,
@@ -244,6 +259,37 @@ impl SimConfig {
             attitude_pid,
             ..Self::paper(scenario, law)
         })
+    }
+
+    /// This configuration flying `reference`, for the reference's default duration
+    /// ([`FlightReference::default_duration`]: a waypoint list's or sampled trajectory's end
+    /// plus 2 s, two laps of a lemniscate, 10 s of hover). Everything else is kept.
+    ///
+    /// ```
+    /// use quadctl_core::LawKind;
+    /// use quadctl_sim::{FlightReference, NullSink, Scenario, SimConfig, simulate};
+    /// let hover = FlightReference::hover([0.0, 0.0, 1.0], 0.0)?;
+    /// let config = SimConfig::paper(Scenario::Step, LawKind::InverseOptimal).with_reference(hover);
+    /// assert_eq!(config.duration, 10.0);
+    /// let run = simulate(&config, &mut NullSink)?;
+    /// assert!(run.metrics.max_error < 1e-9); // it starts where it hovers
+    /// # Ok::<(), quadctl_sim::SimError>(())
+    /// ```
+    pub fn with_reference(self, reference: FlightReference) -> Self {
+        Self {
+            duration: reference.default_duration(self.scenario),
+            reference,
+            ..self
+        }
+    }
+
+    /// The initial state of the run: [`SimConfig::initial_state`] if given, else the
+    /// reference's start.
+    pub fn start(&self) -> Result<State<f64>, SimError> {
+        match self.initial_state {
+            Some(s) => Ok(s),
+            None => self.reference.start(self.scenario),
+        }
     }
 
     /// Number of control periods `N` of the run (the trace has `N + 1` samples). Meaningful
@@ -308,6 +354,10 @@ impl SimConfig {
                 valid: "<= rotor_time_constant / 2 with the rigid model (explicit integration of the rotor lag)",
             });
         }
+        self.reference.validate()?;
+        if let Some(s) = &self.initial_state {
+            check_initial_state(s)?;
+        }
         self.options.validate()?;
         self.events.validate(self.duration, &self.options.drag)?;
         self.attitude_pid.validate()?;
@@ -320,8 +370,78 @@ impl SimConfig {
     }
 }
 
+/// Largest magnitude of each initial position component [m].
+pub const MAX_INITIAL_POSITION: f64 = 1e4;
+/// Largest magnitude of each initial velocity component [m/s].
+pub const MAX_INITIAL_VELOCITY: f64 = 100.0;
+/// Largest magnitude of the initial yaw [rad].
+pub const MAX_INITIAL_YAW: f64 = 100.0;
+/// Largest magnitude of each initial Euler angle rate [rad/s].
+pub const MAX_INITIAL_RATE: f64 = 100.0;
+/// Largest magnitude of the initial roll and pitch [rad]: just short of `pi / 2`, where `T1` of
+/// (11) and the Euler rate matrix (3) are singular (Assumption 2).
+pub const MAX_INITIAL_TILT: f64 = 1.5;
+
+/// Checks an initial state; the error names the field (`"initial_state.position[0]"`, ...,
+/// `"initial_state.attitude[1]"`, `"initial_state.attitude_rate[2]"`) and its range: position
+/// within `MAX_INITIAL_POSITION`, velocity within `MAX_INITIAL_VELOCITY`, roll and pitch within
+/// `MAX_INITIAL_TILT`, yaw within `MAX_INITIAL_YAW`, rates within `MAX_INITIAL_RATE`, all finite
+/// (a zero quaternion gives NaN angles, reported here).
+pub fn check_initial_state(s: &State<f64>) -> Result<(), SimError> {
+    const P: [&str; 3] = [
+        "initial_state.position[0]",
+        "initial_state.position[1]",
+        "initial_state.position[2]",
+    ];
+    const V: [&str; 3] = [
+        "initial_state.velocity[0]",
+        "initial_state.velocity[1]",
+        "initial_state.velocity[2]",
+    ];
+    const A: [&str; 3] = [
+        "initial_state.attitude[0]",
+        "initial_state.attitude[1]",
+        "initial_state.attitude[2]",
+    ];
+    const R: [&str; 3] = [
+        "initial_state.attitude_rate[0]",
+        "initial_state.attitude_rate[1]",
+        "initial_state.attitude_rate[2]",
+    ];
+    let within = |names: &[&'static str; 3], v: &Vector3<f64>, max: [f64; 3], valid| {
+        for ((name, x), m) in names.iter().zip(v.iter()).zip(max) {
+            SimError::check(name, *x, -m, m, valid)?;
+        }
+        Ok::<(), SimError>(())
+    };
+    within(
+        &P,
+        &s.position,
+        [MAX_INITIAL_POSITION; 3],
+        "finite, in [-1e4, 1e4] [m]",
+    )?;
+    within(
+        &V,
+        &s.velocity,
+        [MAX_INITIAL_VELOCITY; 3],
+        "finite, in [-100, 100] [m/s]",
+    )?;
+    within(
+        &A,
+        &s.attitude,
+        [MAX_INITIAL_TILT, MAX_INITIAL_TILT, MAX_INITIAL_YAW],
+        "finite; roll and pitch in [-1.5, 1.5], yaw in [-100, 100] [rad]",
+    )?;
+    within(
+        &R,
+        &s.attitude_rate,
+        [MAX_INITIAL_RATE; 3],
+        "finite, in [-100, 100] [rad/s]",
+    )
+}
+
 /// `Some(n)` if `x / step` is within [`MULTIPLE_TOL`] (relative) of the integer `n >= 1`.
-fn nearest_multiple(x: f64, step: f64) -> Option<usize> {
+pub(crate) fn nearest_multiple(x: f64, step: f64) -> Option<usize> {
     let r = x / step;
     let n = r.round();
     if n >= 1.0 && (r - n).abs() <= MULTIPLE_TOL * n {
@@ -370,41 +490,53 @@ mod tests {
     #[test]
     fn validate_names_the_field() {
         let base = SimConfig::paper(Scenario::Step, LawKind::InverseOptimal);
-        assert_eq!(field_of(&SimConfig { dt: 0.0, ..base }), "dt");
+        assert_eq!(
+            field_of(&SimConfig {
+                dt: 0.0,
+                ..base.clone()
+            }),
+            "dt"
+        );
         assert_eq!(
             field_of(&SimConfig {
                 dt: f64::NAN,
-                ..base
+                ..base.clone()
             }),
             "dt"
         );
         assert_eq!(
             field_of(&SimConfig {
                 duration: 0.0,
-                ..base
+                ..base.clone()
             }),
             "duration"
         );
         assert_eq!(
             field_of(&SimConfig {
                 duration: 4000.0,
-                ..base
+                ..base.clone()
             }),
             "duration"
         );
         assert_eq!(
             field_of(&SimConfig {
                 control_period: 5e-4,
-                ..base
+                ..base.clone()
             }),
             "control_period"
         );
-        assert_eq!(field_of(&SimConfig { dt: 3e-4, ..base }), "control_period");
+        assert_eq!(
+            field_of(&SimConfig {
+                dt: 3e-4,
+                ..base.clone()
+            }),
+            "control_period"
+        );
         assert_eq!(
             field_of(&SimConfig {
                 dt: 1e-6,
                 control_period: 1e-6,
-                ..base
+                ..base.clone()
             }),
             "duration"
         );
@@ -413,17 +545,27 @@ mod tests {
             dt: 0.01,
             control_period: 0.01,
             rotor_time_constant: 0.01,
-            ..base
+            ..base.clone()
         };
         assert_eq!(field_of(&rigid), "dt");
         let events = Events::new(&[crate::events::Event::mass_step(10.5, 1.2)]).unwrap();
-        assert_eq!(field_of(&SimConfig { events, ..base }), "events[0].t");
+        assert_eq!(
+            field_of(&SimConfig {
+                events,
+                ..base.clone()
+            }),
+            "events[0].t"
+        );
         let design = Design {
             gamma_z: -1.0,
             ..Design::paper()
         };
         assert!(matches!(
-            SimConfig { design, ..base }.validate(),
+            SimConfig {
+                design,
+                ..base.clone()
+            }
+            .validate(),
             Err(SimError::Design(_))
         ));
     }

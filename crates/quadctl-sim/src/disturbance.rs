@@ -208,8 +208,8 @@ impl SensorNoise {
     }
 }
 
-/// Parameter mismatch: the plant's mass and inertia are the controller's model values times
-/// these scales. Default 1 (no mismatch).
+/// Parameter mismatch: the plant's mass, inertia and rotor thrust factor are the controller's
+/// model values times these scales. Default 1 (no mismatch).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Mismatch {
     /// Plant mass / model mass, finite, in `[0.1, 10]`. Default 1.
@@ -217,6 +217,9 @@ pub struct Mismatch {
     /// Plant inertia / model inertia per axis `(Ixx, Iyy, Izz)`, each finite, in `[0.1, 10]`.
     /// Default 1.
     pub inertia_scale: [f64; 3],
+    /// Plant rotor thrust factor `b` / model `b`, finite, in `[0.1, 2]` (a weaker battery or
+    /// other propellers: `< 1`). Default 1. The drag factor `d` is unchanged.
+    pub thrust_factor_scale: f64,
 }
 
 impl Mismatch {
@@ -224,6 +227,7 @@ impl Mismatch {
     pub const NONE: Self = Self {
         mass_scale: 1.0,
         inertia_scale: [1.0; 3],
+        thrust_factor_scale: 1.0,
     };
 
     /// Checks every field's range.
@@ -243,18 +247,26 @@ impl Mismatch {
         for (name, &s) in NAMES.iter().zip(&self.inertia_scale) {
             SimError::check(name, s, 0.1, 10.0, "finite, in [0.1, 10]")?;
         }
-        Ok(())
+        SimError::check(
+            "options.mismatch.thrust_factor_scale",
+            self.thrust_factor_scale,
+            0.1,
+            2.0,
+            "finite, in [0.1, 2]",
+        )
     }
 
-    /// The plant's vehicle: `model` with mass and inertia scaled.
+    /// The plant's vehicle: `model` with mass, inertia and thrust factor scaled.
     pub fn apply(&self, model: &Vehicle<f64>) -> Vehicle<f64> {
-        Vehicle {
+        let mut v = Vehicle {
             mass: model.mass * self.mass_scale,
             inertia: model
                 .inertia
                 .component_mul(&Vector3::from(self.inertia_scale)),
             ..*model
-        }
+        };
+        v.airframe.thrust_factor *= self.thrust_factor_scale;
+        v
     }
 }
 
@@ -274,7 +286,7 @@ pub struct Options {
     pub wind: Wind,
     /// Sensor noise on the measured state. Default none.
     pub noise: SensorNoise,
-    /// Mass and inertia of the plant relative to the controller's model. Default none.
+    /// Mass, inertia and thrust factor of the plant relative to the controller's model. Default none.
     pub mismatch: Mismatch,
 }
 
@@ -358,10 +370,11 @@ mod tests {
     }
 
     #[test]
-    fn mismatch_scales_mass_and_inertia_only() {
+    fn mismatch_scales_what_it_names_only() {
         let m = Mismatch {
             mass_scale: 1.2,
             inertia_scale: [0.8, 1.0, 1.5],
+            ..Mismatch::NONE
         };
         let v = m.apply(&Vehicle::paper());
         let p = Vehicle::<f64>::paper();
@@ -371,6 +384,14 @@ mod tests {
             Vector3::new(p.inertia.x * 0.8, p.inertia.y, p.inertia.z * 1.5)
         );
         assert_eq!(v.airframe.thrust_factor, p.airframe.thrust_factor);
+        let weak = Mismatch {
+            thrust_factor_scale: 0.8,
+            ..Mismatch::NONE
+        }
+        .apply(&p);
+        assert_eq!(weak.airframe.thrust_factor, 0.8 * p.airframe.thrust_factor);
+        assert_eq!(weak.airframe.drag_factor, p.airframe.drag_factor);
+        assert_eq!(weak.mass, p.mass);
         let bad = Mismatch {
             mass_scale: 0.0,
             ..Mismatch::NONE

@@ -2,7 +2,7 @@
 
 use crate::sink::LogError;
 use core::fmt;
-use quadctl_core::DesignError;
+use quadctl_core::{DesignError, TrajectoryError};
 
 /// Which part of the plant state stopped being finite.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -51,6 +51,33 @@ pub enum SimError {
         /// The valid range in words, e.g. `"a multiple of dt (within 1e-9) in [dt, 0.1] [s]"`.
         valid: &'static str,
     },
+    /// An argument of a call (not a configuration field) is outside its valid range, e.g. the
+    /// `dt` of [`crate::OpenLoopPlant::step`] or a component of a command.
+    #[error("invalid argument: {name} = {value}: must be {valid}")]
+    InvalidArgument {
+        /// The argument as spelled in the API, e.g. `"command.thrust"`.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// The valid range in words.
+        valid: &'static str,
+    },
+    /// A plant state of one model was given to a plant of the other
+    /// ([`crate::OpenLoopPlant`]).
+    #[error("state: a {got} model's state given to the {expected} model")]
+    WrongStateKind {
+        /// The plant's model name.
+        expected: &'static str,
+        /// The state's model name.
+        got: &'static str,
+    },
+    /// A waypoint list or sampled trajectory was rejected (the error names the argument, the
+    /// entry's index and the valid range).
+    #[error("reference: {0}")]
+    Trajectory(#[from] TrajectoryError),
+    /// A hover or lemniscate reference has a parameter outside its range (named in the error).
+    #[error("reference: {0}")]
+    Reference(DesignError),
     /// The controller could not be designed from the configuration's design parameters.
     #[error("controller design: {0}")]
     Design(#[from] DesignError),

@@ -10,10 +10,15 @@
 //! | [`integrator`] | the model/integrator split: [`Rk4`] (default), [`Euler`], public `step(dt)` |
 //! | [`disturbance`] | drag, wind (mean + Ornstein-Uhlenbeck gusts), sensor noise, mismatch |
 //! | [`events`] | timed plant changes: mass step, thrust-factor step, external force, wind step |
-//! | [`config`] | [`Scenario`] (step, circle), [`SimConfig`] with `validate` |
-//! | [`runner`] | the closed loop: [`simulate`], [`compare`], the ideal-attitude fixed point |
+//! | [`config`] | [`Scenario`] (step, circle, figure8, mission), [`SimConfig`] with `validate` |
+//! | [`flight_reference`] | [`FlightReference`]: the scenario's path, hover, lemniscate, waypoints, samples |
+//! | [`waypoint_list`], [`sampled_trajectory`] | a user's waypoints (any number) and sampled arrays, owned |
+//! | [`runner`] | the closed loop: [`simulate`], [`compare`], [`simulate_external`] (a foreign controller) |
+//! | [`plant_rig`], [`open_loop`] | the plant as a run drives it; [`OpenLoopPlant`]`::step` from outside |
+//! | [`plant_command`] | [`PlantCommand`]: rotor speeds squared or a wrench |
 //! | [`trace`], [`metrics`] | struct-of-arrays [`Trace`], [`Metrics`] with precise definitions |
-//! | [`mod@monte_carlo`] | [`monte_carlo()`] over mismatch, wind and noise, thread-count independent |
+//! | [`mod@monte_carlo`] | [`monte_carlo()`] over mismatch, wind and noise, thread-count independent; [`run_range`] chunks |
+//! | [`dispersion`], [`mc_table`] | [`Distribution`]s of the dispersed quantities; [`McTable`], per-run columns |
 //! | [`sink`], [`mcap_sink`] | the injected logging sink, the MCAP file sink for Foxglove |
 //! | [`rng`] | the seeded, platform-independent PRNG |
 //!
@@ -27,31 +32,51 @@
 #![forbid(unsafe_code)]
 
 pub mod config;
+pub mod dispersion;
 pub mod disturbance;
 pub mod error;
 pub mod events;
+pub mod flight_reference;
 pub mod integrator;
+pub mod mc_table;
 pub mod mcap_sink;
 pub mod metrics;
 pub mod monte_carlo;
+pub mod open_loop;
 pub mod paper_model;
 pub mod plant;
+pub mod plant_command;
+pub mod plant_rig;
 pub mod rigid_body;
 pub mod rng;
 pub mod runner;
+pub mod sampled_trajectory;
 pub mod sink;
 pub mod trace;
+pub mod waypoint_list;
 
-pub use config::{ModelKind, Scenario, SimConfig};
+pub use config::{ModelKind, Scenario, SimConfig, check_initial_state};
+pub use dispersion::{Dispersion, Distribution};
 pub use disturbance::{Mismatch, Options, SensorNoise, Wind};
 pub use error::{Quantity, SimError};
 pub use events::{AppliedEvent, Event, EventEffects, EventKind, EventedPlant, Events};
+pub use flight_reference::{ActiveReference, FlightReference};
 pub use integrator::{Dynamics, Euler, Integrator, IntegratorKind, Rk4, StateVector};
+pub use mc_table::McTable;
 pub use metrics::{Metrics, Percentiles};
-pub use monte_carlo::{ControlLoss, McConfig, McOutcome, McRun, McSummary, Within, monte_carlo};
+pub use monte_carlo::{
+    ControlLoss, McConfig, McOutcome, McRun, McSummary, Within, monte_carlo, run_range,
+};
+pub use open_loop::{OpenLoopPlant, PlantState};
 pub use paper_model::{PaperModel, PaperState};
 pub use plant::{Plant, PlantInput, PlantParams};
+pub use plant_command::PlantCommand;
 pub use rigid_body::{RigidBody, RigidState};
-pub use runner::{SimResult, compare, run_controller, simulate};
+pub use runner::{
+    ControllerRunError, ExternalController, SimResult, compare, run_controller, simulate,
+    simulate_external,
+};
+pub use sampled_trajectory::SampledTrajectory;
 pub use sink::{LogError, NullSink, RunInfo, Sink, TickRecord};
 pub use trace::Trace;
+pub use waypoint_list::WaypointList;

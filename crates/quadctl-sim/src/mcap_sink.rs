@@ -50,7 +50,7 @@ use crate::sink::{LogError, RunInfo, Sink, TickRecord};
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Compression, McapError, WriteOptions, Writer};
 use nalgebra::{Vector3, Vector4};
-use quadctl_core::{Flags, State, Wrench};
+use quadctl_core::{Airframe, Flags, State, Wrench};
 use serde::ser::SerializeStruct;
 use serde::{Serialize, Serializer};
 use serde_json::{Map, Value, json};
@@ -302,6 +302,12 @@ impl<W: Write + Seek> McapSink<W> {
                 info.reference_path.len().to_string(),
             ),
             ("quadctl_version", QUADCTL_VERSION.to_owned()),
+            (
+                "initial_state",
+                serde_json::to_string(&StateMsg::from(&info.initial_state))?,
+            ),
+            ("mass", info.vehicle.mass.to_string()),
+            ("arm_span", info.vehicle.airframe.span().to_string()),
         ]
         .into_iter()
         .map(|(k, v)| (k.to_owned(), v))
@@ -312,7 +318,7 @@ impl<W: Write + Seek> McapSink<W> {
         })?;
         let path = reference_path_scene(info);
         self.write_json(self.channels.reference_path, 0, &path)?;
-        let vehicle = vehicle_scene(quadctl_core::Vehicle::<f64>::paper().airframe.span());
+        let vehicle = vehicle_scene(&info.vehicle.airframe);
         self.write_json(self.channels.vehicle, 0, &vehicle)
     }
 
@@ -826,28 +832,38 @@ fn reference_path_scene(info: &RunInfo<'_>) -> Value {
     json!({"deletions": [], "entities": [e]})
 }
 
-/// `/vehicle`: a plus-shaped airframe (arms along body x and y, the mixer's rotor layout) with
-/// rotor discs and a heading arrow along body +x, locked to the `body` frame so that it moves
-/// with `/tf`. `arm` is the arm length `l` [m]; the rotor disc diameter is `0.6 l` (visual only).
-fn vehicle_scene(arm: f64) -> Value {
-    // Quaternion of a +90 deg turn about z (the second arm).
-    let half = core::f64::consts::FRAC_PI_4;
-    let yaw90 = [0.0, 0.0, half.sin(), half.cos()];
+/// `/vehicle`: the simulated airframe (one arm from the centre to each rotor, `+` or `x` or
+/// any layout) with rotor discs and a heading arrow along body +x, locked to the `body` frame
+/// so that it moves with `/tf`. The rotor disc diameter is `0.6` times the longest arm (visual
+/// only).
+fn vehicle_scene(airframe: &Airframe<f64>) -> Value {
+    let span = airframe.span();
     let arm_color = color(0.25, 0.25, 0.3, 1.0);
-    let cubes = json!([
-        {"pose": identity_pose(), "size": {"x": 2.0 * arm, "y": 0.02, "z": 0.015},
-         "color": arm_color},
-        {"pose": pose([0.0, 0.0, 0.0], yaw90), "size": {"x": 2.0 * arm, "y": 0.02, "z": 0.015},
-         "color": arm_color},
-        {"pose": identity_pose(), "size": {"x": 0.08, "y": 0.08, "z": 0.04},
-         "color": color(0.1, 0.1, 0.1, 1.0)},
-    ]);
-    let disc = 0.6 * arm;
-    let rotors: Vec<Value> = [[arm, 0.0], [0.0, arm], [-arm, 0.0], [0.0, -arm]]
+    let mut cubes: Vec<Value> = airframe
+        .rotors
         .iter()
-        .map(|[x, y]| {
+        .map(|rotor| {
+            let (x, y) = (rotor.position.x, rotor.position.y);
+            // The arm is a thin box along its own x, turned by the rotor's bearing about z.
+            let half = 0.5 * y.atan2(x);
             json!({
-                "pose": pose([*x, *y, 0.02], [0.0, 0.0, 0.0, 1.0]),
+                "pose": pose([0.5 * x, 0.5 * y, 0.0], [0.0, 0.0, half.sin(), half.cos()]),
+                "size": {"x": rotor.position.norm(), "y": 0.02, "z": 0.015},
+                "color": arm_color,
+            })
+        })
+        .collect();
+    cubes.push(
+        json!({"pose": identity_pose(), "size": {"x": 0.08, "y": 0.08, "z": 0.04},
+                      "color": color(0.1, 0.1, 0.1, 1.0)}),
+    );
+    let disc = 0.6 * span;
+    let rotors: Vec<Value> = airframe
+        .rotors
+        .iter()
+        .map(|rotor| {
+            json!({
+                "pose": pose([rotor.position.x, rotor.position.y, 0.02], [0.0, 0.0, 0.0, 1.0]),
                 "size": {"x": disc, "y": disc, "z": 0.005},
                 "bottom_scale": 1.0,
                 "top_scale": 1.0,
@@ -857,7 +873,7 @@ fn vehicle_scene(arm: f64) -> Value {
         .collect();
     let arrows = json!([{
         "pose": identity_pose(),
-        "shaft_length": arm,
+        "shaft_length": span,
         "shaft_diameter": 0.015,
         "head_length": 0.06,
         "head_diameter": 0.04,
@@ -868,7 +884,7 @@ fn vehicle_scene(arm: f64) -> Value {
         "vehicle",
         true,
         &[
-            ("cubes", cubes),
+            ("cubes", Value::Array(cubes)),
             ("cylinders", Value::Array(rotors)),
             ("arrows", arrows),
         ],
@@ -1575,6 +1591,11 @@ mod tests {
             dt: DT,
             control_period: DT,
             reference_path: path,
+            initial_state: State {
+                velocity: Vector3::new(0.5, 0.0, 0.0),
+                ..State::at_rest(Vector3::new(0.0, 1.0, 0.0))
+            },
+            vehicle: quadctl_core::Vehicle::paper(),
         }
     }
 

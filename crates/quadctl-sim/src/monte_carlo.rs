@@ -11,9 +11,14 @@
 //!
 //! Run `i` draws its perturbation and its own seed from `Rng::new(batch seed, i)` alone, and the
 //! results are collected in index order, so the batch is bit-identical whatever the number of
-//! threads or the order in which they pick up runs.
+//! threads or the order in which they pick up runs. So is any part of it: [`run_range`] runs
+//! the runs `start..end` alone (one thread, e.g. one chunk on a distributed worker), their
+//! results are those runs of the full batch bit for bit, and [`McSummary::from_runs`]
+//! summarises the chunks put back together exactly as [`monte_carlo`] does. [`McTable`] holds
+//! the per-run numbers as flat arrays (one column per quantity, for numpy and pandas).
 
-use crate::config::SimConfig;
+use crate::config::{ModelKind, SimConfig};
+use crate::dispersion::{Dispersion, Draws};
 use crate::disturbance::Mismatch;
 use crate::error::{Quantity, SimError};
 use crate::metrics::{Metrics, Percentiles};
@@ -21,7 +26,9 @@ use crate::rng::Rng;
 use crate::runner::simulate;
 use crate::sink::NullSink;
 use crate::trace::Trace;
+use quadctl_core::State;
 use rayon::prelude::*;
+use std::ops::Range;
 
 /// Largest number of runs of one batch.
 pub const MAX_RUNS: usize = 100_000;
@@ -31,7 +38,7 @@ pub const WITHIN_BOUNDS: [f64; 2] = [0.1, 0.3];
 /// Default [`McConfig::lost_control_distance`] [m].
 pub const DEFAULT_LOST_CONTROL_DISTANCE: f64 = 5.0;
 
-/// A Monte Carlo batch. `Copy`; checked by [`McConfig::validate`].
+/// A Monte Carlo batch. `Clone`; checked by [`McConfig::validate`].
 ///
 /// Run `i` uses `base` with
 ///
@@ -40,13 +47,15 @@ pub const DEFAULT_LOST_CONTROL_DISTANCE: f64 = 5.0;
 /// inertia_scale[j] = base inertia_scale[j] * U[1 - inertia_spread, 1 + inertia_spread)   (each j)
 /// wind.mean       += (s cos a, s sin a, 0),  s ~ U[0, wind_speed_max),  a ~ U[0, 2 pi)
 /// seed             = a fresh 64-bit draw (gusts and noise of the run)
+/// key              = a fresh 64-bit draw, the key of the `dispersion` draws
 /// ```
 ///
-/// all drawn from `Rng::new(seed, i)`. A run converged if it finished (no non-finite state) and
+/// all drawn from `Rng::new(seed, i)`, then the [`Dispersion`]'s quantities, each from its own
+/// stream of `key` (see [`crate::dispersion`]). A run converged if it finished (no non-finite state) and
 /// its 3-D tracking error stayed at or below `converged_tolerance` at every sample of the last
 /// `converged_window` seconds. It lost control if at some sample its 3-D error exceeded
 /// `lost_control_distance` or its tilt exceeded 90 deg.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct McConfig {
     /// The nominal run. Its seed is replaced in every run.
     pub base: SimConfig,
@@ -70,6 +79,9 @@ pub struct McConfig {
     /// 3-D position error beyond which a run has lost control [m], finite and > 0. Default
     /// [`DEFAULT_LOST_CONTROL_DISTANCE`] (5 m).
     pub lost_control_distance: f64,
+    /// Further dispersed quantities (mass and inertia with any law, thrust factor, rotor lag,
+    /// gusts, noise, initial state). Default none.
+    pub dispersion: Dispersion,
 }
 
 impl McConfig {
@@ -93,6 +105,7 @@ impl McConfig {
             converged_tolerance: 0.1,
             converged_window: 1.0,
             lost_control_distance: DEFAULT_LOST_CONTROL_DISTANCE,
+            dispersion: Dispersion::NONE,
         }
     }
 
@@ -154,13 +167,49 @@ impl McConfig {
             0.0,
             f64::MAX,
             "finite and > 0 [m]",
-        )
+        )?;
+        self.validate_dispersion()
+    }
+
+    /// The checks of [`McConfig::dispersion`] that depend on the base run.
+    fn validate_dispersion(&self) -> Result<(), SimError> {
+        let d = &self.dispersion;
+        d.validate()?;
+        let base = &self.base;
+        if let Some([low, _]) = d.rotor_time_constant.bounds() {
+            if base.model == ModelKind::Rigid && low < 2.0 * base.dt {
+                return Err(SimError::InvalidConfig {
+                    field: "dispersion.rotor_time_constant.low",
+                    value: low,
+                    valid: ">= 2 dt with the rigid model (explicit integration of the rotor lag)",
+                });
+            }
+        }
+        if d.gust_std.bounds().is_some() && base.options.drag == [0.0; 3] {
+            return Err(SimError::InvalidConfig {
+                field: "base.options.drag",
+                value: 0.0,
+                valid: "> 0 on some axis when dispersion.gust_std is set (wind acts only through drag)",
+            });
+        }
+        if let Some([_, high]) = d.noise_scale.bounds() {
+            let mut loudest = base.options.noise;
+            loudest.position_std *= high;
+            loudest.velocity_std *= high;
+            loudest.attitude_std *= high;
+            loudest.rate_std *= high;
+            loudest.validate()?;
+        }
+        if d.disperses_start() {
+            d.validate_tilt(&base.start()?.attitude)?;
+        }
+        Ok(())
     }
 
     /// The configuration of run `index` (see the type's documentation).
     pub fn run_config(&self, index: usize) -> SimConfig {
         let mut rng = Rng::new(self.seed, index as u64);
-        let mut c = self.base;
+        let mut c = self.base.clone();
         let base = self.base.options.mismatch;
         let ms = self.mass_spread;
         let is = self.inertia_spread;
@@ -171,13 +220,45 @@ impl McConfig {
         c.options.mismatch = Mismatch {
             mass_scale: mass,
             inertia_scale: inertia,
+            ..base
         };
         let speed = rng.uniform_in(0.0, self.wind_speed_max);
         let angle = rng.uniform_in(0.0, core::f64::consts::TAU);
         c.options.wind.mean[0] += speed * angle.cos();
         c.options.wind.mean[1] += speed * angle.sin();
         c.seed = rng.next_u64();
+        let key = rng.next_u64();
+        if self.dispersion != Dispersion::NONE {
+            self.disperse(&mut c, &self.dispersion.draw(key));
+        }
         c
+    }
+
+    /// Applies the dispersion's draws `w` to the run configuration `c`.
+    fn disperse(&self, c: &mut SimConfig, w: &Draws) {
+        let m = &mut c.options.mismatch;
+        m.mass_scale *= w.mass_scale;
+        for (s, f) in m.inertia_scale.iter_mut().zip(w.inertia_scale) {
+            *s *= f;
+        }
+        m.thrust_factor_scale *= w.thrust_factor_scale;
+        if let Some(tau) = w.rotor_time_constant {
+            c.rotor_time_constant = tau;
+        }
+        if let Some(g) = w.gust_std {
+            c.options.wind.gust_std = g;
+        }
+        let n = &mut c.options.noise;
+        n.position_std *= w.noise_scale;
+        n.velocity_std *= w.noise_scale;
+        n.attitude_std *= w.noise_scale;
+        n.rate_std *= w.noise_scale;
+        if self.dispersion.disperses_start() {
+            // `validate` checked the base start.
+            if let Ok(start) = self.base.start() {
+                c.initial_state = Some(w.offset(&start));
+            }
+        }
     }
 }
 
@@ -259,8 +340,19 @@ pub struct McRun {
     pub mass_scale: f64,
     /// Plant inertia / model inertia per axis.
     pub inertia_scale: [f64; 3],
+    /// Plant thrust factor / model thrust factor.
+    pub thrust_factor_scale: f64,
+    /// Rotor time constant of the run [s].
+    pub rotor_time_constant: f64,
     /// Mean wind of the run [m/s].
     pub wind_mean: [f64; 3],
+    /// Gust standard deviation of the run [m/s].
+    pub gust_std: f64,
+    /// Sensor noise of the run: position [m], velocity [m/s], attitude [rad], rate [rad/s]
+    /// standard deviations.
+    pub noise_std: [f64; 4],
+    /// Initial state of the run.
+    pub initial_state: State<f64>,
     /// How it ended.
     pub outcome: McOutcome,
     /// Largest 3-D error over the final window (`converged_window`) [m]; `None` if it diverged.
@@ -322,46 +414,84 @@ pub fn monte_carlo(mc: &McConfig) -> Result<McSummary, SimError> {
         .into_par_iter()
         .map(|i| run_one(mc, i))
         .collect::<Result<_, _>>()?;
-    let finished = || results.iter().filter_map(|r| r.outcome.metrics());
-    let runs = results.len();
-    let share = |n: usize| n as f64 / runs as f64;
-    let converged = results.iter().filter(|r| r.converged).count();
-    let diverged = runs - finished().count();
-    let lost_control = results
-        .iter()
-        .filter(|r| matches!(r.outcome, McOutcome::LostControl { .. }))
-        .count();
-    let within = WITHIN_BOUNDS.map(|bound| {
-        let count = results
+    Ok(McSummary::from_runs(mc, results))
+}
+
+/// Runs the runs `range` of the batch `mc` on the calling thread, in index order: the same
+/// results, bit for bit, as those runs of [`monte_carlo`] (each run depends only on `mc` and its
+/// index). For chunks on distributed workers; put the chunks back in order and summarise them
+/// with [`McSummary::from_runs`].
+///
+/// Errors: a configuration error (as [`monte_carlo`]); [`SimError::InvalidArgument`] `"range"`
+/// unless `start < end <= mc.runs`; a run that fails other than by diverging.
+///
+/// ```
+/// use quadctl_core::LawKind;
+/// use quadctl_sim::{McConfig, Scenario, SimConfig, monte_carlo::run_range};
+/// let base = SimConfig { duration: 2.0, ..SimConfig::paper(Scenario::Step, LawKind::InverseOptimal) };
+/// let mc = McConfig { runs: 4, converged_window: 0.5, ..McConfig::new(base) };
+/// let chunk = run_range(&mc, 2..4)?;
+/// assert_eq!((chunk.len(), chunk[0].index), (2, 2));
+/// # Ok::<(), quadctl_sim::SimError>(())
+/// ```
+pub fn run_range(mc: &McConfig, range: Range<usize>) -> Result<Vec<McRun>, SimError> {
+    mc.validate()?;
+    if !(range.start < range.end && range.end <= mc.runs) {
+        return Err(SimError::InvalidArgument {
+            name: "range",
+            value: range.end as f64,
+            valid: "start..end with start < end <= runs",
+        });
+    }
+    range.map(|i| run_one(mc, i)).collect()
+}
+
+impl McSummary {
+    /// The summary of the batch `mc` from its runs `results` (all of them, in index order, as
+    /// [`monte_carlo`] and the concatenated chunks of [`run_range`] give them).
+    pub fn from_runs(mc: &McConfig, results: Vec<McRun>) -> Self {
+        let finished = || results.iter().filter_map(|r| r.outcome.metrics());
+        let runs = results.len();
+        let share = |n: usize| n as f64 / runs.max(1) as f64;
+        let converged = results.iter().filter(|r| r.converged).count();
+        let diverged = runs - finished().count();
+        let lost_control = results
             .iter()
-            .filter(|r| r.final_window_error.is_some_and(|e| e <= bound))
+            .filter(|r| matches!(r.outcome, McOutcome::LostControl { .. }))
             .count();
-        Within {
-            bound,
-            count,
-            share: share(count),
+        let within = WITHIN_BOUNDS.map(|bound| {
+            let count = results
+                .iter()
+                .filter(|r| r.final_window_error.is_some_and(|e| e <= bound))
+                .count();
+            Within {
+                bound,
+                count,
+                share: share(count),
+            }
+        });
+        Self {
+            runs,
+            converged,
+            diverged,
+            lost_control,
+            lost_control_distance: mc.lost_control_distance,
+            converged_share: share(converged),
+            diverged_share: share(diverged),
+            lost_control_share: share(lost_control),
+            within,
+            rmse_3d: Percentiles::of(finished().map(|m| m.rmse_3d)),
+            settling_time: Percentiles::of(finished().filter_map(|m| m.settling_time)),
+            final_error: Percentiles::of(finished().map(|m| m.final_error)),
+            max_tilt: Percentiles::of(finished().map(|m| m.max_tilt)),
+            results,
         }
-    });
-    Ok(McSummary {
-        runs,
-        converged,
-        diverged,
-        lost_control,
-        lost_control_distance: mc.lost_control_distance,
-        converged_share: share(converged),
-        diverged_share: share(diverged),
-        lost_control_share: share(lost_control),
-        within,
-        rmse_3d: Percentiles::of(finished().map(|m| m.rmse_3d)),
-        settling_time: Percentiles::of(finished().filter_map(|m| m.settling_time)),
-        final_error: Percentiles::of(finished().map(|m| m.final_error)),
-        max_tilt: Percentiles::of(finished().map(|m| m.max_tilt)),
-        results,
-    })
+    }
 }
 
 fn run_one(mc: &McConfig, index: usize) -> Result<McRun, SimError> {
     let config = mc.run_config(index);
+    let initial_state = config.start()?;
     let (outcome, final_window_error) = match simulate(&config, &mut NullSink) {
         Ok(run) => {
             let metrics = run.metrics;
@@ -381,7 +511,15 @@ fn run_one(mc: &McConfig, index: usize) -> Result<McRun, SimError> {
         seed: config.seed,
         mass_scale: config.options.mismatch.mass_scale,
         inertia_scale: config.options.mismatch.inertia_scale,
+        thrust_factor_scale: config.options.mismatch.thrust_factor_scale,
+        rotor_time_constant: config.rotor_time_constant,
         wind_mean: config.options.wind.mean,
+        gust_std: config.options.wind.gust_std,
+        noise_std: {
+            let n = &config.options.noise;
+            [n.position_std, n.velocity_std, n.attitude_std, n.rate_std]
+        },
+        initial_state,
         outcome,
         final_window_error,
         converged,
@@ -450,7 +588,14 @@ mod tests {
         let a = mc.run_config(3);
         assert_eq!(a, mc.run_config(3));
         assert_ne!(a, mc.run_config(4));
-        assert_ne!(a, McConfig { seed: 1, ..mc }.run_config(3));
+        assert_ne!(
+            a,
+            McConfig {
+                seed: 1,
+                ..mc.clone()
+            }
+            .run_config(3)
+        );
         let s = a.options.mismatch.mass_scale;
         assert!((0.9..1.1).contains(&s), "{s}");
         let w = a.options.wind.mean;
@@ -489,28 +634,34 @@ mod tests {
             Err(SimError::InvalidConfig { field, .. }) => field,
             other => panic!("{other:?}"),
         };
-        assert_eq!(field(McConfig { runs: 0, ..mc }), "runs");
+        assert_eq!(
+            field(McConfig {
+                runs: 0,
+                ..mc.clone()
+            }),
+            "runs"
+        );
         assert_eq!(
             field(McConfig {
                 mass_spread: 1.0,
-                ..mc
+                ..mc.clone()
             }),
             "mass_spread"
         );
         assert_eq!(
             field(McConfig {
                 converged_window: 100.0,
-                ..mc
+                ..mc.clone()
             }),
             "converged_window"
         );
-        let mut no_drag = mc;
+        let mut no_drag = mc.clone();
         no_drag.base.options.drag = [0.0; 3];
         assert_eq!(field(no_drag), "base.options.drag");
         assert_eq!(
             field(McConfig {
                 lost_control_distance: 0.0,
-                ..mc
+                ..mc.clone()
             }),
             "lost_control_distance"
         );
@@ -589,7 +740,7 @@ mod tests {
         // Falling at most g for the 7 s left stays within 0.5 g 7^2 = 240 m: a 1 km bound holds.
         let lenient = McConfig {
             lost_control_distance: 1e3,
-            ..mc
+            ..mc.clone()
         };
         assert_eq!(monte_carlo(&lenient).unwrap().lost_control, 0);
     }

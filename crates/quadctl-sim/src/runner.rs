@@ -39,27 +39,37 @@
 //! with, so `zddot = T1 v1` holds and only the realised `u_p` can differ from the commanded one
 //! by the remaining `1e-12`-level change.
 
+//!
+//! # Controllers in the loop
+//!
+//! [`simulate`] runs the built-in controller the configuration names, [`run_controller`] any
+//! [`Controller`] (for example with a custom position law), and [`simulate_external`] a foreign
+//! controller object ([`ExternalController`], e.g. one written in Python) whose commands are
+//! [`PlantCommand`]s. All three drive the same loop, generic over the controller (no dynamic
+//! dispatch on the built-in path), and the same plant ([`crate::plant_rig`]), which
+//! [`crate::OpenLoopPlant`] also drives.
+
 use crate::config::{ModelKind, SimConfig};
-use crate::disturbance::WindProcess;
 use crate::error::SimError;
-use crate::events::{self, AppliedEvent, EventEffects, EventedPlant};
+use crate::events::{self, AppliedEvent, EventedPlant};
+use crate::flight_reference::ActiveReference;
 use crate::integrator::{Euler, Integrator, IntegratorKind, Rk4};
 use crate::metrics::Metrics;
 use crate::paper_model::PaperModel;
-use crate::plant::{Plant, PlantInput, PlantParams};
+use crate::plant::{Plant, PlantParams};
+use crate::plant_command::PlantCommand;
+use crate::plant_rig::{BuildPlant, Rig};
 use crate::rigid_body::RigidBody;
-use crate::rng::Rng;
 use crate::sink::{NullSink, RunInfo, Sink, TickRecord};
 use crate::trace::Trace;
+use core::convert::Infallible;
+use core::fmt;
 use nalgebra::Vector3;
-use quadctl_core::reference::{Path, Trajectory};
+use quadctl_core::mixer::Mixer;
+use quadctl_core::reference::Trajectory;
 use quadctl_core::{Command, Controller, LawKind, PositionLaw, Reference, State};
 use rayon::prelude::*;
 
-/// Stream id of the wind gusts in [`Rng::new`].
-const STREAM_WIND: u64 = 1;
-/// Stream id of the sensor noise in [`Rng::new`].
-const STREAM_NOISE: u64 = 2;
 /// Largest number of evaluations of the ideal-attitude fixed point per tick.
 pub const FIXED_POINT_MAX_ITERATIONS: usize = 16;
 /// Convergence threshold of the ideal-attitude fixed point [rad] (max-norm of the change).
@@ -68,13 +78,15 @@ pub const FIXED_POINT_TOL: f64 = 1e-12;
 const PATH_SAMPLE_PERIOD: f64 = 0.02;
 /// Largest number of points of the reference path handed to the sink.
 const PATH_MAX_POINTS: usize = 2000;
+/// The controller name [`simulate_external`] hands the sink.
+pub const EXTERNAL_CONTROLLER_NAME: &str = "external";
 
 /// What a run returns.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimResult {
     /// The configuration that was run.
     pub config: SimConfig,
-    /// One sample per control tick.
+    /// One sample per control tick. The first sample is the initial state.
     pub trace: Trace,
     /// Figures of merit computed from the trace.
     pub metrics: Metrics,
@@ -110,13 +122,18 @@ pub fn simulate<S: Sink + ?Sized>(config: &SimConfig, sink: &mut S) -> Result<Si
     }
     let controller = Controller::with_law(config.law, &config.design, attitude_pid)?;
     let trace = run_controller(config, controller, sink)?;
+    Ok(result(config, trace))
+}
+
+/// The result of `config`'s run with `trace`.
+fn result(config: &SimConfig, trace: Trace) -> SimResult {
     let metrics = Metrics::from_trace(&trace, &config.design.q_z, &config.design.q_p);
-    Ok(SimResult {
-        config: *config,
+    SimResult {
+        config: config.clone(),
         trace,
         metrics,
         events: events::schedule(config),
-    })
+    }
 }
 
 /// Runs `config` with the three position laws (inverse optimal, LQR, PD, in
@@ -125,7 +142,15 @@ pub fn simulate<S: Sink + ?Sized>(config: &SimConfig, sink: &mut S) -> Result<Si
 pub fn compare(config: &SimConfig) -> Result<Vec<SimResult>, SimError> {
     LawKind::ALL
         .par_iter()
-        .map(|&law| simulate(&SimConfig { law, ..*config }, &mut NullSink))
+        .map(|&law| {
+            simulate(
+                &SimConfig {
+                    law,
+                    ..config.clone()
+                },
+                &mut NullSink,
+            )
+        })
         .collect()
 }
 
@@ -140,195 +165,378 @@ pub fn plant_params(config: &SimConfig) -> PlantParams {
     }
 }
 
-/// Runs `config`'s scenario, plant and numerics with any controller (for example a custom
-/// position law). `config` must have passed [`SimConfig::validate`]; `config.law`, `design` and
-/// `attitude_pid` are not used (the controller is given). Returns the trace; see [`simulate`]
-/// for the sink protocol and the errors.
+/// Runs `config`'s reference, initial state, plant and numerics with any controller (for
+/// example a custom position law). `config` must have passed [`SimConfig::validate`];
+/// `config.law`, `design` and `attitude_pid` are not used (the controller is given). Returns
+/// the trace; see [`simulate`] for the sink protocol and the errors.
 pub fn run_controller<L, S>(
     config: &SimConfig,
-    controller: Controller<f64, L>,
+    mut controller: Controller<f64, L>,
     sink: &mut S,
 ) -> Result<Trace, SimError>
 where
     L: PositionLaw<f64> + Copy,
     S: Sink + ?Sized,
 {
-    let initial = plant_params(config);
-    // The plant after the effects `fx` of the events so far: the bare model when there are none.
-    let paper = |fx: &EventEffects| PaperModel::new(fx.plant_params(&initial));
-    let rigid = |fx: &EventEffects| RigidBody::new(fx.plant_params(&initial));
-    let evented_paper = |fx: &EventEffects| EventedPlant::new(paper(fx), fx);
-    let evented_rigid = |fx: &EventEffects| EventedPlant::new(rigid(fx), fx);
+    let name = config.law.name();
+    with_model(config, &mut controller, name, sink).map_err(|e| match e {
+        LoopError::Sim(e) => e,
+        LoopError::Controller { error, .. } => match error {},
+    })
+}
+
+/// A controller object from outside the crate (a Python object, another library's law) that the
+/// simulator's loop calls at every control tick, in place of the built-in controller.
+///
+/// `step` gets the measured state (with the configuration's sensor noise), the reference at the
+/// tick's time and the control period [s], and returns the command held over the tick
+/// ([`PlantCommand`]: rotor speeds squared or a wrench). An error stops the run (the sink is
+/// finished) and comes back as [`ControllerRunError::Controller`] with the tick's time.
+pub trait ExternalController {
+    /// What `step` can fail with (for a Python object, its exception).
+    type Error;
+    /// The command for this tick.
+    fn step(
+        &mut self,
+        state: &State<f64>,
+        reference: &Reference<f64>,
+        dt: f64,
+    ) -> Result<PlantCommand, Self::Error>;
+}
+
+/// Why [`simulate_external`] failed: the simulator, or the foreign controller.
+#[derive(Debug)]
+pub enum ControllerRunError<E> {
+    /// The configuration, the plant, the sink, or a command outside its range
+    /// ([`SimError::InvalidArgument`] naming `"command.thrust"`, ...).
+    Sim(SimError),
+    /// The controller's `step` failed at the tick at time `t` [s].
+    Controller {
+        /// Time of the tick [s].
+        t: f64,
+        /// The controller's error.
+        error: E,
+    },
+}
+
+impl<E: fmt::Display> fmt::Display for ControllerRunError<E> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Sim(e) => e.fmt(f),
+            Self::Controller { t, error } => write!(f, "controller at t = {t} s: {error}"),
+        }
+    }
+}
+
+impl<E: fmt::Debug + fmt::Display> std::error::Error for ControllerRunError<E> {}
+
+impl<E> From<SimError> for ControllerRunError<E> {
+    fn from(e: SimError) -> Self {
+        Self::Sim(e)
+    }
+}
+
+/// Runs `config` (validated first) with the foreign `controller` in the loop in place of the
+/// built-in one: the same reference, initial state, plant, events, wind, noise and sink
+/// protocol as [`simulate`]. The commands are completed with the design vehicle's allocator
+/// ([`PlantCommand::to_command`]); the trace's controller diagnostics (errors `chi`, Lyapunov
+/// values, reference attitude) are zero, since no built-in law computed them.
+///
+/// Errors: as [`simulate`], plus [`SimError::InvalidConfig`] `"ideal_attitude"` (the fixed
+/// point of ideal-attitude mode re-evaluates the controller, which a foreign object cannot be
+/// rewound for), a command outside its range, and the controller's own error.
+///
+/// ```
+/// use quadctl_core::{LawKind, Reference, State};
+/// use quadctl_sim::{ExternalController, NullSink, PlantCommand, Scenario, SimConfig, simulate_external};
+/// /// Hover thrust and no torque: the vehicle stays where it starts.
+/// struct Hover;
+/// impl ExternalController for Hover {
+///     type Error = std::convert::Infallible;
+///     fn step(&mut self, _: &State<f64>, _: &Reference<f64>, _: f64) -> Result<PlantCommand, Self::Error> {
+///         Ok(PlantCommand::wrench(9.806, [0.0; 3]))
+///     }
+/// }
+/// let config = SimConfig { duration: 1.0, ..SimConfig::paper(Scenario::Step, LawKind::InverseOptimal) };
+/// let run = simulate_external(&config, &mut Hover, &mut NullSink).unwrap();
+/// assert!(run.trace.position.iter().all(|p| p[2].abs() < 1e-12));
+/// ```
+pub fn simulate_external<C, S>(
+    config: &SimConfig,
+    controller: &mut C,
+    sink: &mut S,
+) -> Result<SimResult, ControllerRunError<C::Error>>
+where
+    C: ExternalController + ?Sized,
+    S: Sink + ?Sized,
+{
+    config.validate()?;
+    if config.ideal_attitude {
+        return Err(SimError::InvalidConfig {
+            field: "ideal_attitude",
+            value: 1.0,
+            valid: "false with an external controller",
+        }
+        .into());
+    }
+    let mut external = External {
+        inner: controller,
+        mixer: Mixer::new(&config.design.vehicle),
+    };
+    let trace =
+        with_model(config, &mut external, EXTERNAL_CONTROLLER_NAME, sink).map_err(|e| match e {
+            LoopError::Sim(e) => ControllerRunError::Sim(e),
+            LoopError::Controller { t, error } => ControllerRunError::Controller { t, error },
+        })?;
+    Ok(result(config, trace))
+}
+
+/// What the loop calls at each tick: a built-in [`Controller`] (which cannot fail) or an
+/// [`ExternalController`].
+trait LoopController {
+    /// Why a tick failed.
+    type Error;
+    /// The command for the measured state.
+    fn tick(
+        &mut self,
+        measured: &State<f64>,
+        reference: &Reference<f64>,
+        dt: f64,
+    ) -> Result<Command<f64>, TickError<Self::Error>>;
+    /// The ideal-attitude tick (see the [module](self) docs).
+    fn ideal_tick<P: Plant>(
+        &mut self,
+        plant: &P,
+        x: &mut P::State,
+        measured: &mut State<f64>,
+        reference: &Reference<f64>,
+        dt: f64,
+    ) -> Result<Command<f64>, TickError<Self::Error>>;
+}
+
+/// Why one tick failed.
+enum TickError<E> {
+    /// The controller failed.
+    Controller(E),
+    /// Its command was out of range.
+    Sim(SimError),
+}
+
+impl<L: PositionLaw<f64> + Copy> LoopController for Controller<f64, L> {
+    type Error = Infallible;
+    #[inline]
+    fn tick(
+        &mut self,
+        measured: &State<f64>,
+        reference: &Reference<f64>,
+        dt: f64,
+    ) -> Result<Command<f64>, TickError<Infallible>> {
+        Ok(self.step(measured, reference, dt))
+    }
+    fn ideal_tick<P: Plant>(
+        &mut self,
+        plant: &P,
+        x: &mut P::State,
+        measured: &mut State<f64>,
+        reference: &Reference<f64>,
+        dt: f64,
+    ) -> Result<Command<f64>, TickError<Infallible>> {
+        Ok(ideal_attitude_tick(self, plant, x, measured, reference, dt))
+    }
+}
+
+/// A foreign controller with the allocator that completes its commands.
+struct External<'c, C: ?Sized> {
+    inner: &'c mut C,
+    mixer: Mixer<f64>,
+}
+
+impl<C: ExternalController + ?Sized> LoopController for External<'_, C> {
+    type Error = C::Error;
+    fn tick(
+        &mut self,
+        measured: &State<f64>,
+        reference: &Reference<f64>,
+        dt: f64,
+    ) -> Result<Command<f64>, TickError<C::Error>> {
+        let command = self
+            .inner
+            .step(measured, reference, dt)
+            .map_err(TickError::Controller)?;
+        command.validate().map_err(TickError::Sim)?;
+        Ok(command.to_command(&self.mixer))
+    }
+    /// Never called ([`simulate_external`] rejects ideal-attitude mode): the plain tick.
+    fn ideal_tick<P: Plant>(
+        &mut self,
+        _plant: &P,
+        _x: &mut P::State,
+        measured: &mut State<f64>,
+        reference: &Reference<f64>,
+        dt: f64,
+    ) -> Result<Command<f64>, TickError<C::Error>> {
+        self.tick(measured, reference, dt)
+    }
+}
+
+/// Why the loop stopped early.
+enum LoopError<E> {
+    Sim(SimError),
+    Controller { t: f64, error: E },
+}
+
+impl<E> From<SimError> for LoopError<E> {
+    fn from(e: SimError) -> Self {
+        Self::Sim(e)
+    }
+}
+
+/// [`with_integrator`] for the plant `config` names: the bare model without events, the
+/// evented one with.
+fn with_model<C, S>(
+    config: &SimConfig,
+    controller: &mut C,
+    name: &str,
+    sink: &mut S,
+) -> Result<Trace, LoopError<C::Error>>
+where
+    C: LoopController,
+    S: Sink + ?Sized,
+{
     let (c, s) = (controller, sink);
     match (config.model, config.events.is_empty()) {
-        (ModelKind::Paper, true) => with_integrator::<false, _, _, _, _>(config, c, paper, s),
-        (ModelKind::Rigid, true) => with_integrator::<false, _, _, _, _>(config, c, rigid, s),
+        (ModelKind::Paper, true) => with_integrator::<false, PaperModel, _, _>(config, c, name, s),
+        (ModelKind::Rigid, true) => with_integrator::<false, RigidBody, _, _>(config, c, name, s),
         (ModelKind::Paper, false) => {
-            with_integrator::<true, _, _, _, _>(config, c, evented_paper, s)
+            with_integrator::<true, EventedPlant<PaperModel>, _, _>(config, c, name, s)
         }
         (ModelKind::Rigid, false) => {
-            with_integrator::<true, _, _, _, _>(config, c, evented_rigid, s)
+            with_integrator::<true, EventedPlant<RigidBody>, _, _>(config, c, name, s)
         }
     }
 }
 
 /// [`run_loop`] with the integrator `config` names.
-fn with_integrator<const EVENTS: bool, P, F, L, S>(
+fn with_integrator<const EVENTS: bool, P, C, S>(
     config: &SimConfig,
-    controller: Controller<f64, L>,
-    make_plant: F,
+    controller: &mut C,
+    name: &str,
     sink: &mut S,
-) -> Result<Trace, SimError>
+) -> Result<Trace, LoopError<C::Error>>
 where
-    P: Plant,
-    F: Fn(&EventEffects) -> P,
-    L: PositionLaw<f64> + Copy,
+    P: BuildPlant,
+    C: LoopController,
     S: Sink + ?Sized,
 {
     match config.integrator {
         IntegratorKind::Rk4 => {
-            run_loop::<EVENTS, _, _, _, _, _>(config, controller, make_plant, Rk4::new(), sink)
+            let rig = Rig::<EVENTS, P, _>::new(config, Rk4::new());
+            run_loop(config, controller, name, rig, sink)
         }
         IntegratorKind::Euler => {
-            run_loop::<EVENTS, _, _, _, _, _>(config, controller, make_plant, Euler::new(), sink)
+            let rig = Rig::<EVENTS, P, _>::new(config, Euler::new());
+            run_loop(config, controller, name, rig, sink)
         }
     }
 }
 
 /// The reference path to draw: the setpoint, or the trajectory sampled every 20 ms (at most
 /// 2000 points) over `[0, duration]`.
-fn reference_path(path: &Path<f64>, duration: f64) -> Vec<Vector3<f64>> {
-    match path {
-        Path::Setpoint(s) => vec![s.position],
-        Path::Circle(_) | Path::Lemniscate(_) | Path::Waypoints(_) => {
-            let points =
-                ((duration / PATH_SAMPLE_PERIOD).ceil() as usize + 1).clamp(2, PATH_MAX_POINTS);
-            let step = duration / (points - 1) as f64;
-            (0..points)
-                .map(|i| path.sample(i as f64 * step).position)
-                .collect()
-        }
+fn reference_path(path: &ActiveReference<'_>, duration: f64) -> Vec<Vector3<f64>> {
+    if path.is_setpoint() {
+        return vec![path.sample(0.0).position];
     }
+    let points = ((duration / PATH_SAMPLE_PERIOD).ceil() as usize + 1).clamp(2, PATH_MAX_POINTS);
+    let step = duration / (points - 1) as f64;
+    (0..points)
+        .map(|i| path.sample(i as f64 * step).position)
+        .collect()
 }
 
-/// The sink protocol around the loop: `begin`, the loop, `finish` exactly once. `make_plant`
-/// builds the plant under the events' effects so far (at the start and after each event);
-/// `EVENTS` false (no events configured) compiles the event handling out, so that the plant is
-/// never reassigned and the loop is the one without events.
-fn run_loop<const EVENTS: bool, P, F, I, L, S>(
+/// The sink protocol around the loop: `begin`, the loop, `finish` exactly once.
+fn run_loop<const EVENTS: bool, P, I, C, S>(
     config: &SimConfig,
-    controller: Controller<f64, L>,
-    make_plant: F,
-    integrator: I,
+    controller: &mut C,
+    controller_name: &str,
+    rig: Rig<EVENTS, P, I>,
     sink: &mut S,
-) -> Result<Trace, SimError>
+) -> Result<Trace, LoopError<C::Error>>
 where
-    P: Plant,
-    F: Fn(&EventEffects) -> P,
+    P: BuildPlant,
     I: Integrator<P::State>,
-    L: PositionLaw<f64> + Copy,
+    C: LoopController,
     S: Sink + ?Sized,
 {
-    let path = config.scenario.path();
+    let path = config.reference.active(config.scenario)?;
+    let start = config.start()?;
     let n = config.ticks();
     let points = reference_path(&path, n as f64 * config.control_period);
     let info = RunInfo {
-        scenario: config.scenario.name(),
-        controller: config.law.name(),
+        scenario: config.reference.name(config.scenario),
+        controller: controller_name,
         model: P::NAME,
-        dt: config.control_period / config.substeps() as f64,
+        dt: rig.h,
         control_period: config.control_period,
         reference_path: &points,
+        initial_state: start,
+        vehicle: rig.plant.params().vehicle,
     };
     let result = match sink.begin(&info) {
-        Ok(()) => closed_loop::<EVENTS, P, F, I, L, S>(
-            config, &path, controller, make_plant, integrator, sink,
-        ),
-        Err(e) => Err(e.into()),
+        Ok(()) => closed_loop(config, &path, &start, controller, rig, sink),
+        Err(e) => Err(SimError::from(e).into()),
     };
     let finished = sink.finish();
     match (result, finished) {
         (Ok(trace), Ok(())) => Ok(trace),
-        (Ok(_), Err(e)) => Err(e.into()),
+        (Ok(_), Err(e)) => Err(SimError::from(e).into()),
         (Err(e), _) => Err(e),
     }
 }
 
 /// The loop itself (no `begin`/`finish`). Allocates only the trace and the event schedule,
 /// once.
-fn closed_loop<const EVENTS: bool, P, F, I, L, S>(
+fn closed_loop<const EVENTS: bool, P, I, C, S>(
     config: &SimConfig,
-    path: &Path<f64>,
-    mut controller: Controller<f64, L>,
-    make_plant: F,
-    mut integrator: I,
+    path: &ActiveReference<'_>,
+    start: &State<f64>,
+    controller: &mut C,
+    mut rig: Rig<EVENTS, P, I>,
     sink: &mut S,
-) -> Result<Trace, SimError>
+) -> Result<Trace, LoopError<C::Error>>
 where
-    P: Plant,
-    F: Fn(&EventEffects) -> P,
+    P: BuildPlant,
     I: Integrator<P::State>,
-    L: PositionLaw<f64> + Copy,
+    C: LoopController,
     S: Sink + ?Sized,
 {
     let n = config.ticks();
-    let substeps = config.substeps();
     let tc = config.control_period;
-    let h = tc / substeps as f64;
-    let noise = config.options.noise;
-    let noisy = noise.is_active();
     let ideal = config.ideal_attitude;
-
-    let mut plant = make_plant(&EventEffects::initial(config.options.wind.mean));
-    let schedule = events::schedule(config);
-    // Index of the next event to apply and its tick (`usize::MAX`: none left).
-    let mut next_event = 0;
-    let tick_of = |i: usize| {
-        schedule
-            .get(i)
-            .map_or(usize::MAX, |e: &AppliedEvent| e.tick)
-    };
-    let mut event_tick = tick_of(0);
-    let mut x = plant.initial_state(&config.scenario.start());
-    let mut wind = WindProcess::new(&config.options.wind, tc, Rng::new(config.seed, STREAM_WIND));
-    let mut noise_rng = Rng::new(config.seed, STREAM_NOISE);
+    let mut x = rig.plant.initial_state(start);
     let mut trace = Trace::with_capacity(n + 1);
 
     for k in 0..=n {
         let t = k as f64 * tc;
         let reference = path.sample(t);
-        if k > 0 {
-            wind.advance();
-        }
-        if EVENTS && k == event_tick {
-            while let Some(event) = schedule.get(next_event).filter(|e| e.tick == k) {
-                plant = make_plant(&event.effects);
-                wind.set_mean(event.effects.wind_mean);
-                sink.event(event)?;
-                next_event += 1;
-            }
-            event_tick = tick_of(next_event);
-        }
-        let truth = plant.observe(&x);
-        let mut measured = truth;
-        if noisy {
-            noise.corrupt(&mut measured, &mut noise_rng, !ideal);
-        }
-        let (command, state) = if ideal {
-            let command = ideal_attitude_tick(
-                &mut controller,
-                &plant,
-                &mut x,
-                &mut measured,
-                &reference,
-                tc,
-            );
-            (command, plant.observe(&x))
+        rig.begin_tick(k, |event| sink.event(event))
+            .map_err(SimError::from)?;
+        let truth = rig.plant.observe(&x);
+        let mut measured = rig.measure(&truth, !ideal);
+        let tick = if ideal {
+            controller
+                .ideal_tick(&rig.plant, &mut x, &mut measured, &reference, tc)
+                .map(|command| (command, rig.plant.observe(&x)))
         } else {
-            (controller.step(&measured, &reference, tc), truth)
+            controller
+                .tick(&measured, &reference, tc)
+                .map(|command| (command, truth))
         };
-        let input = PlantInput::from_command(&command, wind.velocity());
-        let rotor_speed = plant.rotor_speed(&x, &input);
+        let (command, state) = tick.map_err(|e| match e {
+            TickError::Controller(error) => LoopError::Controller { t, error },
+            TickError::Sim(e) => LoopError::Sim(e),
+        })?;
+        let input = rig.input(&command);
+        let rotor_speed = rig.plant.rotor_speed(&x, &input);
         trace.push(t, &state, &reference, &command, &rotor_speed);
         sink.record(&TickRecord {
             t,
@@ -337,19 +545,12 @@ where
             reference: &reference,
             command: &command,
             rotor_speed: &rotor_speed,
-        })?;
+        })
+        .map_err(SimError::from)?;
         if k == n {
             break;
         }
-        for s in 0..substeps {
-            integrator.step(&plant, t + s as f64 * h, &mut x, &input, h);
-            if let Err(quantity) = plant.check_finite(&x) {
-                return Err(SimError::NonFinite {
-                    t: t + (s + 1) as f64 * h,
-                    quantity,
-                });
-            }
-        }
+        rig.integrate(&mut x, &input, t)?;
     }
     Ok(trace)
 }
@@ -389,6 +590,7 @@ mod tests {
     use super::*;
     use crate::config::Scenario;
     use crate::error::Quantity;
+    use crate::plant::PlantInput;
     use crate::sink::LogError;
 
     /// Counts the sink calls; optionally fails `record` at a given tick.
@@ -466,7 +668,7 @@ mod tests {
 
     /// A plant whose altitude obeys `z' = z^2` from `z(0) = 2`: `z = 2 / (1 - 2 t)` blows up
     /// at `t = 0.5 s` (RK4 follows it to within a step, then overflows).
-    struct Blowup;
+    struct Blowup(PlantParams);
 
     impl crate::integrator::Dynamics for Blowup {
         type State = crate::paper_model::PaperState;
@@ -479,10 +681,16 @@ mod tests {
         }
     }
 
+    impl BuildPlant for Blowup {
+        fn build(initial: &PlantParams, _: &crate::events::EventEffects) -> Self {
+            Self(*initial)
+        }
+    }
+
     impl Plant for Blowup {
         const NAME: &'static str = "paper";
         fn params(&self) -> &PlantParams {
-            unreachable!("not used by the loop")
+            &self.0
         }
         fn initial_state(&self, _start: &State<f64>) -> Self::State {
             Self::State {
@@ -509,16 +717,13 @@ mod tests {
             duration: 2.0,
             ..short(Scenario::Step)
         };
-        let controller = Controller::paper().unwrap();
+        let mut controller = Controller::paper().unwrap();
         let mut probe = Probe::default();
-        let err = run_loop::<false, _, _, _, _, _>(
-            &config,
-            controller,
-            |_| Blowup,
-            Rk4::new(),
-            &mut probe,
-        )
-        .unwrap_err();
+        let rig = Rig::<false, Blowup, _>::new(&config, Rk4::new());
+        let Err(LoopError::Sim(err)) = run_loop(&config, &mut controller, "ioc", rig, &mut probe)
+        else {
+            panic!("expected an error");
+        };
         match err {
             SimError::NonFinite { t, quantity } => {
                 // The exact blow-up is at 0.5 s; RK4 at 1 ms overflows within a few steps of it.
@@ -587,12 +792,13 @@ mod tests {
 
     #[test]
     fn reference_path_for_the_sink() {
-        let p = reference_path(&Scenario::Step.path(), 10.0);
+        let path = |s: Scenario| ActiveReference::Path(s.path());
+        let p = reference_path(&path(Scenario::Step), 10.0);
         assert_eq!(p, vec![Vector3::new(1.0, 1.0, 1.0)]);
-        let c = reference_path(&Scenario::Circle.path(), 20.0);
+        let c = reference_path(&path(Scenario::Circle), 20.0);
         assert_eq!(c.len(), 1001);
         assert_eq!(c[0], Vector3::new(0.0, 1.0, 0.0));
-        let c = reference_path(&Scenario::Circle.path(), 3600.0);
+        let c = reference_path(&path(Scenario::Circle), 3600.0);
         assert_eq!(c.len(), PATH_MAX_POINTS);
     }
 }

@@ -18,7 +18,7 @@
 
 use crate::events::AppliedEvent;
 use nalgebra::{Vector3, Vector4};
-use quadctl_core::{Command, Reference, State};
+use quadctl_core::{Command, Reference, State, Vehicle};
 
 /// What a run is, handed to [`Sink::begin`] once before the first tick.
 #[derive(Debug, Clone, Copy)]
@@ -36,6 +36,12 @@ pub struct RunInfo<'a> {
     /// The reference path sampled in space, earth frame, z up [m]; drawn once as a line. May be
     /// empty (a setpoint scenario has nothing to draw).
     pub reference_path: &'a [Vector3<f64>],
+    /// The plant's state at `t = 0` (the first tick's true state, before any measurement
+    /// noise).
+    pub initial_state: State<f64>,
+    /// The simulated vehicle at `t = 0` (after any parameter mismatch): its airframe is the one
+    /// drawn.
+    pub vehicle: Vehicle<f64>,
 }
 
 /// One tick of a run, handed to [`Sink::record`]. Everything is borrowed: a sink copies what it
@@ -310,6 +316,8 @@ mod tests {
             dt: 1e-3,
             control_period: 1e-3,
             reference_path: &[],
+            initial_state: state,
+            vehicle: quadctl_core::Vehicle::paper(),
         };
         sink.begin(&info)?;
         let mut result = Ok(());

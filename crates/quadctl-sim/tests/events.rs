@@ -216,7 +216,7 @@ fn wind_step_acts_at_the_next_tick_and_displaces_by_the_formula() {
     let (_, kp) = gains();
     let mut still = base(ModelKind::Paper);
     still.options.drag = [0.5; 3];
-    let windy = with_events(still, &[Event::wind_step(10.0004, [2.0, 0.0, 0.0])]);
+    let windy = with_events(still.clone(), &[Event::wind_step(10.0004, [2.0, 0.0, 0.0])]);
     let (a, b) = (run(&still), run(&windy));
     assert_eq!(first_difference(&a.trace, &b.trace), Some(10_002));
     let e = final_error(&b.trace);
