@@ -125,6 +125,10 @@ impl FlightReference {
 
 /// A run's reference, ready to sample each tick: a core [`Path`] (the scenarios, a hover, a
 /// lemniscate), a waypoint list, or the core's interpolant over the sampled arrays.
+///
+/// The `Path` variant is large (it can hold an 8-waypoint list inline); one value lives on the
+/// stack per run and is sampled every tick, where a box would add an indirection.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy)]
 pub enum ActiveReference<'a> {
     /// A core path, sampled as the core does.
