@@ -9,7 +9,7 @@
 //! | [`TOPIC_TF`] `/tf` | `foxglove.FrameTransform` | every tick | `world` -> `body`: true position and attitude |
 //! | [`TOPIC_TELEMETRY`] `/telemetry` | `quadctl.Telemetry` | every tick | state, measured state, reference, command, diagnostics |
 //! | [`TOPIC_REFERENCE_PATH`] `/reference_path` | `foxglove.SceneUpdate` | once, at `begin` | the reference path as a `LINE_STRIP` in `world` |
-//! | [`TOPIC_VEHICLE`] `/vehicle` | `foxglove.SceneUpdate` | once, at `begin` | a plus-shaped airframe in `body`, frame-locked, so it follows `/tf` |
+//! | [`TOPIC_VEHICLE`] `/vehicle` | `foxglove.SceneUpdate` | once, at `begin` | the simulated airframe (arms to each rotor, rotor discs) in `body`, frame-locked, so it follows `/tf` |
 //! | [`TOPIC_EVENTS`] `/events` | `quadctl.Event` | at each timed event (channel made at the first) | kind, times, description, and the plant's mass, inertia and thrust-factor scales, external force and mean wind after it |
 //!
 //! Log time and publish time of a tick's messages are both the simulation time `t` in
