@@ -151,7 +151,7 @@ macro_rules! frozen_class {
         impl $crate::convert::Wrap for $name {
             type Inner = $core;
             fn inner(&self) -> $core {
-                self.inner
+                self.inner.clone()
             }
             fn wrap(inner: $core) -> Self {
                 Self { inner }

@@ -400,7 +400,7 @@ named! {
         |p| if p == DerivativePolicy::OnError { "on_error" } else { "on_measurement" };
 }
 
-/// A Python class that wraps a `Copy` Rust value (every class of the package made by
+/// A Python class that wraps a `Clone` Rust value (every class of the package made by
 /// `frozen_class!`).
 pub(crate) trait Wrap:
     pyo3::PyClass<Frozen = pyo3::pyclass::boolean_struct::True>
@@ -408,7 +408,7 @@ pub(crate) trait Wrap:
     + Into<pyo3::PyClassInitializer<Self>>
 {
     /// The wrapped Rust value.
-    type Inner: Copy;
+    type Inner: Clone;
     /// The wrapped value.
     fn inner(&self) -> Self::Inner;
     /// Wraps `inner`.
@@ -436,6 +436,6 @@ where
         }
     }
     fn show<'py>(py: Python<'py>, v: &P::Inner) -> PyResult<Bound<'py, PyAny>> {
-        Ok(Bound::new(py, P::wrap(*v))?.into_any())
+        Ok(Bound::new(py, P::wrap(v.clone()))?.into_any())
     }
 }

@@ -110,7 +110,13 @@ exceptions! {
     SimError [Q(Exc::QuadctlError)] "A simulation could not be configured or run.",
     InvalidConfigError [Q(Exc::SimError), B(value)]
         "A simulation configuration field is outside its valid range (attributes: field, value, valid)."
-        <= Error::Sim(SE::InvalidConfig { .. }),
+        <= Error::Sim(
+            SE::InvalidConfig { .. }
+                | SE::InvalidArgument { .. }
+                | SE::Trajectory(_)
+                | SE::Reference(_)
+                | SE::WrongStateKind { .. }
+        ),
     SimDesignError [Q(Exc::SimError), B(value)]
         "The controller could not be designed from the configuration (__cause__ is the DesignError)."
         <= Error::Sim(SE::Design(_)),
@@ -248,6 +254,17 @@ fn convert(py: Python<'_>, e: Error<'_>) -> PyErr {
                     ("valid", s(valid)),
                 ];
                 (e.to_string(), attrs, None)
+            }
+            SE::InvalidArgument { name, value, valid } => {
+                let attrs = vec![
+                    ("field", s(name)),
+                    ("value", p(*value)),
+                    ("valid", s(valid)),
+                ];
+                (e.to_string(), attrs, None)
+            }
+            SE::Trajectory(_) | SE::Reference(_) | SE::WrongStateKind { .. } => {
+                (e.to_string(), vec![], None)
             }
             SE::Design(d) => (e.to_string(), vec![], Some(convert(py, Error::Design(d)))),
             SE::NonFinite { t, quantity } => (

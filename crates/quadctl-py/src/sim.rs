@@ -246,7 +246,7 @@ impl SimResult {
     fn core(&self, py: Python<'_>) -> PyResult<CoreResult> {
         let trace = trace_from(self.arrays.bind(py))?;
         Ok(CoreResult {
-            config: self.config,
+            config: self.config.clone(),
             trace,
             metrics: self.metrics,
             events: self.events.clone(),
@@ -331,7 +331,7 @@ trace_columns! {
         /// The configuration that was run.
         #[getter]
         fn config(&self) -> SimConfig {
-            SimConfig { inner: self.config }
+            SimConfig { inner: self.config.clone() }
         }
         /// The scenario's name.
         #[getter]
@@ -371,7 +371,7 @@ trace_columns! {
         /// file, with the GIL released, and checked to reproduce this result bit for bit.
         fn to_mcap(&self, py: Python<'_>, path: &Bound<'_, PyAny>) -> PyResult<()> {
             let path = path_arg(py, path)?;
-            let config = self.config;
+            let config = self.config.clone();
             let rerun = py.detach(move || quadctl_sim::simulate(&config, &mut McapSink::create(&path)?));
             if rerun.map_err(sim)?.trace != trace_from(self.arrays.bind(py))? {
                 return Err(invalid("to_mcap: the re-run differs from this result"));
@@ -384,7 +384,7 @@ trace_columns! {
         fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
             let (py, s) = (slf.py(), slf.get());
             let f = py.import("quadctl._core")?.getattr("_sim_result")?;
-            (f, (SimConfig { inner: s.config }, s.arrays(py)?)).into_pyobject(py)
+            (f, (SimConfig { inner: s.config.clone() }, s.arrays(py)?)).into_pyobject(py)
         }
         fn __repr__(&self) -> String {
             format!(
@@ -472,7 +472,7 @@ fn config_of(
                 given.collect::<Vec<_>>().join(", ")
             )));
         }
-        return Ok(c.get().inner);
+        return Ok(c.get().inner.clone());
     }
     let mut base = SimConfig::default_inner();
     let mut pairs: Vec<(Bound<'_, PyAny>, Bound<'_, PyAny>)> = Vec::new();
