@@ -38,10 +38,10 @@ const C3: f32 = 2.443_315_7e-5;
 /// `(sin x, cos x)` in single precision only (see the module docs).
 #[inline]
 pub fn sin_cos_f32(x: f32) -> (f32, f32) {
-    if !(x.abs() <= REDUCTION_LIMIT) {
-        if x.is_nan() || x.is_infinite() {
-            return (f32::NAN, f32::NAN);
-        }
+    if !x.is_finite() {
+        return (f32::NAN, f32::NAN);
+    }
+    if x.abs() > REDUCTION_LIMIT {
         return nalgebra::ComplexField::sin_cos(x);
     }
     // j = round(x 2/pi); |j| <= 5216, exact in f32 and in i32.
