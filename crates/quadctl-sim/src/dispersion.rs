@@ -299,54 +299,50 @@ impl Dispersion {
 
     /// The draws of the run with key `key` (see the [module](self) docs).
     pub fn draw(&self, key: u64) -> Draws {
-        let mut stream = 0;
-        let mut next = |d: &Distribution, fixed: f64| {
-            stream += 1;
-            let mut rng = Rng::new(key, stream);
-            (d.draw(&mut rng, fixed), rng)
-        };
-        let three = |d: &Distribution, fixed: f64, first: (f64, Rng)| {
-            let (x, mut rng) = first;
-            [x, d.draw(&mut rng, fixed), d.draw(&mut rng, fixed)]
-        };
-        let mass_scale = next(&self.mass_scale, 1.0).0;
-        let inertia_scale = three(&self.inertia_scale, 1.0, next(&self.inertia_scale, 1.0));
-        let thrust_factor_scale = next(&self.thrust_factor_scale, 1.0).0;
-        let lag = next(&self.rotor_time_constant, f64::NAN).0;
-        let gust = next(&self.gust_std, f64::NAN).0;
-        let noise_scale = next(&self.noise_scale, 1.0).0;
-        let initial_position = three(
-            &self.initial_position,
-            0.0,
-            next(&self.initial_position, 0.0),
-        );
-        let initial_velocity = three(
-            &self.initial_velocity,
-            0.0,
-            next(&self.initial_velocity, 0.0),
-        );
-        let initial_attitude = three(
-            &self.initial_attitude,
-            0.0,
-            next(&self.initial_attitude, 0.0),
-        );
-        let initial_attitude_rate = three(
-            &self.initial_attitude_rate,
-            0.0,
-            next(&self.initial_attitude_rate, 0.0),
-        );
+        let mut s = Streams { key, stream: 0 };
         Draws {
-            mass_scale,
-            inertia_scale,
-            thrust_factor_scale,
-            rotor_time_constant: (self.rotor_time_constant != Distribution::Fixed).then_some(lag),
-            gust_std: (self.gust_std != Distribution::Fixed).then_some(gust),
-            noise_scale,
-            initial_position,
-            initial_velocity,
-            initial_attitude,
-            initial_attitude_rate,
+            mass_scale: s.one(&self.mass_scale, 1.0),
+            inertia_scale: s.three(&self.inertia_scale, 1.0),
+            thrust_factor_scale: s.one(&self.thrust_factor_scale, 1.0),
+            rotor_time_constant: s.replacement(&self.rotor_time_constant),
+            gust_std: s.replacement(&self.gust_std),
+            noise_scale: s.one(&self.noise_scale, 1.0),
+            initial_position: s.three(&self.initial_position, 0.0),
+            initial_velocity: s.three(&self.initial_velocity, 0.0),
+            initial_attitude: s.three(&self.initial_attitude, 0.0),
+            initial_attitude_rate: s.three(&self.initial_attitude_rate, 0.0),
         }
+    }
+}
+
+/// The streams of one run's draws: the next quantity draws from `Rng::new(key, stream + 1)`.
+struct Streams {
+    key: u64,
+    stream: u64,
+}
+
+impl Streams {
+    /// The next quantity's generator.
+    fn next(&mut self) -> Rng {
+        self.stream += 1;
+        Rng::new(self.key, self.stream)
+    }
+
+    /// One draw of `d`, or `fixed`.
+    fn one(&mut self, d: &Distribution, fixed: f64) -> f64 {
+        d.draw(&mut self.next(), fixed)
+    }
+
+    /// Three independent draws of `d` (per axis), or `fixed` each.
+    fn three(&mut self, d: &Distribution, fixed: f64) -> [f64; 3] {
+        let mut rng = self.next();
+        [(); 3].map(|()| d.draw(&mut rng, fixed))
+    }
+
+    /// One draw of `d`, or `None` if fixed (the base value stays).
+    fn replacement(&mut self, d: &Distribution) -> Option<f64> {
+        let x = self.one(d, f64::NAN);
+        (*d != Distribution::Fixed).then_some(x)
     }
 }
 
