@@ -1,36 +1,48 @@
 //! A run's trace as CSV, with every float in its shortest round-trip form, so that another
-//! reader (numpy, the Python tests) gets the exact same bits back.
+//! reader (numpy, the Python tests) gets the exact same bits back. The columns are those of
+//! [`quadctl_sim::trace::COLUMNS`] that name CSV components, in the table's order.
 
 use quadctl_sim::Trace;
+use quadctl_sim::trace::{COLUMNS, ColumnData};
 use std::io::{self, Write};
 
-/// The CSV header: one column per scalar of the trace, in the order [`write`] writes them.
-pub const HEADER: &str = "t,x,y,z,vx,vy,vz,roll,pitch,yaw,roll_ref,pitch_ref,yaw_ref,x_ref,y_ref,z_ref,\
-u1,u2,u3,u4,omega1,omega2,omega3,omega4,lyapunov_z,lyapunov_p,flags";
+/// The CSV header: one column per scalar of the trace, in the order [`write`] writes them
+/// (`t,x,y,z,vx,vy,vz,roll,pitch,yaw,x_ref,y_ref,z_ref,roll_ref,...,flags`).
+pub fn header() -> String {
+    COLUMNS
+        .iter()
+        .flat_map(|c| c.csv.iter().copied())
+        .collect::<Vec<_>>()
+        .join(",")
+}
 
 /// Writes `trace` as CSV (header plus one row per sample).
 pub fn write<W: Write>(trace: &Trace, out: W) -> io::Result<()> {
     let mut out = io::BufWriter::new(out);
-    writeln!(out, "{HEADER}")?;
+    writeln!(out, "{}", header())?;
+    let columns: Vec<ColumnData<'_>> = COLUMNS
+        .iter()
+        .filter(|c| !c.csv.is_empty())
+        .map(|c| (c.data)(trace))
+        .collect();
     for k in 0..trace.len() {
-        let mut row = |values: &[f64]| -> io::Result<()> {
-            for v in values {
-                // `{}` of f64 is the shortest string that parses back to the same bits.
-                write!(out, "{v},")?;
+        let mut sep = "";
+        for column in &columns {
+            match *column {
+                ColumnData::Float { values, width } => {
+                    for v in &values[k * width..(k + 1) * width] {
+                        // `{}` of f64 is the shortest string that parses back to the same bits.
+                        write!(out, "{sep}{v}")?;
+                        sep = ",";
+                    }
+                }
+                ColumnData::Flags(flags) => {
+                    write!(out, "{sep}{}", flags[k])?;
+                    sep = ",";
+                }
             }
-            Ok(())
-        };
-        row(&[trace.t[k]])?;
-        row(&trace.position[k])?;
-        row(&trace.velocity[k])?;
-        row(&trace.attitude[k])?;
-        row(&trace.attitude_ref[k])?;
-        row(&trace.position_ref[k])?;
-        row(&[trace.thrust[k]])?;
-        row(&trace.torque[k])?;
-        row(&trace.rotor_speed[k])?;
-        row(&[trace.lyapunov_z[k], trace.lyapunov_p[k]])?;
-        writeln!(out, "{}", trace.flags[k])?;
+        }
+        writeln!(out)?;
     }
     out.flush()
 }

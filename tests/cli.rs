@@ -101,7 +101,13 @@ fn simulate_writes_a_csv_trace_with_exact_floats() {
     );
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
-    assert_eq!(lines.next(), Some(quadctl::trace_csv::HEADER));
+    let header = quadctl::trace_csv::header();
+    assert_eq!(lines.next(), Some(header.as_str()));
+    assert_eq!(
+        header,
+        "t,x,y,z,vx,vy,vz,roll,pitch,yaw,x_ref,y_ref,z_ref,roll_ref,pitch_ref,yaw_ref,\
+         u1,u2,u3,u4,omega1,omega2,omega3,omega4,lyapunov_z,lyapunov_p,flags"
+    );
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
         .collect();

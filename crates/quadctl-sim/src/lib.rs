@@ -78,5 +78,5 @@ pub use runner::{
 };
 pub use sampled_trajectory::SampledTrajectory;
 pub use sink::{LogError, NullSink, RunInfo, Sink, TickRecord};
-pub use trace::Trace;
+pub use trace::{COLUMNS as TRACE_COLUMNS, Column, ColumnData, Trace};
 pub use waypoint_list::WaypointList;

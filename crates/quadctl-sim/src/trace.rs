@@ -1,90 +1,178 @@
 //! A run's record as a struct of arrays, one sample per control tick, so that Python turns each
 //! field into a numpy array without per-element work (`Vec<[f64; 3]>` is one contiguous
 //! `n x 3` block of `f64`).
+//!
+//! The columns are defined once, in the `trace_columns!` list below: each line gives the field,
+//! its element type, unit, CSV component names (none: not in the CSV) and how a tick fills it.
+//! From that list come the [`Trace`] struct, [`Trace::with_capacity`], [`Trace::push`] and the
+//! public table [`COLUMNS`] (name, unit, description, accessor) that the CSV writer and the
+//! Python bindings iterate. A new column is one line here.
 
 use nalgebra::Vector4;
 use quadctl_core::{Command, Reference, State};
 
-/// One sample per control tick `t_k = k T_c`, `k = 0..=N`. Every field has the same length.
-///
-/// States are the true plant state at `t_k`; the command and diagnostics are those the
-/// controller computed at `t_k` from the measured state (they are held over `[t_k, t_k+1)`; the
-/// last one is never applied).
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Trace {
+/// One column of a [`Trace`]: what [`COLUMNS`] lists.
+#[derive(Debug, Clone, Copy)]
+pub struct Column {
+    /// The field's name, e.g. `"position"`.
+    pub name: &'static str,
+    /// Unit of every component, e.g. `"m"` (`""` if none).
+    pub unit: &'static str,
+    /// What the column holds (the field's doc comment).
+    pub description: &'static str,
+    /// Names of its components in the CSV trace, e.g. `["x", "y", "z"]`; empty if the CSV
+    /// leaves the column out.
+    pub csv: &'static [&'static str],
+    /// The column's data in `trace`.
+    pub data: fn(&Trace) -> ColumnData<'_>,
+}
+
+/// A column's samples, borrowed: floats (`width` per sample, row-major) or flag bits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ColumnData<'a> {
+    /// `len * width` floats; sample `k` is `values[k * width..(k + 1) * width]`.
+    Float {
+        /// The values, sample after sample.
+        values: &'a [f64],
+        /// Components per sample (1 for a scalar).
+        width: usize,
+    },
+    /// [`quadctl_core::Flags`] bits, one per sample.
+    Flags(&'a [u32]),
+}
+
+/// The element types a column can have.
+trait AsColumn {
+    fn column(v: &[Self]) -> ColumnData<'_>
+    where
+        Self: Sized;
+}
+
+impl AsColumn for f64 {
+    fn column(v: &[f64]) -> ColumnData<'_> {
+        ColumnData::Float {
+            values: v,
+            width: 1,
+        }
+    }
+}
+
+impl<const N: usize> AsColumn for [f64; N] {
+    fn column(v: &[[f64; N]]) -> ColumnData<'_> {
+        ColumnData::Float {
+            values: v.as_flattened(),
+            width: N,
+        }
+    }
+}
+
+impl AsColumn for u32 {
+    fn column(v: &[u32]) -> ColumnData<'_> {
+        ColumnData::Flags(v)
+    }
+}
+
+/// Defines [`Trace`], its `with_capacity` and `push`, and [`COLUMNS`] from one list of
+/// `doc field: type, unit, [csv names] <- expression of (t, state, reference, command,
+/// rotor_speed)`.
+macro_rules! trace_columns {
+    (
+        |$t:ident, $s:ident, $r:ident, $c:ident, $w:ident|
+        $( #[doc = $doc:literal] $field:ident: $ty:ty, $unit:literal, [$($csv:literal),*] <- $push:expr; )*
+    ) => {
+        /// One sample per control tick `t_k = k T_c`, `k = 0..=N`. Every field has the same
+        /// length.
+        ///
+        /// States are the true plant state at `t_k` (the first sample is the initial state);
+        /// the command and diagnostics are those the controller computed at `t_k` from the
+        /// measured state (they are held over `[t_k, t_k+1)`; the last one is never applied).
+        #[derive(Debug, Clone, Default, PartialEq)]
+        pub struct Trace {
+            $( #[doc = $doc] pub $field: Vec<$ty>, )*
+        }
+
+        impl Trace {
+            /// An empty trace with room for `samples` samples in every field.
+            pub fn with_capacity(samples: usize) -> Self {
+                Self { $( $field: Vec::with_capacity(samples), )* }
+            }
+
+            /// Appends one tick (no allocation while within the capacity).
+            #[inline]
+            pub fn push(
+                &mut self,
+                t: f64,
+                state: &State<f64>,
+                reference: &Reference<f64>,
+                command: &Command<f64>,
+                rotor_speed: &Vector4<f64>,
+            ) {
+                let ($t, $s, $r, $c, $w) = (t, state, reference, command, rotor_speed);
+                $( self.$field.push($push); )*
+            }
+        }
+
+        /// Every column of [`Trace`], in field order.
+        pub const COLUMNS: &[Column] = &[
+            $( Column {
+                name: stringify!($field),
+                unit: $unit,
+                description: $doc.trim_ascii(),
+                csv: &[$($csv),*],
+                data: |tr: &Trace| <$ty as AsColumn>::column(&tr.$field),
+            }, )*
+        ];
+    };
+}
+
+trace_columns! {
+    |t, s, r, c, w|
     /// Time `t_k` [s].
-    pub t: Vec<f64>,
+    t: f64, "s", ["t"] <- t;
     /// True position `(X, Y, Z)` [m].
-    pub position: Vec<[f64; 3]>,
+    position: [f64; 3], "m", ["x", "y", "z"] <- s.position.into();
     /// True velocity [m/s].
-    pub velocity: Vec<[f64; 3]>,
+    velocity: [f64; 3], "m/s", ["vx", "vy", "vz"] <- s.velocity.into();
     /// True Euler angles `(phi, theta, psi)` [rad].
-    pub attitude: Vec<[f64; 3]>,
+    attitude: [f64; 3], "rad", ["roll", "pitch", "yaw"] <- s.attitude.into();
     /// True Euler angle rates [rad/s].
-    pub attitude_rate: Vec<[f64; 3]>,
+    attitude_rate: [f64; 3], "rad/s", [] <- s.attitude_rate.into();
     /// Reference position `(x_d, y_d, z_d)` [m].
-    pub position_ref: Vec<[f64; 3]>,
+    position_ref: [f64; 3], "m", ["x_ref", "y_ref", "z_ref"] <- r.position.into();
     /// Reference velocity [m/s].
-    pub velocity_ref: Vec<[f64; 3]>,
+    velocity_ref: [f64; 3], "m/s", [] <- r.velocity.into();
     /// Reference attitude `(phi_d, theta_d, psi_d)` [rad] (after the tilt limit).
-    pub attitude_ref: Vec<[f64; 3]>,
+    attitude_ref: [f64; 3], "rad", ["roll_ref", "pitch_ref", "yaw_ref"]
+        <- c.diagnostics.attitude_ref.into();
     /// Commanded thrust `u1` [N].
-    pub thrust: Vec<f64>,
+    thrust: f64, "N", ["u1"] <- c.wrench.thrust;
     /// Commanded torques `(u2, u3, u4)` [N m].
-    pub torque: Vec<[f64; 3]>,
-    /// Rotor speeds `Omega_i` [rad/s]: the plant's (rigid model) or the mixer's for the
-    /// command (paper model, which has no rotors).
-    pub rotor_speed: Vec<[f64; 4]>,
+    torque: [f64; 3], "N m", ["u2", "u3", "u4"] <- c.wrench.torque.into();
+    /// Rotor speeds `Omega_i` [rad/s]: the plant's (rigid model) or the mixer's for the command (paper model, which has no rotors).
+    rotor_speed: [f64; 4], "rad/s", ["omega1", "omega2", "omega3", "omega4"] <- (*w).into();
     /// `chi_z = [z - z_d, zdot - zdot_d]` (14), from the measured state.
-    pub chi_z: Vec<[f64; 2]>,
+    chi_z: [f64; 2], "", [] <- c.diagnostics.position.chi_z.into();
     /// `chi_p = [x - x_d, y - y_d, xdot - xdot_d, ydot - ydot_d]` (36), from the measured state.
-    pub chi_p: Vec<[f64; 4]>,
+    chi_p: [f64; 4], "", [] <- c.diagnostics.position.chi_p.into();
     /// `(int e_x, int e_y, int e_z)` [m s] the law used (integral action; zero without).
-    pub integral: Vec<[f64; 3]>,
+    integral: [f64; 3], "m s", [] <- c.diagnostics.position.integral.into();
     /// `V_z = chi_z^T P_z chi_z` (Theorem 1), over the augmented `chi_z` with integral action.
-    pub lyapunov_z: Vec<f64>,
+    lyapunov_z: f64, "", ["lyapunov_z"] <- c.diagnostics.position.lyapunov_z;
     /// `V_p = chi_p^T P_p chi_p` (Theorem 2).
-    pub lyapunov_p: Vec<f64>,
+    lyapunov_p: f64, "", ["lyapunov_p"] <- c.diagnostics.position.lyapunov_p;
     /// Pseudo altitude input `v1` [N] (17).
-    pub v1: Vec<f64>,
+    v1: f64, "N", [] <- c.diagnostics.position.v1;
     /// `gamma_alt = T1^2 gamma_z` (19).
-    pub gamma_alt: Vec<f64>,
+    gamma_alt: f64, "", [] <- c.diagnostics.position.gamma_alt;
     /// Position input `u_p = [u11, u22]` (39).
-    pub u_p: Vec<[f64; 2]>,
+    u_p: [f64; 2], "", [] <- c.diagnostics.position.u_p.into();
     /// `gamma_p u1~^2`, the scalar of `Gamma_p` (41).
-    pub gamma_pos: Vec<f64>,
+    gamma_pos: f64, "", [] <- c.diagnostics.position.gamma_pos;
     /// Every guard and limit that acted ([`quadctl_core::Flags`] bits).
-    pub flags: Vec<u32>,
+    flags: u32, "", ["flags"] <- c.diagnostics.flags.0;
 }
 
 impl Trace {
-    /// An empty trace with room for `samples` samples in every field.
-    pub fn with_capacity(samples: usize) -> Self {
-        Self {
-            t: Vec::with_capacity(samples),
-            position: Vec::with_capacity(samples),
-            velocity: Vec::with_capacity(samples),
-            attitude: Vec::with_capacity(samples),
-            attitude_rate: Vec::with_capacity(samples),
-            position_ref: Vec::with_capacity(samples),
-            velocity_ref: Vec::with_capacity(samples),
-            attitude_ref: Vec::with_capacity(samples),
-            thrust: Vec::with_capacity(samples),
-            torque: Vec::with_capacity(samples),
-            rotor_speed: Vec::with_capacity(samples),
-            chi_z: Vec::with_capacity(samples),
-            chi_p: Vec::with_capacity(samples),
-            integral: Vec::with_capacity(samples),
-            lyapunov_z: Vec::with_capacity(samples),
-            lyapunov_p: Vec::with_capacity(samples),
-            v1: Vec::with_capacity(samples),
-            gamma_alt: Vec::with_capacity(samples),
-            u_p: Vec::with_capacity(samples),
-            gamma_pos: Vec::with_capacity(samples),
-            flags: Vec::with_capacity(samples),
-        }
-    }
-
     /// Number of samples.
     pub fn len(&self) -> usize {
         self.t.len()
@@ -95,45 +183,47 @@ impl Trace {
         self.t.is_empty()
     }
 
-    /// Appends one tick (no allocation while within the capacity).
-    #[inline]
-    pub fn push(
-        &mut self,
-        t: f64,
-        state: &State<f64>,
-        reference: &Reference<f64>,
-        command: &Command<f64>,
-        rotor_speed: &Vector4<f64>,
-    ) {
-        let d = &command.diagnostics;
-        let p = &d.position;
-        self.t.push(t);
-        self.position.push(state.position.into());
-        self.velocity.push(state.velocity.into());
-        self.attitude.push(state.attitude.into());
-        self.attitude_rate.push(state.attitude_rate.into());
-        self.position_ref.push(reference.position.into());
-        self.velocity_ref.push(reference.velocity.into());
-        self.attitude_ref.push(d.attitude_ref.into());
-        self.thrust.push(command.wrench.thrust);
-        self.torque.push(command.wrench.torque.into());
-        self.rotor_speed.push((*rotor_speed).into());
-        self.chi_z.push(p.chi_z.into());
-        self.chi_p.push(p.chi_p.into());
-        self.integral.push(p.integral.into());
-        self.lyapunov_z.push(p.lyapunov_z);
-        self.lyapunov_p.push(p.lyapunov_p);
-        self.v1.push(p.v1);
-        self.gamma_alt.push(p.gamma_alt);
-        self.u_p.push(p.u_p.into());
-        self.gamma_pos.push(p.gamma_pos);
-        self.flags.push(d.flags.0);
-    }
-
     /// Tracking error `position - position_ref` [m] of sample `k`, or `None` past the end.
     pub fn error(&self, k: usize) -> Option<[f64; 3]> {
         let p = self.position.get(k)?;
         let r = self.position_ref.get(k)?;
         Some([p[0] - r[0], p[1] - r[1], p[2] - r[2]])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_table_covers_every_field_with_its_data() {
+        let mut tr = Trace::with_capacity(2);
+        let state = State::at_rest(nalgebra::Vector3::new(1.0, 2.0, 3.0));
+        let reference = Reference::setpoint(nalgebra::Vector3::new(0.0, 0.0, 1.0));
+        let mut controller = quadctl_core::Controller::paper().unwrap();
+        let command = controller.step(&state, &reference, 1e-3);
+        tr.push(0.5, &state, &reference, &command, &Vector4::repeat(300.0));
+        assert_eq!(COLUMNS.len(), 21);
+        let names: Vec<&str> = COLUMNS.iter().map(|c| c.name).collect();
+        assert_eq!(names[..3], ["t", "position", "velocity"]);
+        for c in COLUMNS {
+            match (c.data)(&tr) {
+                ColumnData::Float { values, width } => {
+                    assert_eq!(values.len(), width, "{}", c.name);
+                    assert!(c.csv.is_empty() || c.csv.len() == width, "{}", c.name);
+                }
+                ColumnData::Flags(f) => assert_eq!(f, tr.flags.as_slice()),
+            }
+            assert!(!c.description.is_empty() && !c.description.starts_with(' '));
+        }
+        let position = COLUMNS.iter().find(|c| c.name == "position").unwrap();
+        assert_eq!(
+            (position.data)(&tr),
+            ColumnData::Float {
+                values: &[1.0, 2.0, 3.0],
+                width: 3
+            }
+        );
+        assert_eq!(position.unit, "m");
     }
 }
