@@ -21,7 +21,7 @@ use quadctl_core::{LawKind, Vehicle};
 use quadctl_sim::mcap_sink::McapSink;
 use quadctl_sim::sink::Tee;
 use quadctl_sim::{
-    Event, EventKind, Events, LogError, McConfig, ModelKind, RunInfo, Scenario, SimConfig,
+    Event, EventKind, Events, Kind, LogError, McConfig, ModelKind, RunInfo, Scenario, SimConfig,
     SimResult, Sink, TickRecord, monte_carlo, simulate,
 };
 use std::fs::File;
@@ -64,14 +64,11 @@ at or after its time T [s], which must be in [0, duration]. Factors compound; a 
 replaces the previous one. Example:
   quadctl simulate --duration 20 --mass-step 10:1.2 --drag 0.3 --wind-step 15:2,0,0";
 
-#[derive(Clone, Copy, ValueEnum)]
-enum ScenarioArg {
-    Step,
-    Circle,
-    /// A figure-8 (not in the paper).
-    Figure8,
-    /// A waypoint mission (not in the paper).
-    Mission,
+/// The clap value parser of a [`Kind`]: its possible values are the kind's own name table.
+fn kind_parser<K: Kind + Send + Sync>() -> impl clap::builder::TypedValueParser<Value = K> {
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(K::NAMES.iter().copied())
+        .try_map(|name: String| K::from_name(&name).ok_or("not one of the possible values"))
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -81,12 +78,6 @@ enum ControllerArg {
     Pd,
     /// LQR with the thrust divided by cos(phi) cos(theta) (not in the paper).
     LqrTilt,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum ModelArg {
-    Paper,
-    Rigid,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -112,8 +103,8 @@ enum Switch {
 #[derive(Args)]
 struct RunArgs {
     /// The scenario: step (Figures 3-7), circle (Figures 8-15), figure8 or mission (not in the paper).
-    #[arg(long, value_enum, default_value = "step")]
-    scenario: ScenarioArg,
+    #[arg(long, value_parser = kind_parser::<Scenario>(), default_value = "step")]
+    scenario: Scenario,
     /// The position law.
     #[arg(long, value_enum, default_value = "ioc")]
     controller: ControllerArg,
@@ -132,8 +123,8 @@ struct RunArgs {
     #[arg(long, value_enum)]
     feedforward: Option<Switch>,
     /// The plant model (default: paper for the paper's vehicle, rigid for the others).
-    #[arg(long, value_enum)]
-    model: Option<ModelArg>,
+    #[arg(long, value_parser = kind_parser::<ModelKind>())]
+    model: Option<ModelKind>,
     /// Simulated time [s] (default: 10 for step, 20 for circle).
     #[arg(long)]
     duration: Option<f64>,
@@ -296,12 +287,7 @@ impl RunArgs {
     /// 8 events or one is invalid (named by its option; the other fields are checked by
     /// `SimConfig::validate`).
     fn config(&self) -> Result<SimConfig, Box<dyn std::error::Error>> {
-        let scenario = match self.scenario {
-            ScenarioArg::Step => Scenario::Step,
-            ScenarioArg::Circle => Scenario::Circle,
-            ScenarioArg::Figure8 => Scenario::Figure8,
-            ScenarioArg::Mission => Scenario::Mission,
-        };
+        let scenario = self.scenario;
         let law = match self.controller {
             ControllerArg::Ioc => LawKind::InverseOptimal,
             ControllerArg::Lqr => LawKind::Lqr,
@@ -332,10 +318,7 @@ impl RunArgs {
             c
         };
         if let Some(model) = self.model {
-            c.model = match model {
-                ModelArg::Paper => ModelKind::Paper,
-                ModelArg::Rigid => ModelKind::Rigid,
-            };
+            c.model = model;
         }
         if let Some(s) = self.integral {
             c.design.integral.enabled = matches!(s, Switch::On);

@@ -8,6 +8,7 @@ use crate::error::SimError;
 use crate::events::Events;
 use crate::flight_reference::FlightReference;
 use crate::integrator::IntegratorKind;
+use crate::kind::named_kind;
 use crate::plant::DEFAULT_ROTOR_TIME_CONSTANT;
 use nalgebra::Vector3;
 use quadctl_core::pid::AttitudePidConfig;
@@ -30,50 +31,28 @@ pub const MAX_TICKS: usize = 2_000_000;
 /// control_period` are taken as integers when within this of one (relative to the integer).
 pub const MULTIPLE_TOL: f64 = 1e-9;
 
-/// The scenarios: the paper's (Section 4.2) and two missions beyond it, by name
-/// (`"step" | "circle" | "figure8" | "mission"`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Scenario {
-    /// Figures 3-7: from rest at `(0, 0, 0)` to the setpoint `(1, 1, 1)` m, yaw 0
-    /// ([`Setpoint::paper_step`]). Default duration 10 s.
-    Step,
-    /// Figures 8-15: the ascending circle [`AscendingCircle::paper`] from rest at `(0, 1, 0)`
-    /// (the circle's point at `t = 0`). Default duration 20 s (about nine laps).
-    Circle,
-    /// A figure-8 ([`Lemniscate::figure_eight`]: centre `(0, 0, 1)`, 2 m by 1 m, 8 s a lap),
-    /// from rest at its centre. Default duration 16 s (two laps). Not in the paper.
-    Figure8,
-    /// A waypoint mission joined by minimum-jerk segments ([`Scenario::mission_waypoints`]):
-    /// up to 1.5 m, round a square with yaw turns, and back. Default duration 15 s. Not in the
-    /// paper.
-    Mission,
+named_kind! {
+    /// The scenarios: the paper's (Section 4.2) and two missions beyond it, by name
+    /// (`"step" | "circle" | "figure8" | "mission"`).
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+    pub enum Scenario {
+        /// Figures 3-7: from rest at `(0, 0, 0)` to the setpoint `(1, 1, 1)` m, yaw 0
+        /// ([`Setpoint::paper_step`]). Default duration 10 s.
+        Step = "step",
+        /// Figures 8-15: the ascending circle [`AscendingCircle::paper`] from rest at `(0, 1, 0)`
+        /// (the circle's point at `t = 0`). Default duration 20 s (about nine laps).
+        Circle = "circle",
+        /// A figure-8 ([`Lemniscate::figure_eight`]: centre `(0, 0, 1)`, 2 m by 1 m, 8 s a lap),
+        /// from rest at its centre. Default duration 16 s (two laps). Not in the paper.
+        Figure8 = "figure8",
+        /// A waypoint mission joined by minimum-jerk segments ([`Scenario::mission_waypoints`]):
+        /// up to 1.5 m, round a square with yaw turns, and back. Default duration 15 s. Not in the
+        /// paper.
+        Mission = "mission",
+    }
 }
 
 impl Scenario {
-    /// Every scenario.
-    pub const ALL: [Self; 4] = [Self::Step, Self::Circle, Self::Figure8, Self::Mission];
-
-    /// The short name: `"step"`, `"circle"`, `"figure8"` or `"mission"`.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Self::Step => "step",
-            Self::Circle => "circle",
-            Self::Figure8 => "figure8",
-            Self::Mission => "mission",
-        }
-    }
-
-    /// Parses `"step"`, `"circle"`, `"figure8"` or `"mission"`.
-    pub fn from_name(name: &str) -> Option<Self> {
-        match name {
-            "step" => Some(Self::Step),
-            "circle" => Some(Self::Circle),
-            "figure8" => Some(Self::Figure8),
-            "mission" => Some(Self::Mission),
-            _ => None,
-        }
-    }
-
     /// The mission's waypoints `(position [m], yaw [rad], arrival time [s])`: take off to
     /// `(0, 0, 1)` by 3 s, then `(1.5, 0, 1.5)`, `(1.5, 1.5, 1.5)` facing +y, `(0, 1.5, 1)` facing
     /// -x, and back to `(0, 0, 1)` facing +x by 13 s.
@@ -122,32 +101,15 @@ impl Scenario {
     }
 }
 
-/// Which plant model, by name (`"paper" | "rigid"`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-pub enum ModelKind {
-    /// The paper's Section 4.1 model ([`crate::PaperModel`]), the default.
-    #[default]
-    Paper,
-    /// The rigid body with gyroscopic terms and rotor dynamics ([`crate::RigidBody`]).
-    Rigid,
-}
-
-impl ModelKind {
-    /// The short name: `"paper"` or `"rigid"`.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Self::Paper => "paper",
-            Self::Rigid => "rigid",
-        }
-    }
-
-    /// Parses `"paper"` or `"rigid"`.
-    pub fn from_name(name: &str) -> Option<Self> {
-        match name {
-            "paper" => Some(Self::Paper),
-            "rigid" => Some(Self::Rigid),
-            _ => None,
-        }
+named_kind! {
+    /// Which plant model, by name (`"paper" | "rigid"`).
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+    pub enum ModelKind {
+        /// The paper's Section 4.1 model ([`crate::PaperModel`]), the default.
+        #[default]
+        Paper = "paper",
+        /// The rigid body with gyroscopic terms and rotor dynamics ([`crate::RigidBody`]).
+        Rigid = "rigid",
     }
 }
 

@@ -118,32 +118,15 @@ impl<X: StateVector> Integrator<X> for Euler<X> {
     }
 }
 
-/// Which integrator a run uses, by name (`"rk4" | "euler"`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-pub enum IntegratorKind {
-    /// [`Rk4`], the default.
-    #[default]
-    Rk4,
-    /// [`Euler`].
-    Euler,
-}
-
-impl IntegratorKind {
-    /// The short name: `"rk4"` or `"euler"`.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Self::Rk4 => "rk4",
-            Self::Euler => "euler",
-        }
-    }
-
-    /// Parses `"rk4"` or `"euler"`.
-    pub fn from_name(name: &str) -> Option<Self> {
-        match name {
-            "rk4" => Some(Self::Rk4),
-            "euler" => Some(Self::Euler),
-            _ => None,
-        }
+crate::kind::named_kind! {
+    /// Which integrator a run uses, by name (`"rk4" | "euler"`).
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+    pub enum IntegratorKind {
+        /// [`Rk4`], the default.
+        #[default]
+        Rk4 = "rk4",
+        /// [`Euler`].
+        Euler = "euler",
     }
 }
 

@@ -38,6 +38,7 @@ pub mod error;
 pub mod events;
 pub mod flight_reference;
 pub mod integrator;
+pub mod kind;
 pub mod mc_table;
 pub mod mcap_sink;
 pub mod metrics;
@@ -62,6 +63,7 @@ pub use error::{Quantity, SimError};
 pub use events::{AppliedEvent, Event, EventEffects, EventKind, EventedPlant, Events};
 pub use flight_reference::{ActiveReference, FlightReference};
 pub use integrator::{Dynamics, Euler, Integrator, IntegratorKind, Rk4, StateVector};
+pub use kind::Kind;
 pub use mc_table::McTable;
 pub use metrics::{Metrics, Percentiles};
 pub use monte_carlo::{
