@@ -21,6 +21,7 @@
 //! | [`dispersion`], [`mc_table`] | [`Distribution`]s of the dispersed quantities; [`McTable`], per-run columns |
 //! | [`sink`], [`mcap_sink`] | the injected logging sink, the MCAP file sink for Foxglove |
 //! | [`rng`] | the seeded, platform-independent PRNG |
+//! | [`report`] | the runs of `reproduce` and the metrics table of the CLI and Python |
 //!
 //! ```
 //! use quadctl_core::LawKind;
@@ -48,6 +49,7 @@ pub mod paper_model;
 pub mod plant;
 pub mod plant_command;
 pub mod plant_rig;
+pub mod report;
 pub mod rigid_body;
 pub mod rng;
 pub mod runner;

@@ -67,7 +67,9 @@ use core::fmt;
 use nalgebra::Vector3;
 use quadctl_core::mixer::Mixer;
 use quadctl_core::reference::Trajectory;
-use quadctl_core::{Command, Controller, LawKind, PositionLaw, Reference, State};
+use quadctl_core::{
+    Command, Controller, LawKind, PdPosition, PositionController, PositionLaw, Reference, State,
+};
 use rayon::prelude::*;
 
 /// Largest number of evaluations of the ideal-attitude fixed point per tick.
@@ -120,7 +122,11 @@ pub fn simulate<S: Sink + ?Sized>(config: &SimConfig, sink: &mut S) -> Result<Si
         // saturation of torques that are never applied.
         attitude_pid.derivative = quadctl_core::pid::DerivativePolicy::OnMeasurement;
     }
-    let controller = Controller::with_law(config.law, &config.design, attitude_pid)?;
+    let law = match config.law {
+        LawKind::Pd => PositionController::Pd(PdPosition::new(&config.design, config.pd)?),
+        kind => PositionController::from_design(kind, &config.design)?,
+    };
+    let controller = Controller::new(law, attitude_pid)?;
     let trace = run_controller(config, controller, sink)?;
     Ok(result(config, trace))
 }
