@@ -39,6 +39,7 @@ pub mod error;
 pub mod events;
 pub mod flight_reference;
 pub mod integrator;
+pub mod kind;
 pub mod mc_table;
 pub mod mcap_sink;
 pub mod metrics;
@@ -64,6 +65,7 @@ pub use error::{Quantity, SimError};
 pub use events::{AppliedEvent, Event, EventEffects, EventKind, EventedPlant, Events};
 pub use flight_reference::{ActiveReference, FlightReference};
 pub use integrator::{Dynamics, Euler, Integrator, IntegratorKind, Rk4, StateVector};
+pub use kind::Kind;
 pub use mc_table::McTable;
 pub use metrics::{Metrics, Percentiles};
 pub use monte_carlo::{
@@ -80,5 +82,5 @@ pub use runner::{
 };
 pub use sampled_trajectory::SampledTrajectory;
 pub use sink::{LogError, NullSink, RunInfo, Sink, TickRecord};
-pub use trace::Trace;
+pub use trace::{COLUMNS as TRACE_COLUMNS, Column, ColumnData, Trace};
 pub use waypoint_list::WaypointList;
