@@ -5,7 +5,7 @@ SI units and radians. "None" for an optional field means the Rust default (the p
 
 from collections.abc import Sequence
 from os import PathLike
-from typing import Any, ClassVar, Final, Literal, Self, SupportsIndex, TypeAlias, TypedDict, Unpack, final
+from typing import Any, ClassVar, Final, Literal, Protocol, Self, SupportsIndex, TypeAlias, TypedDict, Unpack, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -62,6 +62,17 @@ __all__ = [
     "SensorNoise",
     "Mismatch",
     "Event",
+    # issue 11, references and the open-loop plant (py11a)
+    "InvalidReferenceError",
+    "PlantArgumentError",
+    "Hover",
+    "Lemniscate",
+    "Waypoints",
+    "SampledTrajectory",
+    "Wrench",
+    "PlantState",
+    "Plant",
+    # end py11a
     "SimConfig",
     "SimResult",
     "MonteCarloResult",
@@ -148,6 +159,10 @@ class InvalidConfigError(SimError, ValueError):
     valid: str
 
 class SimDesignError(SimError, ValueError): ...
+
+# issue 11 (py11a): a bad reference, a bad Plant argument or Python controller command.
+class InvalidReferenceError(InvalidArgumentError, InvalidConfigError): ...
+class PlantArgumentError(InvalidArgumentError, InvalidConfigError): ...
 
 class DivergedError(SimError):
     t: float
@@ -635,6 +650,141 @@ class Event:
     def __reduce__(self) -> tuple[Any, ...]: ...
     def __eq__(self, value: object, /) -> bool: ...
 
+# ------------------------------------------------ issue 11 (py11a): references, the plant
+
+@final
+class Hover(_Frozen):
+    def __new__(cls, position: ArrayLike | None = None, yaw: _Real | None = None) -> Self: ...
+    @property
+    def position(self) -> _FloatArray: ...
+    @property
+    def yaw(self) -> float: ...
+
+@final
+class Lemniscate(_Frozen):
+    def __new__(
+        cls,
+        center: ArrayLike | None = None,
+        half_length: _Real | None = None,
+        half_width: _Real | None = None,
+        period: _Real | None = None,
+        yaw: _Real | None = None,
+    ) -> Self: ...
+    @property
+    def center(self) -> _FloatArray: ...
+    @property
+    def half_length(self) -> float: ...
+    @property
+    def half_width(self) -> float: ...
+    @property
+    def period(self) -> float: ...
+    @property
+    def yaw(self) -> float: ...
+
+@final
+class Waypoints:
+    def __new__(cls, position: ArrayLike, time: ArrayLike, yaw: ArrayLike | None = None) -> Self: ...
+    @property
+    def position(self) -> _FloatArray: ...
+    @property
+    def time(self) -> _FloatArray: ...
+    @property
+    def yaw(self) -> _FloatArray: ...
+    @property
+    def end_time(self) -> float: ...
+    def __len__(self) -> int: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+    def __eq__(self, value: object, /) -> bool: ...
+
+@final
+class SampledTrajectory:
+    def __new__(
+        cls,
+        t: ArrayLike,
+        position: ArrayLike,
+        velocity: ArrayLike | None = None,
+        acceleration: ArrayLike | None = None,
+        yaw: ArrayLike | None = None,
+    ) -> Self: ...
+    @property
+    def t(self) -> _FloatArray: ...
+    @property
+    def position(self) -> _FloatArray: ...
+    @property
+    def velocity(self) -> _FloatArray: ...
+    @property
+    def acceleration(self) -> _FloatArray: ...
+    @property
+    def yaw(self) -> _FloatArray: ...
+    @property
+    def end_time(self) -> float: ...
+    def __len__(self) -> int: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+    def __eq__(self, value: object, /) -> bool: ...
+
+_ReferenceLike: TypeAlias = _ScenarioName | Hover | Lemniscate | Waypoints | SampledTrajectory
+
+@final
+class Wrench(_Frozen):
+    def __new__(cls, thrust: _Real | None = None, torque: ArrayLike | None = None) -> Self: ...
+    @property
+    def thrust(self) -> float: ...
+    @property
+    def torque(self) -> _FloatArray: ...
+
+_CommandLike: TypeAlias = Wrench | Command | tuple[_Real, ArrayLike] | ArrayLike
+
+@final
+class PlantState:
+    @staticmethod
+    def paper(position: ArrayLike, velocity: ArrayLike, attitude: ArrayLike, attitude_rate: ArrayLike) -> PlantState: ...
+    @staticmethod
+    def rigid(
+        position: ArrayLike, velocity: ArrayLike, attitude: ArrayLike, body_rate: ArrayLike, rotor_speed: ArrayLike
+    ) -> PlantState: ...
+    @property
+    def model(self) -> _ModelName: ...
+    @property
+    def position(self) -> _FloatArray: ...
+    @property
+    def velocity(self) -> _FloatArray: ...
+    @property
+    def attitude(self) -> _FloatArray: ...
+    @property
+    def attitude_rate(self) -> _FloatArray | None: ...
+    @property
+    def body_rate(self) -> _FloatArray | None: ...
+    @property
+    def rotor_speed(self) -> _FloatArray | None: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def __eq__(self, value: object, /) -> bool: ...
+
+class _ControllerLike(Protocol):
+    """What `simulate(controller=...)` runs in the loop besides a `Controller`."""
+
+    def step(self, state: State, reference: Reference, dt: float, /) -> _CommandLike: ...
+
+@final
+class Plant:
+    def __new__(
+        cls, config: SimConfig | None = None, vehicle: Vehicle | None = None, **fields: Unpack[_SimFields]
+    ) -> Self: ...
+    @property
+    def config(self) -> SimConfig: ...
+    @property
+    def model(self) -> _ModelName: ...
+    @property
+    def control_period(self) -> float: ...
+    @property
+    def time(self) -> float: ...
+    def initial_state(self, state: State | None = None) -> PlantState: ...
+    def step(self, state: PlantState, command: _CommandLike, dt: _Real) -> PlantState: ...
+    def observe(self, state: PlantState) -> State: ...
+    def measure(self, state: PlantState) -> State: ...
+    def rotor_speed(self, state: PlantState, command: _CommandLike) -> _FloatArray: ...
+
+# ------------------------------------------------------------------------------ end py11a
+
 _WindLike: TypeAlias = Wind | dict[str, Any]
 _NoiseLike: TypeAlias = SensorNoise | dict[str, Any]
 _MismatchLike: TypeAlias = Mismatch | dict[str, Any]
@@ -661,6 +811,8 @@ class SimConfig(_Frozen):
         seed: SupportsIndex | None = None,
         events: Sequence[Event] | None = None,
         pd: PdGains | dict[str, Any] | None = None,
+        reference: _ReferenceLike | None = None,
+        initial_state: State | ArrayLike | None = None,
         attitude: AttitudePidConfig | dict[str, Any] | None = None,  # deprecated name of attitude_pid
     ) -> Self: ...
     @property
@@ -703,6 +855,10 @@ class SimConfig(_Frozen):
     def events(self) -> list[Event]: ...
     @property
     def pd(self) -> PdGains: ...
+    @property
+    def reference(self) -> Hover | Lemniscate | Waypoints | SampledTrajectory | None: ...
+    @property
+    def initial_state(self) -> State | None: ...
 
 @final
 class SimResult:
@@ -795,11 +951,13 @@ class _SimFields(TypedDict, total=False):
     seed: SupportsIndex
     events: Sequence[Event]
     pd: PdGains | dict[str, Any]
+    reference: _ReferenceLike
+    initial_state: State | ArrayLike
     attitude: AttitudePidConfig  # deprecated name of attitude_pid
 
 def simulate(
     scenario: _ScenarioName | SimConfig | None = None,
-    controller: Controller | _LawName | None = None,
+    controller: Controller | _ControllerLike | _LawName | None = None,
     mcap: str | PathLike[str] | None = None,
     **fields: Unpack[_SimFields],
 ) -> SimResult: ...

@@ -21,6 +21,14 @@ pub(crate) trait Frozen: Wrap {
     fn default_inner() -> Self::Inner;
     /// Sets field `key` from `v` (its default if `v` is None); false if there is no such field.
     fn set(inner: &mut Self::Inner, key: &str, v: &Bound<'_, PyAny>) -> PyResult<bool>;
+    /// The pairs a given `(field, value)` stands for (itself by default): a field whose value of
+    /// one kind sets other fields (`SimConfig(reference="circle")` is `scenario="circle"`).
+    fn redirect<'py>(
+        key: String,
+        v: Bound<'py, PyAny>,
+    ) -> PyResult<Vec<(String, Bound<'py, PyAny>)>> {
+        Ok(vec![(key, v)])
+    }
     /// Checks which fields were given together, before any is set.
     fn before(_given: &dyn Fn(&str) -> bool) -> PyResult<()> {
         Ok(())
@@ -66,7 +74,7 @@ pub(crate) fn apply<'py, P: Frozen>(
                 "{what}: unknown field {shown}; valid: {valid}"
             )));
         }
-        named.push((name, v));
+        named.extend(P::redirect(name, v)?);
     }
     let given = |k: &str| named.iter().any(|(n, v)| n == k && !v.is_none());
     P::before(&given)?;
@@ -136,6 +144,7 @@ macro_rules! frozen_class {
         $(#[$cm:meta])*
         $name:ident($core:ty) = $default:expr; prefix $prefix:literal; check $check:expr;
         $(aliases [$($old:ident => $new:literal),*];)?
+        $(redirect $redirect:expr;)?
         $(before $before:expr;)?
         $(after $after:expr;)?
         fields { $($(#[$fm:meta])* $f:ident : $conv:ty => $($path:ident).+,)+ }
@@ -178,6 +187,10 @@ macro_rules! frozen_class {
                 }
                 Ok(true)
             }
+            $(fn redirect<'py>(key: String, v: Bound<'py, PyAny>)
+                -> PyResult<Vec<(String, Bound<'py, PyAny>)>> {
+                ($redirect)(key, v)
+            })?
             $(fn before(given: &dyn Fn(&str) -> bool) -> PyResult<()> {
                 ($before)(given)
             })?

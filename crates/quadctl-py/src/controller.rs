@@ -189,7 +189,7 @@ fn raw3(o: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
     Raw::<3>::load(o, name)
 }
 
-fn state_from_row(r: &[f64; 12]) -> CoreState<f64> {
+pub(crate) fn state_from_row(r: &[f64; 12]) -> CoreState<f64> {
     let v = |i: usize| Vector3::new(r[i], r[i + 1], r[i + 2]);
     CoreState {
         position: v(0),

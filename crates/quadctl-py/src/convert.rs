@@ -167,6 +167,19 @@ pub(crate) fn rows<const N: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResu
         .collect())
 }
 
+/// The entries of a 1-D array argument (entries unchecked).
+pub(crate) fn column(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
+    let arr = float_array(obj, name)?;
+    let ro = arr.readonly();
+    if ro.ndim() != 1 {
+        let s = ro.shape();
+        return Err(invalid(format!(
+            "{name}: expected shape (N,), got shape {s:?}"
+        )));
+    }
+    Ok(ro.as_array().iter().copied().collect())
+}
+
 /// True if `obj` is a real number (`numbers.Real`: int, float, numpy scalars), not a bool.
 pub(crate) fn is_number(obj: &Bound<'_, PyAny>) -> PyResult<bool> {
     if obj.is_instance_of::<PyBool>() {

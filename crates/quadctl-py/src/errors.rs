@@ -110,16 +110,16 @@ exceptions! {
     SimError [Q(Exc::QuadctlError)] "A simulation could not be configured or run.",
     InvalidConfigError [Q(Exc::SimError), B(value)]
         "A simulation configuration field is outside its valid range (attributes: field, value, valid)."
-        <= Error::Sim(
-            SE::InvalidConfig { .. }
-                | SE::InvalidArgument { .. }
-                | SE::Trajectory(_)
-                | SE::Reference(_)
-                | SE::WrongStateKind { .. }
-        ),
+        <= Error::Sim(SE::InvalidConfig { .. }),
     SimDesignError [Q(Exc::SimError), B(value)]
         "The controller could not be designed from the configuration (__cause__ is the DesignError)."
         <= Error::Sim(SE::Design(_)),
+    InvalidReferenceError [Q(Exc::InvalidArgumentError), Q(Exc::InvalidConfigError)]
+        "A reference (waypoints, sampled arrays, hover, lemniscate) is invalid; the message names the argument, the entry and what is valid."
+        <= Error::Sim(SE::Trajectory(_) | SE::Reference(_)),
+    PlantArgumentError [Q(Exc::InvalidArgumentError), Q(Exc::InvalidConfigError)]
+        "An argument of a Plant call (state, command, dt) or a command a Python controller returned is outside its range (attributes: field, value, valid), or a state of the other plant model."
+        <= Error::Sim(SE::InvalidArgument { .. } | SE::WrongStateKind { .. }),
     DivergedError [Q(Exc::SimError)]
         "The plant state became NaN or infinite: the run stopped (attributes: t, quantity)."
         <= Error::Sim(SE::NonFinite { .. }),

@@ -13,6 +13,9 @@ mod convert;
 mod design;
 mod errors;
 mod events;
+mod external;
+mod plant;
+mod reference;
 mod sim;
 mod vehicle;
 
@@ -62,6 +65,14 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::reproduce, m)?)?;
     m.add_function(wrap_pyfunction!(sim::reproduce_runs, m)?)?;
     m.add_function(wrap_pyfunction!(sim::metrics_table, m)?)?;
+    // Issue 11 (py11a): references, the open-loop plant.
+    m.add_class::<reference::Hover>()?;
+    m.add_class::<reference::Lemniscate>()?;
+    m.add_class::<reference::Waypoints>()?;
+    m.add_class::<reference::SampledTrajectory>()?;
+    m.add_class::<plant::Wrench>()?;
+    m.add_class::<plant::PlantState>()?;
+    m.add_class::<plant::Plant>()?;
     sim::add_constants(m)?;
     Ok(())
 }

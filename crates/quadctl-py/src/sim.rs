@@ -10,6 +10,7 @@ use crate::convert::{
 use crate::design::{AttitudePidConfig, Design, PdGains};
 use crate::errors::{Exc, err, invalid, invalid_type, sim};
 use crate::events::{EventList, applied_dict};
+use crate::reference::{InitialState, RefArg};
 use numpy::prelude::*;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
@@ -75,10 +76,11 @@ frozen_class! {
     extra {}
 }
 
-/// A scenario given without a duration runs for the scenario's default.
+/// A scenario or a reference given without a duration runs for the reference's default
+/// (`FlightReference::default_duration`: the scenario's own for its path).
 fn default_duration(c: &mut CoreConfig, given: &dyn Fn(&str) -> bool) -> PyResult<()> {
-    if given("scenario") && !given("duration") {
-        c.duration = c.scenario.default_duration();
+    if (given("scenario") || given("reference")) && !given("duration") {
+        c.duration = c.reference.default_duration(c.scenario);
     }
     Ok(())
 }
@@ -89,10 +91,16 @@ frozen_class! {
     /// dt = control_period = 1 ms, the scenario's duration (step 10 s, circle 20 s), no
     /// drag/wind/noise/mismatch, `Design.paper()`, Table 1 PID, seed 0, no events, the PD
     /// law's default gains. `events`: a list of at most 8 `quadctl.Event`s, each with `t` in
-    /// [0, duration]. `attitude=` is the deprecated name of `attitude_pid=`.
+    /// [0, duration]. `reference`: what to fly (a `Hover`, `Lemniscate`, `Waypoints` or
+    /// `SampledTrajectory`; a scenario name means `scenario=`; None the scenario's path); with
+    /// no `duration` the run lasts the reference's default (waypoints, samples: the last time
+    /// + 2 s; a lemniscate: two laps; a hover: 10 s). `initial_state`: the `State` at t = 0
+    /// (None: at rest at the reference's start, or the scenario's). `attitude=` is the
+    /// deprecated name of `attitude_pid=`.
     SimConfig(CoreConfig) = CoreConfig::paper(quadctl_sim::Scenario::Step, quadctl_core::LawKind::InverseOptimal);
     prefix ""; check |c: &CoreConfig| c.validate().map_err(sim);
     aliases [attitude => "attitude_pid"];
+    redirect crate::reference::redirect_scenario_name;
     after default_duration;
     fields {
         /// `"step"`, `"circle"`, `"figure8"` or `"mission"`.
@@ -131,6 +139,12 @@ frozen_class! {
         events: EventList => events,
         /// Gains of the PD law (used when `law` is `"pd"`).
         pd: Obj<PdGains, true> => pd,
+        /// What to fly: a `Hover`, `Lemniscate`, `Waypoints` or `SampledTrajectory` (None: the
+        /// scenario's own path; a scenario name sets `scenario`).
+        reference: RefArg => reference,
+        /// The state at t = 0 (a `State` or a (12,) array; None: at rest at the reference's
+        /// start, or the scenario's start).
+        initial_state: InitialState => initial_state,
     }
     extra {
         /// Number of control periods N (the trace has N + 1 samples).
@@ -192,6 +206,8 @@ pub(crate) struct SimResult {
     events: Vec<quadctl_sim::AppliedEvent>,
     arrays: Py<PyDict>,
     len: usize,
+    /// A Python controller ran in the loop (`simulate(controller=obj)`), not the config's law.
+    external: bool,
 }
 
 /// The trace's columns (the getters of `SimResult`, its arrays and its pickled form); the
@@ -234,6 +250,7 @@ impl SimResult {
             events: r.events,
             arrays,
             len,
+            external: false,
         })
     }
     fn get<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
@@ -338,10 +355,13 @@ trace_columns! {
         fn scenario(&self) -> &'static str {
             self.config.scenario.name()
         }
-        /// The position law's name.
+        /// The position law's name, or `"external"` for a run with a Python controller.
         #[getter]
         fn law(&self) -> &'static str {
-            self.config.law.name()
+            match self.external {
+                true => quadctl_sim::runner::EXTERNAL_CONTROLLER_NAME,
+                false => self.config.law.name(),
+            }
         }
         /// Figures of merit, with the Rust `Metrics` field names.
         #[getter]
@@ -370,6 +390,12 @@ trace_columns! {
         /// sink (and the CLI) writes it: the deterministic simulation is run again into the
         /// file, with the GIL released, and checked to reproduce this result bit for bit.
         fn to_mcap(&self, py: Python<'_>, path: &Bound<'_, PyAny>) -> PyResult<()> {
+            if self.external {
+                return Err(invalid(
+                    "to_mcap: a run with a Python controller cannot be re-run from its \
+                     configuration; pass mcap= to simulate to log it during the run",
+                ));
+            }
             let path = path_arg(py, path)?;
             let config = self.config.clone();
             let rerun = py.detach(move || quadctl_sim::simulate(&config, &mut McapSink::create(&path)?));
@@ -452,7 +478,7 @@ fn path_arg(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<PathBuf> {
 /// scenario name with `fields` (the `SimConfig` fields, parsed straight into the Rust config)
 /// and `controller` (a `Controller`, whose law, design, attitude PID and PD gains are used; a
 /// law name is the deprecated spelling of `law=`).
-fn config_of(
+pub(crate) fn config_of(
     py: Python<'_>,
     what: &str,
     scenario: Option<&Bound<'_, PyAny>>,
@@ -518,9 +544,17 @@ fn config_of(
 ///
 /// `scenario`: `"step"` (Figures 3-7), `"circle"` (Figures 8-15), `"figure8"`, `"mission"` or a
 /// `SimConfig` (then give nothing else). `controller`: a `Controller` (its law, design,
-/// attitude PID and PD gains are used; its PID memory is not). `mcap`: also write the MCAP log
-/// to this path during the run. Every other keyword is a `SimConfig` field (`law=`,
-/// `duration=`, `events=`, ...).
+/// attitude PID and PD gains are used; its PID memory is not), or any object with a method
+/// `step(state, reference, dt)` (a `State`, a `Reference`, T_c [s]) returning a command: a
+/// `Command` (its wrench is applied), a `Wrench`, a `(thrust, torque)` pair or 4 rotor speeds
+/// squared. Such an object runs in the built-in loop in place of the law (the GIL is held;
+/// an exception it raises stops the run and propagates with a note of the tick's time; not
+/// with `ideal_attitude`); its commands carry no diagnostics, so `chi_z`, `chi_p`, the
+/// Lyapunov values, `cost_z`/`cost_p` and `time_saturated` are zero, and `law` is
+/// `"external"`. It is slower than the built-in law by about the cost of one Python call
+/// per tick (see BENCHMARKS.md, "Python"). `mcap`: also write the MCAP log to this path
+/// during the run. Every other keyword is a `SimConfig` field (`law=`, `duration=`,
+/// `events=`, `reference=`, `initial_state=`, ...).
 #[pyfunction]
 #[pyo3(signature = (scenario=None, controller=None, mcap=None, **fields))]
 pub(crate) fn simulate(
@@ -530,8 +564,22 @@ pub(crate) fn simulate(
     mcap: Option<&Bound<'_, PyAny>>,
     fields: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<SimResult> {
-    let config = config_of(py, "simulate", scenario, controller, fields)?;
+    let external = controller.filter(|c| crate::external::is_external(c));
+    let builtin = controller.filter(|_| external.is_none());
+    let config = config_of(py, "simulate", scenario, builtin, fields)?;
     let path = mcap.map(|p| path_arg(py, p)).transpose()?;
+    if let Some(obj) = external {
+        let res = match path {
+            Some(p) => {
+                let mut sink = McapSink::create(&p).map_err(|e| sim(e.into()))?;
+                crate::external::run(obj, &config, &mut sink)?
+            }
+            None => crate::external::run(obj, &config, &mut NullSink)?,
+        };
+        let mut out = SimResult::new(py, res)?;
+        out.external = true;
+        return Ok(out);
+    }
     let res = py.detach(move || match path {
         Some(p) => quadctl_sim::simulate(&config, &mut McapSink::create(&p)?),
         None => quadctl_sim::simulate(&config, &mut NullSink),

@@ -84,6 +84,26 @@ impl SampledTrajectory {
         &self.inner.t
     }
 
+    /// The sample positions [m].
+    pub fn position(&self) -> &[[f64; 3]] {
+        &self.inner.position
+    }
+
+    /// The sample velocities [m/s].
+    pub fn velocity(&self) -> &[[f64; 3]] {
+        &self.inner.velocity
+    }
+
+    /// The sample accelerations [m/s^2].
+    pub fn acceleration(&self) -> &[[f64; 3]] {
+        &self.inner.acceleration
+    }
+
+    /// The sample yaws [rad].
+    pub fn yaw(&self) -> &[f64] {
+        &self.inner.yaw
+    }
+
     /// The time of the last sample [s].
     pub fn end_time(&self) -> f64 {
         self.inner.t.last().copied().unwrap_or(0.0)
