@@ -74,8 +74,16 @@ def _results(results: SimResult | Sequence[SimResult]) -> list[SimResult]:
     return out
 
 
+def _flown(r: SimResult) -> str:
+    """What the run flew: its scenario, or the kind of its `reference=` ("waypoints", ...)."""
+    ref = r.config.reference
+    if ref is None:
+        return r.scenario
+    return {"SampledTrajectory": "sampled"}.get(type(ref).__name__, type(ref).__name__.lower())
+
+
 def _title(r: SimResult) -> str:
-    return f"{LAW_LABELS.get(r.law, r.law)} ({r.scenario})"
+    return f"{LAW_LABELS.get(r.law, r.law)} ({_flown(r)})"
 
 
 def _panel_labels(n: int) -> list[str]:
@@ -89,7 +97,7 @@ def path_3d(results: SimResult | Sequence[SimResult]) -> Figure:
     for i, (r, tag) in enumerate(zip(rs, _panel_labels(len(rs)))):
         ax = fig.add_subplot(1, len(rs), i + 1, projection="3d")
         p, ref = r.position, r.position_ref
-        if r.scenario == "step":
+        if _flown(r) in ("step", "hover"):
             ax.plot(*ref[-1:].T, marker="x", markersize=9, **{**REFERENCE_STYLE, "linestyle": "none"})
             ax.plot(*np.vstack([p[:1], ref[-1:]]).T, **{**REFERENCE_STYLE, "label": None})
         else:

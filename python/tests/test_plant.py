@@ -131,8 +131,9 @@ class Wrapped:
 
 # What a Python controller's run reproduces: everything computed from the states and the
 # commands. Its commands carry no diagnostics (the law's chi, Lyapunov values and flags stay in
-# the Python object), so the trace's chi_z, chi_p, lyapunov_*, v1, u_p, gamma_* are zero and the
-# metrics made from them (cost_*, lyapunov_*, time_saturated) differ.
+# the Python object), so the trace's chi_z, chi_p, lyapunov_*, v1, u_p, gamma_* are zero, the
+# flags hold only the allocator's rotor saturation, and the metrics made from them (cost_*,
+# lyapunov_*, time_saturated) differ.
 SAME_METRICS = ("rmse", "rmse_3d", "max_error", "final_error", "settling_time", "settling_time_axis", "overshoot",
                 "max_tilt", "time_rotor_saturated", "thrust_effort", "torque_effort", "final_thrust")
 

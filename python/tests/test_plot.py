@@ -96,3 +96,14 @@ def test_core_package_does_not_import_matplotlib() -> None:
     code = "import sys, quadctl; quadctl.simulate('step', duration=0.01); print('matplotlib' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
     assert out == "False"
+
+
+def test_path_3d_of_a_reference_run_draws_the_reference_path() -> None:
+    w = quadctl.Waypoints([[0, 0, 1], [1, 0, 1], [1, 1, 1]], [0, 1, 2])
+    fig = plot.path_3d(quadctl.simulate(reference=w, duration=3.0))
+    ax = fig.axes[0]
+    assert ax.get_title() == "inverse optimal (waypoints)"
+    ref = [line for line in ax.get_lines() if line.get_label() == "reference"]
+    assert len(ref) == 1 and len(ref[0].get_xdata()) == 3001  # the whole path, not a target point
+    hover = plot.path_3d(quadctl.simulate(reference=quadctl.Hover(), duration=1.0))
+    assert hover.axes[0].get_title() == "inverse optimal (hover)"

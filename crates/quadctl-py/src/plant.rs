@@ -47,7 +47,10 @@ pub(crate) fn command_arg(o: &Bound<'_, PyAny>, name: &str) -> PyResult<PlantCom
         let (thrust, torque): (Bound<'_, PyAny>, Bound<'_, PyAny>) = o.extract()?;
         if is_number(&thrust)? {
             let thrust = real(&thrust, &format!("{name} (thrust)"))?;
-            let torque = vector::<3>(&torque, &format!("{name} (torque)"), false)?;
+            let torque = match small_floats::<3>(&torque) {
+                Some(t) => t,
+                None => vector::<3>(&torque, &format!("{name} (torque)"), false)?,
+            };
             return Ok(PlantCommand::Wrench(CoreWrench {
                 thrust,
                 torque: Vector3::from(torque),
@@ -61,8 +64,31 @@ pub(crate) fn command_arg(o: &Bound<'_, PyAny>, name: &str) -> PyResult<PlantCom
             type_name(o)
         )));
     }
-    vector::<4>(o, &format!("{name} (rotor speeds squared)"), false)
-        .map(PlantCommand::RotorSpeedSquared)
+    match small_floats::<4>(o) {
+        Some(w) => Ok(PlantCommand::RotorSpeedSquared(w)),
+        None => vector::<4>(o, &format!("{name} (rotor speeds squared)"), false)
+            .map(PlantCommand::RotorSpeedSquared),
+    }
+}
+
+/// A tuple or list of `N` Python floats or ints read without numpy (the common return value of
+/// a Python controller, once per tick); None for anything else (read by [`vector`]).
+fn small_floats<const N: usize>(o: &Bound<'_, PyAny>) -> Option<[f64; N]> {
+    let items: Vec<Bound<'_, PyAny>> = match (o.cast::<PyTuple>(), o.cast::<PyList>()) {
+        (Ok(t), _) if t.len() == N => t.iter().collect(),
+        (_, Ok(l)) if l.len() == N => l.iter().collect(),
+        _ => return None,
+    };
+    let mut out = [0.0; N];
+    for (slot, x) in out.iter_mut().zip(&items) {
+        let number =
+            x.is_instance_of::<pyo3::types::PyFloat>() || x.is_instance_of::<pyo3::types::PyInt>();
+        if !number || x.is_instance_of::<pyo3::types::PyBool>() {
+            return None;
+        }
+        *slot = x.extract().ok()?;
+    }
+    Some(out)
 }
 
 /// The full state of a plant model, as `Plant.step` takes and returns it: position [m],
@@ -74,6 +100,20 @@ pub(crate) fn command_arg(o: &Bound<'_, PyAny>, name: &str) -> PyResult<PlantCom
 #[derive(Clone, PartialEq)]
 pub(crate) struct PlantState {
     pub(crate) inner: CoreState,
+}
+
+impl PlantState {
+    /// A field both models have.
+    fn shared(
+        &self,
+        paper: fn(&PaperState) -> Vector3<f64>,
+        rigid: fn(&RigidState) -> Vector3<f64>,
+    ) -> Vector3<f64> {
+        match &self.inner {
+            CoreState::Paper(s) => paper(s),
+            CoreState::Rigid(s) => rigid(s),
+        }
+    }
 }
 
 fn v3(o: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
@@ -127,29 +167,17 @@ impl PlantState {
     /// Position [m].
     #[getter]
     fn position<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let p = match &self.inner {
-            CoreState::Paper(s) => s.position,
-            CoreState::Rigid(s) => s.position,
-        };
-        V::<3>::show(py, &p)
+        V::<3>::show(py, &self.shared(|s| s.position, |s| s.position))
     }
     /// Velocity [m/s].
     #[getter]
     fn velocity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let v = match &self.inner {
-            CoreState::Paper(s) => s.velocity,
-            CoreState::Rigid(s) => s.velocity,
-        };
-        V::<3>::show(py, &v)
+        V::<3>::show(py, &self.shared(|s| s.velocity, |s| s.velocity))
     }
     /// Euler angles `(phi, theta, psi)` [rad].
     #[getter]
     fn attitude<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let a = match &self.inner {
-            CoreState::Paper(s) => s.attitude,
-            CoreState::Rigid(s) => s.attitude,
-        };
-        V::<3>::show(py, &a)
+        V::<3>::show(py, &self.shared(|s| s.attitude, |s| s.attitude))
     }
     /// Euler-angle rates [rad/s] (paper model; None for the rigid body: see `Plant.observe`).
     #[getter]

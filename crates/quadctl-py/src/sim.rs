@@ -550,10 +550,12 @@ pub(crate) fn config_of(
 /// squared. Such an object runs in the built-in loop in place of the law (the GIL is held;
 /// an exception it raises stops the run and propagates with a note of the tick's time; not
 /// with `ideal_attitude`); its commands carry no diagnostics, so `chi_z`, `chi_p`, the
-/// Lyapunov values, `cost_z`/`cost_p` and `time_saturated` are zero, and `law` is
-/// `"external"`. It is slower than the built-in law by about the cost of one Python call
-/// per tick (see BENCHMARKS.md, "Python"). `mcap`: also write the MCAP log to this path
-/// during the run. Every other keyword is a `SimConfig` field (`law=`, `duration=`,
+/// Lyapunov values and `cost_z`/`cost_p` are zero, the flags hold only the allocator's rotor
+/// saturation, and `law` is `"external"`. It is slower than the built-in law by one Python
+/// call per tick plus what its `step` costs: a wrapper of `quadctl.Controller` runs the 10 s
+/// step 1.5-1.6x slower (+0.7-0.8 us a tick, of which 0.25 us is the Python call; `python
+/// benches/peers/python_controller.py`, load average 10 on 2 cores, BENCHMARKS.md "Python").
+/// `mcap`: also write the MCAP log to this path during the run. Every other keyword is a `SimConfig` field (`law=`, `duration=`,
 /// `events=`, `reference=`, `initial_state=`, ...).
 #[pyfunction]
 #[pyo3(signature = (scenario=None, controller=None, mcap=None, **fields))]
