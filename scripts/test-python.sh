@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The Python package's tests, from a fresh clone: creates .venv (python3.11 -m venv), installs the
-# package the user's way (`pip install ".[test,plot]"`: maturin builds the extension in release
+# package the user's way (`pip install ".[test,plot,dask]"`: maturin builds the extension in release
 # through the build backend), then runs stubtest on quadctl._core, mypy on the package and
 # pytest on python/tests. Exits non-zero on the first failure. Works with CI=true and no tty.
 #
@@ -22,12 +22,12 @@ PY="$VENV/bin/python"
     || { echo "error: $VENV has $("$PY" --version); Python >= 3.11 is required" >&2; exit 1; }
 "$PY" -m pip install --quiet --disable-pip-version-check --progress-bar off --upgrade pip
 
-step "pip install \".[test,plot]\" (release build of the extension)"
+step "pip install \".[test,plot,dask]\" (release build of the extension; dask: the LocalCluster tests)"
 # A stale extension left in the source tree by `maturin develop` would be packaged instead of the
 # fresh build; a fresh clone has none.
 rm -f python/quadctl/_core*.so python/quadctl/_core*.pyd
 log="$VENV/pip-install.log"
-if ! "$PY" -m pip install -v --disable-pip-version-check --progress-bar off --force-reinstall ".[test,plot]" >"$log" 2>&1; then
+if ! "$PY" -m pip install -v --disable-pip-version-check --progress-bar off --force-reinstall ".[test,plot,dask]" >"$log" 2>&1; then
     echo "error: pip install failed; the last 150 lines of $log:" >&2
     tail -n 150 "$log" >&2
     exit 1

@@ -3,7 +3,7 @@
 SI units and radians. "None" for an optional field means the Rust default (the paper's value).
 """
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from os import PathLike
 from typing import Any, ClassVar, Final, Literal, Self, SupportsIndex, TypeAlias, TypedDict, Unpack, final
 
@@ -64,10 +64,18 @@ __all__ = [
     "Event",
     "SimConfig",
     "SimResult",
+    # Monte Carlo (monte_carlo.rs)
+    "Fixed",
+    "Uniform",
+    "Normal",
+    "Dispersion",
+    "MonteCarloConfig",
     "MonteCarloResult",
+    "monte_carlo",
+    "OUTCOME_NAMES",
+    # end Monte Carlo
     "simulate",
     "compare",
-    "monte_carlo",
     "_sim_result",
     "reproduce_runs",
     "reproduce",
@@ -765,16 +773,6 @@ class SimResult:
     def __len__(self) -> int: ...
     def __reduce__(self) -> tuple[Any, ...]: ...
 
-@final
-class MonteCarloResult:
-    @property
-    def summary(self) -> dict[str, Any]: ...
-    @property
-    def runs(self) -> list[dict[str, Any]]: ...
-    @property
-    def metrics(self) -> dict[str, NDArray[Any]]: ...
-    def __len__(self) -> int: ...
-
 class _SimFields(TypedDict, total=False):
     """The `SimConfig` fields, as keywords of `simulate` and `compare`."""
 
@@ -804,8 +802,141 @@ def simulate(
     **fields: Unpack[_SimFields],
 ) -> SimResult: ...
 def compare(scenario: _ScenarioName | SimConfig | None = None, **fields: Unpack[_SimFields]) -> list[SimResult]: ...
+def _sim_result(config: SimConfig, arrays: dict[str, NDArray[Any]], pd: PdGains | None = None) -> SimResult: ...
+def reproduce_runs() -> list[tuple[str, SimConfig]]: ...
+def reproduce(out: str | PathLike[str]) -> list[tuple[str, SimResult]]: ...
+def metrics_table(runs: Sequence[tuple[str, SimResult]]) -> str: ...
+
+# ---------------------------------------------------------------------------------- Monte Carlo
+
+OUTCOME_NAMES: Final[tuple[str, str, str]]
+
+@final
+class Fixed:
+    def __new__(cls) -> Self: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+    def __eq__(self, value: object, /) -> bool: ...
+
+@final
+class Uniform(_Frozen):
+    def __new__(cls, low: _Real | None = None, high: _Real | None = None) -> Self: ...
+    @property
+    def low(self) -> float: ...
+    @property
+    def high(self) -> float: ...
+
+@final
+class Normal(_Frozen):
+    def __new__(
+        cls,
+        mean: _Real | None = None,
+        std: _Real | None = None,
+        low: _Real | None = None,
+        high: _Real | None = None,
+    ) -> Self: ...
+    @property
+    def mean(self) -> float: ...
+    @property
+    def std(self) -> float: ...
+    @property
+    def low(self) -> float: ...
+    @property
+    def high(self) -> float: ...
+
+_Distribution: TypeAlias = Fixed | Uniform | Normal
+
+@final
+class Dispersion(_Frozen):
+    def __new__(
+        cls,
+        mass_scale: _Distribution | None = None,
+        inertia_scale: _Distribution | None = None,
+        thrust_factor_scale: _Distribution | None = None,
+        rotor_time_constant: _Distribution | None = None,
+        gust_std: _Distribution | None = None,
+        noise_scale: _Distribution | None = None,
+        initial_position: _Distribution | None = None,
+        initial_velocity: _Distribution | None = None,
+        initial_attitude: _Distribution | None = None,
+        initial_attitude_rate: _Distribution | None = None,
+    ) -> Self: ...
+    @property
+    def mass_scale(self) -> _Distribution: ...
+    @property
+    def inertia_scale(self) -> _Distribution: ...
+    @property
+    def thrust_factor_scale(self) -> _Distribution: ...
+    @property
+    def rotor_time_constant(self) -> _Distribution: ...
+    @property
+    def gust_std(self) -> _Distribution: ...
+    @property
+    def noise_scale(self) -> _Distribution: ...
+    @property
+    def initial_position(self) -> _Distribution: ...
+    @property
+    def initial_velocity(self) -> _Distribution: ...
+    @property
+    def initial_attitude(self) -> _Distribution: ...
+    @property
+    def initial_attitude_rate(self) -> _Distribution: ...
+
+@final
+class MonteCarloConfig(_Frozen):
+    def __new__(
+        cls,
+        base: SimConfig | dict[str, Any] | None = None,
+        runs: SupportsIndex | None = None,
+        seed: SupportsIndex | None = None,
+        mass_spread: _Real | None = None,
+        inertia_spread: _Real | None = None,
+        wind_speed_max: _Real | None = None,
+        converged_tolerance: _Real | None = None,
+        converged_window: _Real | None = None,
+        lost_control_distance: _Real | None = None,
+        dispersion: Dispersion | dict[str, Any] | None = None,
+    ) -> Self: ...
+    @property
+    def base(self) -> SimConfig: ...
+    @property
+    def runs(self) -> int: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def mass_spread(self) -> float: ...
+    @property
+    def inertia_spread(self) -> float: ...
+    @property
+    def wind_speed_max(self) -> float: ...
+    @property
+    def converged_tolerance(self) -> float: ...
+    @property
+    def converged_window(self) -> float: ...
+    @property
+    def lost_control_distance(self) -> float: ...
+    @property
+    def dispersion(self) -> Dispersion: ...
+    def run(self) -> MonteCarloResult: ...
+    def _run_range(self, start: int, end: int) -> bytes: ...
+    def _summarize(self, chunks: Iterable[bytes]) -> MonteCarloResult: ...
+
+@final
+class MonteCarloResult:
+    @property
+    def config(self) -> MonteCarloConfig: ...
+    @property
+    def summary(self) -> dict[str, Any]: ...
+    @property
+    def runs(self) -> list[dict[str, Any]]: ...
+    @property
+    def metrics(self) -> dict[str, NDArray[Any]]: ...
+    @property
+    def table(self) -> dict[str, NDArray[Any]]: ...
+    def to_pandas(self) -> Any: ...
+    def __len__(self) -> int: ...
+
 def monte_carlo(
-    base: _ScenarioName | SimConfig | None = None,
+    base: _ScenarioName | SimConfig | MonteCarloConfig | None = None,
     law: _LawName | None = None,
     runs: SupportsIndex | None = None,
     seed: SupportsIndex | None = None,
@@ -815,9 +946,19 @@ def monte_carlo(
     converged_tolerance: _Real | None = None,
     converged_window: _Real | None = None,
     lost_control_distance: _Real | None = None,
+    dispersion: Dispersion | dict[str, Any] | None = None,
+    mass_scale: _Distribution | None = None,
+    inertia_scale: _Distribution | None = None,
+    thrust_factor_scale: _Distribution | None = None,
+    rotor_time_constant: _Distribution | None = None,
+    gust_std: _Distribution | None = None,
+    noise_scale: _Distribution | None = None,
+    initial_position: _Distribution | None = None,
+    initial_velocity: _Distribution | None = None,
+    initial_attitude: _Distribution | None = None,
+    initial_attitude_rate: _Distribution | None = None,
+    executor: object = None,
+    chunk_size: SupportsIndex | None = None,
+    progress: bool | None = None,
     controller: _LawName | None = None,  # deprecated name of law
 ) -> MonteCarloResult: ...
-def _sim_result(config: SimConfig, arrays: dict[str, NDArray[Any]], pd: PdGains | None = None) -> SimResult: ...
-def reproduce_runs() -> list[tuple[str, SimConfig]]: ...
-def reproduce(out: str | PathLike[str]) -> list[tuple[str, SimResult]]: ...
-def metrics_table(runs: Sequence[tuple[str, SimResult]]) -> str: ...

@@ -13,6 +13,8 @@ mod convert;
 mod design;
 mod errors;
 mod events;
+mod mc_wire;
+mod monte_carlo;
 mod sim;
 mod vehicle;
 
@@ -54,14 +56,20 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<events::Event>()?;
     m.add_class::<sim::SimConfig>()?;
     m.add_class::<sim::SimResult>()?;
-    m.add_class::<sim::MonteCarloResult>()?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(sim::compare, m)?)?;
-    m.add_function(wrap_pyfunction!(sim::monte_carlo, m)?)?;
     m.add_function(wrap_pyfunction!(sim::_sim_result, m)?)?;
     m.add_function(wrap_pyfunction!(sim::reproduce, m)?)?;
     m.add_function(wrap_pyfunction!(sim::reproduce_runs, m)?)?;
     m.add_function(wrap_pyfunction!(sim::metrics_table, m)?)?;
     sim::add_constants(m)?;
+    m.add_class::<monte_carlo::Fixed>()?;
+    m.add_class::<monte_carlo::Uniform>()?;
+    m.add_class::<monte_carlo::Normal>()?;
+    m.add_class::<monte_carlo::Dispersion>()?;
+    m.add_class::<monte_carlo::MonteCarloConfig>()?;
+    m.add_class::<monte_carlo::MonteCarloResult>()?;
+    m.add_function(wrap_pyfunction!(monte_carlo::monte_carlo, m)?)?;
+    monte_carlo::add_constants(m)?;
     Ok(())
 }

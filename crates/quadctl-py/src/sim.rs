@@ -1,12 +1,10 @@
 //! The simulator: `Wind`, `SensorNoise`, `Mismatch`, `SimConfig`, `simulate`, `compare`,
-//! `monte_carlo`, `reproduce` and their results. Runs release the GIL; a trace comes back as
+//! `reproduce` and their results. Runs release the GIL; a trace comes back as
 //! numpy arrays that take over the Rust trace's `Vec`s (no copy).
 
 use crate::class::{Frozen, apply};
 use crate::controller::Controller;
-use crate::convert::{
-    Bool, Conv, Name, Obj, Real, U64, V, V3s, arr1, arr2, real, type_name, u64_arg,
-};
+use crate::convert::{Bool, Conv, Name, Obj, Real, U64, V, V3s, arr1, arr2, type_name};
 use crate::design::{AttitudePidConfig, Design, PdGains};
 use crate::errors::{Exc, err, invalid, invalid_type, sim};
 use crate::events::{EventList, applied_dict};
@@ -18,9 +16,8 @@ use quadctl_sim::config::{MAX_CONTROL_PERIOD, MAX_DT, MAX_DURATION, MIN_DT};
 use quadctl_sim::mcap_sink::McapSink;
 use quadctl_sim::report;
 use quadctl_sim::{
-    McConfig, McOutcome, McSummary, Metrics, Mismatch as CoreMismatch, NullSink, Percentiles,
-    SensorNoise as CoreNoise, SimConfig as CoreConfig, SimResult as CoreResult, Trace,
-    Wind as CoreWind,
+    Metrics, Mismatch as CoreMismatch, NullSink, SensorNoise as CoreNoise, SimConfig as CoreConfig,
+    SimResult as CoreResult, Trace, Wind as CoreWind,
 };
 use std::path::PathBuf;
 
@@ -255,7 +252,7 @@ impl SimResult {
 }
 
 /// The Rust `Metrics` as a dict with the same names (arrays as lists, `None` where undefined).
-fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<'py, PyDict>> {
+pub(crate) fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     macro_rules! put { ($($f:ident),+) => { $(d.set_item(stringify!($f), m.$f)?;)+ }; }
     put!(
@@ -452,7 +449,7 @@ fn path_arg(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<PathBuf> {
 /// scenario name with `fields` (the `SimConfig` fields, parsed straight into the Rust config)
 /// and `controller` (a `Controller`, whose law, design, attitude PID and PD gains are used; a
 /// law name is the deprecated spelling of `law=`).
-fn config_of(
+pub(crate) fn config_of(
     py: Python<'_>,
     what: &str,
     scenario: Option<&Bound<'_, PyAny>>,
@@ -561,273 +558,6 @@ pub(crate) fn compare(
         .detach(move || quadctl_sim::compare(&config))
         .map_err(sim)?;
     runs.into_iter().map(|r| SimResult::new(py, r)).collect()
-}
-
-fn percentiles<'py>(
-    p: &Option<Percentiles>,
-    py: Python<'py>,
-) -> PyResult<Option<Bound<'py, PyDict>>> {
-    let Some(p) = p else { return Ok(None) };
-    let d = PyDict::new(py);
-    macro_rules! put { ($($f:ident),+) => { $(d.set_item(stringify!($f), p.$f)?;)+ }; }
-    put!(count, min, p5, p50, p95, max);
-    Ok(Some(d))
-}
-
-/// The result of `monte_carlo`: the summary (a dict with the Rust `McSummary` names), every
-/// run (a list of dicts, in index order) and the per-run metrics as arrays (NaN where a run
-/// diverged or a metric is undefined).
-#[pyclass(module = "quadctl._core", frozen)]
-pub(crate) struct MonteCarloResult {
-    summary: McSummary,
-}
-
-#[pymethods]
-impl MonteCarloResult {
-    /// `runs`; the outcome counts and shares `converged`, `diverged` (NaN state),
-    /// `lost_control` (finished, but the 3-D error exceeded `lost_control_distance` [m] or the
-    /// tilt 90 deg at some sample) and `converged_share`, `diverged_share`,
-    /// `lost_control_share`; `within`: a list of dicts `{bound, count, share}` for the runs
-    /// whose largest 3-D error over the final window (`converged_window`) is <= 0.1 m and
-    /// <= 0.3 m; and the percentiles (dicts with count, min, p5, p50, p95, max, or None) of
-    /// `rmse_3d`, `settling_time`, `final_error`, `max_tilt` over the finished runs.
-    #[getter]
-    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let s = &self.summary;
-        let d = PyDict::new(py);
-        macro_rules! put { ($($f:ident),+) => { $(d.set_item(stringify!($f), s.$f)?;)+ }; }
-        put!(
-            runs,
-            converged,
-            diverged,
-            lost_control,
-            lost_control_distance,
-            converged_share,
-            diverged_share,
-            lost_control_share
-        );
-        let within = s.within.iter().map(|w| {
-            let e = PyDict::new(py);
-            e.set_item("bound", w.bound)?;
-            e.set_item("count", w.count)?;
-            e.set_item("share", w.share)?;
-            Ok(e)
-        });
-        d.set_item(
-            "within",
-            PyList::new(py, within.collect::<PyResult<Vec<_>>>()?)?,
-        )?;
-        for (k, p) in [
-            ("rmse_3d", &s.rmse_3d),
-            ("settling_time", &s.settling_time),
-            ("final_error", &s.final_error),
-            ("max_tilt", &s.max_tilt),
-        ] {
-            d.set_item(k, percentiles(p, py)?)?;
-        }
-        Ok(d)
-    }
-    /// Every run: index, seed, mass_scale, inertia_scale, wind_mean, outcome (`"finished"`,
-    /// `"lost_control"` or `"diverged"`), final_window_error [m] (None if it diverged),
-    /// converged, metrics (dict, or None if it diverged); for a run that lost control
-    /// `lost_control_t` [s] (the first sample past the bound) and `lost_control_cause`
-    /// (`"position_error"` or `"tilt"`); for a diverged run `diverged_t` [s] and
-    /// `diverged_quantity`.
-    #[getter]
-    fn runs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        let runs = self.summary.results.iter().map(|r| {
-            let d = PyDict::new(py);
-            macro_rules! put { ($($f:ident),+) => { $(d.set_item(stringify!($f), r.$f)?;)+ }; }
-            put!(
-                index,
-                seed,
-                mass_scale,
-                inertia_scale,
-                wind_mean,
-                converged,
-                final_window_error
-            );
-            d.set_item("outcome", r.outcome.name())?;
-            d.set_item(
-                "metrics",
-                r.outcome
-                    .metrics()
-                    .map(|m| metrics_dict(py, m))
-                    .transpose()?,
-            )?;
-            match &r.outcome {
-                McOutcome::Finished(_) => {}
-                McOutcome::LostControl { t, cause, .. } => {
-                    d.set_item("lost_control_t", *t)?;
-                    d.set_item("lost_control_cause", cause.name())?;
-                }
-                McOutcome::Diverged { t, quantity } => {
-                    d.set_item("diverged_t", *t)?;
-                    d.set_item("diverged_quantity", quantity.name())?;
-                }
-            }
-            Ok(d)
-        });
-        PyList::new(py, runs.collect::<PyResult<Vec<_>>>()?)
-    }
-    /// Per-run scalar metrics as (runs,) arrays keyed by the Rust names (`rmse_3d`,
-    /// `max_error`, `final_error`, `settling_time`, `max_tilt`, `time_saturated`,
-    /// `thrust_effort`, `torque_effort`, `cost_z`, `cost_p`, `final_thrust`), plus
-    /// `mass_scale`, `final_window_error` (NaN if diverged), `converged` and `lost_control`
-    /// (bool) and `rmse` (runs, 3).
-    #[getter]
-    fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let rs = &self.summary.results;
-        let d = PyDict::new(py);
-        macro_rules! put { ($($f:ident),+) => { $(
-            let v: Vec<f64> = rs.iter().map(|r| r.outcome.metrics().map_or(f64::NAN, |m| m.$f)).collect();
-            d.set_item(stringify!($f), PyArray1::from_vec(py, v))?;
-        )+ }; }
-        put!(
-            rmse_3d,
-            max_error,
-            final_error,
-            max_tilt,
-            time_saturated,
-            thrust_effort,
-            torque_effort,
-            cost_z,
-            cost_p,
-            final_thrust
-        );
-        let col = |f: &dyn Fn(&quadctl_sim::McRun) -> f64| {
-            PyArray1::from_vec(py, rs.iter().map(f).collect())
-        };
-        let settling = |r: &quadctl_sim::McRun| {
-            r.outcome
-                .metrics()
-                .and_then(|m| m.settling_time)
-                .unwrap_or(f64::NAN)
-        };
-        d.set_item("settling_time", col(&settling))?;
-        let rmse: Vec<[f64; 3]> = rs
-            .iter()
-            .map(|r| r.outcome.metrics().map_or([f64::NAN; 3], |m| m.rmse))
-            .collect();
-        d.set_item(
-            "rmse",
-            PyArray2::from_owned_array(py, numpy::ndarray::Array2::from(rmse)),
-        )?;
-        d.set_item("mass_scale", col(&|r| r.mass_scale))?;
-        d.set_item(
-            "final_window_error",
-            col(&|r| r.final_window_error.unwrap_or(f64::NAN)),
-        )?;
-        let flag = |f: &dyn Fn(&quadctl_sim::McRun) -> bool| {
-            PyArray1::from_vec(py, rs.iter().map(f).collect())
-        };
-        d.set_item("converged", flag(&|r| r.converged))?;
-        d.set_item(
-            "lost_control",
-            flag(&|r| matches!(r.outcome, McOutcome::LostControl { .. })),
-        )?;
-        Ok(d)
-    }
-    fn __len__(&self) -> usize {
-        self.summary.runs
-    }
-    fn __repr__(&self) -> String {
-        let s = &self.summary;
-        format!(
-            "MonteCarloResult(runs={}, converged={}, lost_control={}, diverged={})",
-            s.runs, s.converged, s.lost_control, s.diverged
-        )
-    }
-}
-
-/// A Monte Carlo batch around a base configuration (a `SimConfig`, or a scenario name plus
-/// `law`), run in parallel with the GIL released: run `i` scales mass by
-/// `U[1 - mass_spread, 1 + mass_spread)`, each inertia by `U[1 - inertia_spread, ...)`, adds a
-/// horizontal mean wind up to `wind_speed_max` [m/s] (needs drag in the base; default 2 if the
-/// base has drag, else 0), and draws fresh gust/noise seeds; bit-identical whatever the number
-/// of threads. A run converged if its 3-D error stayed <= `converged_tolerance` [m] over the
-/// last `converged_window` [s]; it lost control if at some sample its 3-D error exceeded
-/// `lost_control_distance` [m] (> 0, default 5) or its tilt 90 deg. The base's events act in
-/// every run. `controller=` is the deprecated name of `law=`.
-#[pyfunction]
-#[pyo3(signature = (base=None, law=None, runs=None, seed=None, mass_spread=None, inertia_spread=None,
-    wind_speed_max=None, converged_tolerance=None, converged_window=None, lost_control_distance=None,
-    controller=None))]
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn monte_carlo(
-    py: Python<'_>,
-    base: Option<&Bound<'_, PyAny>>,
-    law: Option<&Bound<'_, PyAny>>,
-    runs: Option<&Bound<'_, PyAny>>,
-    seed: Option<&Bound<'_, PyAny>>,
-    mass_spread: Option<&Bound<'_, PyAny>>,
-    inertia_spread: Option<&Bound<'_, PyAny>>,
-    wind_speed_max: Option<&Bound<'_, PyAny>>,
-    converged_tolerance: Option<&Bound<'_, PyAny>>,
-    converged_window: Option<&Bound<'_, PyAny>>,
-    lost_control_distance: Option<&Bound<'_, PyAny>>,
-    controller: Option<&Bound<'_, PyAny>>,
-) -> PyResult<MonteCarloResult> {
-    if controller.is_some_and(|c| !c.is_instance_of::<PyString>()) {
-        return Err(invalid_type(
-            "controller: expected \"ioc\", \"lqr\" or \"pd\" (give a SimConfig as base for more)",
-        ));
-    }
-    let fields = PyDict::new(py);
-    if let Some(l) = law {
-        fields.set_item("law", l)?;
-    }
-    let config = config_of(
-        py,
-        "monte_carlo",
-        base,
-        controller,
-        Some(&fields).filter(|d| !d.is_empty()),
-    )?;
-    let mut mc = McConfig::new(config);
-    if let Some(r) = runs {
-        let max = quadctl_sim::monte_carlo::MAX_RUNS;
-        let n = u64_arg(r, "runs").map_err(|e| {
-            match e.is_instance_of::<pyo3::exceptions::PyTypeError>(py) {
-                true => e,
-                false => invalid(format!("runs: must be an int in [1, {max}]")),
-            }
-        })?;
-        if n == 0 || n > max as u64 {
-            return Err(invalid(format!("runs = {n}: must be an int in [1, {max}]")));
-        }
-        mc.runs = n as usize;
-    }
-    mc.seed = seed.map_or(Ok(mc.seed), |s| u64_arg(s, "seed"))?;
-    for (slot, arg, name) in [
-        (&mut mc.mass_spread, mass_spread, "mass_spread"),
-        (&mut mc.inertia_spread, inertia_spread, "inertia_spread"),
-        (&mut mc.wind_speed_max, wind_speed_max, "wind_speed_max"),
-        (
-            &mut mc.converged_tolerance,
-            converged_tolerance,
-            "converged_tolerance",
-        ),
-        (
-            &mut mc.converged_window,
-            converged_window,
-            "converged_window",
-        ),
-        (
-            &mut mc.lost_control_distance,
-            lost_control_distance,
-            "lost_control_distance",
-        ),
-    ] {
-        if let Some(a) = arg {
-            *slot = real(a, name)?;
-        }
-    }
-    mc.validate().map_err(sim)?;
-    let summary = py
-        .detach(move || quadctl_sim::monte_carlo(&mc))
-        .map_err(sim)?;
-    Ok(MonteCarloResult { summary })
 }
 
 /// The runs of `reproduce`: `(name, SimConfig)` (the Rust `report::reproduce_runs`).
