@@ -557,38 +557,16 @@ const EULER: &[&str] = &["phi", "theta", "psi"];
 const NOISE: &[&str] = &["position", "velocity", "attitude", "rate"];
 
 /// `McTable`'s columns by name, with the suffixes of each vector column's pandas columns
-/// (empty for a scalar column). The destructuring names every column.
+/// (empty for a scalar column).
 fn table_columns(
     py: Python<'_>,
     t: McTable,
 ) -> Vec<(&'static str, Bound<'_, PyAny>, &'static [&'static str])> {
-    let McTable {
-        index,
-        seed,
-        outcome,
-        converged,
-        outcome_t,
-        mass_scale,
-        inertia_scale,
-        thrust_factor_scale,
-        rotor_time_constant,
-        wind_mean,
-        gust_std,
-        noise_std,
-        initial_position,
-        initial_velocity,
-        initial_attitude,
-        initial_attitude_rate,
-        rmse_3d,
-        max_error,
-        final_error,
-        settling_time,
-        max_tilt,
-        final_window_error,
-    } = t;
-    macro_rules! cols { ($($f:ident $(/ $s:ident)?),+) => {
+    // The destructuring names every column: one added to `McTable` fails to compile here.
+    macro_rules! cols { ($($f:ident $(/ $s:ident)?),+) => {{
+        let McTable { $($f),+ } = t;
         vec![$((stringify!($f), $f.array(py), cols!(@s $($s)?))),+]
-    }; (@s) => { &[] }; (@s $s:ident) => { $s }; }
+    }}; (@s) => { &[] }; (@s $s:ident) => { $s }; }
     cols!(
         index,
         seed,
