@@ -6,7 +6,9 @@ tilt-compensated LQR, on the paper's settings); this command adds the figures. I
 ``DIR``:
 
 * ``fig03_step_path_3d.png`` ... ``fig15_compare_thrust.png`` (see :mod:`quadctl.plot`; the
-  comparison figures 11-15 use the circle's inverse optimal, LQR and PD runs),
+  comparison figures 11-15 use the circle's inverse optimal, LQR, PD and tilt-compensated LQR
+  runs: the fourth panel shows how much of the paper's gain over LQR is the thrust's tilt
+  compensation),
 * ``metrics.md``: one markdown row per run (the Rust CLI's table),
 * one MCAP log per run: ``step-ioc.mcap``, ``circle-ioc.mcap``, ``circle-lqr.mcap``,
   ``circle-pd.mcap``, ``circle-lqr_tilt.mcap`` (open them in Foxglove).
@@ -41,7 +43,7 @@ def reproduce(out: Path, quiet: bool = False) -> dict[str, SimResult]:
             print(f"{name}: {r!r} -> {out / (name + '.mcap')}")
     from quadctl import plot
 
-    comparison = [results["circle-ioc"], results["circle-lqr"], results["circle-pd"]]
+    comparison = [results[f"circle-{law}"] for law in ("ioc", "lqr", "pd", "lqr_tilt")]
     figures = plot.save_paper_figures(results["step-ioc"], results["circle-ioc"], comparison, out)
     if not quiet:
         for f in figures:

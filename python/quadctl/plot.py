@@ -53,7 +53,12 @@ __all__ = [
     "torques",
 ]
 
-LAW_LABELS: dict[str, str] = {"ioc": "inverse optimal", "lqr": "LQR", "pd": "PD"}
+LAW_LABELS: dict[str, str] = {
+    "ioc": "inverse optimal",
+    "lqr": "LQR",
+    "pd": "PD",
+    "lqr_tilt": "LQR, tilt-compensated",
+}
 """Legend/title names of the position laws."""
 
 REFERENCE_STYLE: dict[str, Any] = {"linestyle": "--", "color": "tab:blue", "linewidth": 1.2, "label": "reference"}

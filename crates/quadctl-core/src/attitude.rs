@@ -28,13 +28,14 @@ pub struct AttitudeTrig<T> {
 
 impl<T: Real> AttitudeTrig<T> {
     /// From ZYX Euler angles `(phi, theta, psi)` [rad], by trigonometry: the Euler-angle path's
-    /// arithmetic (`cos(phi) * cos(theta)`, `sin_cos(psi)`), unchanged since the paper's
-    /// reproduction.
+    /// arithmetic (`cos(phi) * cos(theta)`, `sin_cos(psi)`), unchanged in `f64` since the
+    /// paper's reproduction; in `f32` the sines and cosines stay in single precision
+    /// ([`Real::tick_sin_cos`], within 2 ulp of libm's).
     #[inline]
     pub fn from_euler(attitude: &Vector3<T>) -> Self {
-        let (sin_yaw, cos_yaw) = attitude.z.sin_cos();
+        let (sin_yaw, cos_yaw) = attitude.z.tick_sin_cos();
         Self {
-            tilt_cosine: attitude.x.cos() * attitude.y.cos(),
+            tilt_cosine: attitude.x.tick_cos() * attitude.y.tick_cos(),
             sin_yaw,
             cos_yaw,
         }
@@ -55,6 +56,10 @@ pub trait Measurement<T: Real> {
     fn state(&self) -> &State<T>;
     /// The attitude's trigonometry.
     fn trig(&self) -> AttitudeTrig<T>;
+    /// True if [`Measurement::trig`] is computed from the state's angles, so that it is finite
+    /// whenever they are: a tick whose state the input screen already rejected then need not
+    /// compute it (a rejected angle can be huge, where `sin`/`cos` are at their slowest).
+    const TRIG_FROM_ANGLES: bool = false;
 }
 
 impl<T: Real> Measurement<T> for State<T> {
@@ -66,6 +71,7 @@ impl<T: Real> Measurement<T> for State<T> {
     fn trig(&self) -> AttitudeTrig<T> {
         AttitudeTrig::from_euler(&self.attitude)
     }
+    const TRIG_FROM_ANGLES: bool = true;
 }
 
 /// An estimator's state: the [`State`] with its Euler angles and Euler-angle rates derived from a

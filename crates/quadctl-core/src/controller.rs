@@ -136,6 +136,11 @@ impl<T: Real, L: PositionLaw<T>> Controller<T, L> {
         let limits = *self.law.limits();
         let state = measurement.state();
         let mut bad = screen(state, reference, dt, &limits);
+        if M::TRIG_FROM_ANGLES && !bad.is_empty() {
+            // The screen flags a non-finite angle itself, so the trigonometry of these angles
+            // (finite wherever they are) could add no flag: skip it.
+            return self.safe_command(bad | Flags::SAFE_COMMAND);
+        }
         let trig = measurement.trig();
         if !trig.is_finite() {
             bad.insert(Flags::NON_FINITE_INPUT);

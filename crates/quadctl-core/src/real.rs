@@ -10,6 +10,12 @@ pub trait Real: RealField + Copy {
     fn to_f64(self) -> f64;
     /// Machine epsilon of this type.
     const EPS: Self;
+    /// `(sin x, cos x)` as the tick computes them: in `f64` through `libm` (nalgebra's
+    /// `ComplexField`), in `f32` in single precision only ([`crate::trig::sin_cos_f32`]: libm's
+    /// `f32` kernels work in `f64`, which the Cortex-M4F does in software).
+    fn tick_sin_cos(self) -> (Self, Self);
+    /// `cos x` as the tick computes it (see [`Real::tick_sin_cos`]).
+    fn tick_cos(self) -> Self;
 }
 
 impl Real for f32 {
@@ -22,6 +28,14 @@ impl Real for f32 {
         self as f64
     }
     const EPS: Self = f32::EPSILON;
+    #[inline(always)]
+    fn tick_sin_cos(self) -> (Self, Self) {
+        crate::trig::sin_cos_f32(self)
+    }
+    #[inline(always)]
+    fn tick_cos(self) -> Self {
+        crate::trig::sin_cos_f32(self).1
+    }
 }
 
 impl Real for f64 {
@@ -34,4 +48,12 @@ impl Real for f64 {
         self
     }
     const EPS: Self = f64::EPSILON;
+    #[inline(always)]
+    fn tick_sin_cos(self) -> (Self, Self) {
+        nalgebra::ComplexField::sin_cos(self)
+    }
+    #[inline(always)]
+    fn tick_cos(self) -> Self {
+        nalgebra::ComplexField::cos(self)
+    }
 }

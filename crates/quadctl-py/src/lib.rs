@@ -14,10 +14,10 @@ mod design;
 mod errors;
 mod events;
 mod external;
-mod plant;
-mod reference;
 mod mc_wire;
 mod monte_carlo;
+mod plant;
+mod reference;
 mod sim;
 mod vehicle;
 
