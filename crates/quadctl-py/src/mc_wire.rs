@@ -120,27 +120,12 @@ macro_rules! wire_struct {
     (@take $r:ident, $via:ty) => { <$via as Wire>::take($r)?.into() };
 }
 
-wire_struct!(Metrics {
-    rmse,
-    rmse_3d,
-    max_error,
-    final_error,
-    settling_time,
-    settling_time_axis,
-    overshoot,
-    max_tilt,
-    time_saturated,
-    time_rotor_saturated,
-    thrust_effort,
-    torque_effort,
-    cost_z,
-    cost_p,
-    lyapunov_z0,
-    lyapunov_p0,
-    lyapunov_z_final,
-    lyapunov_p_final,
-    final_thrust,
-});
+macro_rules! wire_metrics {
+    ($($f:ident),+) => {
+        wire_struct!(Metrics { $($f),+ });
+    };
+}
+quadctl_sim::metric_fields!(wire_metrics);
 
 wire_struct!(State<f64> {
     position as [f64; 3],

@@ -272,27 +272,7 @@ impl SimResult {
 pub(crate) fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     macro_rules! put { ($($f:ident),+) => { $(d.set_item(stringify!($f), m.$f)?;)+ }; }
-    put!(
-        rmse,
-        rmse_3d,
-        max_error,
-        final_error,
-        settling_time,
-        settling_time_axis,
-        overshoot,
-        max_tilt,
-        time_saturated,
-        time_rotor_saturated,
-        thrust_effort,
-        torque_effort,
-        cost_z,
-        cost_p,
-        lyapunov_z0,
-        lyapunov_p0,
-        lyapunov_z_final,
-        lyapunov_p_final,
-        final_thrust
-    );
+    quadctl_sim::metric_fields!(put);
     Ok(d)
 }
 

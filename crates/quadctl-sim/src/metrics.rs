@@ -7,6 +7,36 @@ use quadctl_core::Flags;
 /// Half-width of the settling band, relative to the initial error (2 %).
 pub const SETTLING_BAND: f64 = 0.02;
 
+/// Calls `$callback!(rmse, rmse_3d, ..., final_thrust)` with every field of [`Metrics`], in
+/// declaration order: the one field list the bindings build their dicts and encodings from. The
+/// list is checked against the struct below (a field missing here does not compile).
+#[macro_export]
+macro_rules! metric_fields {
+    ($callback:ident) => {
+        $callback! {
+            rmse,
+            rmse_3d,
+            max_error,
+            final_error,
+            settling_time,
+            settling_time_axis,
+            overshoot,
+            max_tilt,
+            time_saturated,
+            time_rotor_saturated,
+            thrust_effort,
+            torque_effort,
+            cost_z,
+            cost_p,
+            lyapunov_z0,
+            lyapunov_p0,
+            lyapunov_z_final,
+            lyapunov_p_final,
+            final_thrust
+        }
+    };
+}
+
 /// Figures of merit of one run. "Error" is the true position minus the reference position,
 /// `e_k = P(t_k) - P_d(t_k)` [m], at the trace samples `t_k = k T_c`, `k = 0..=N`.
 ///
@@ -66,6 +96,16 @@ pub struct Metrics {
     /// Commanded thrust at the last sample [N].
     pub final_thrust: f64,
 }
+
+/// Every field of [`Metrics`] is in [`metric_fields!`]: the destructuring is exhaustive.
+macro_rules! all_fields_listed {
+    ($($f:ident),+) => {
+        const _: fn(&Metrics) = |m| {
+            let Metrics { $($f: _),+ } = m;
+        };
+    };
+}
+metric_fields!(all_fields_listed);
 
 impl Metrics {
     /// Computes every metric from `trace`, with the weights `q_z`, `q_p` of the costs (the
