@@ -4,7 +4,7 @@
 //! `cargo bench --bench care`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::{Matrix2, Matrix3, Matrix4, SMatrix};
+use nalgebra::SMatrix;
 use quadctl_core::riccati::{double_integrator_care, solve_care};
 use std::hint::black_box;
 
@@ -26,83 +26,53 @@ fn hover_12x4() -> (SMatrix<f64, 12, 12>, SMatrix<f64, 12, 4>) {
     (A, B)
 }
 
+/// Benchmarks `solve_care` on one problem.
+fn bench_care<const N: usize, const M: usize>(
+    c: &mut Criterion,
+    name: &str,
+    (a, b, q, r): (
+        SMatrix<f64, N, N>,
+        SMatrix<f64, N, M>,
+        SMatrix<f64, N, N>,
+        SMatrix<f64, M, M>,
+    ),
+) {
+    c.bench_function(name, |bench| {
+        bench.iter(|| solve_care(black_box(&a), black_box(&b), black_box(&q), black_box(&r)))
+    });
+}
+
+/// `k` chains of `n` integrators, interleaved (state `[x_1 .. x_k, x_1' .. x_k', ...]`), the
+/// input `i` on the last state of chain `i`; `Q = I`, `R = gamma I`.
+#[allow(clippy::type_complexity)]
+fn chains<const N: usize, const M: usize>(
+    gamma: f64,
+) -> (
+    SMatrix<f64, N, N>,
+    SMatrix<f64, N, M>,
+    SMatrix<f64, N, N>,
+    SMatrix<f64, M, M>,
+) {
+    let unit = |cond: bool| if cond { 1.0 } else { 0.0 };
+    (
+        SMatrix::from_fn(|i, j| unit(j == i + M)),
+        SMatrix::from_fn(|i, j| unit(i == N - M + j)),
+        SMatrix::identity(),
+        SMatrix::identity() * gamma,
+    )
+}
+
 fn benches(c: &mut Criterion) {
-    let az = Matrix2::new(0.0, 1.0, 0.0, 0.0);
-    let bz = SMatrix::<f64, 2, 1>::new(0.0, 1.0);
-    let rz = SMatrix::<f64, 1, 1>::new(0.03);
-    c.bench_function("care 2x2 f64", |b| {
-        b.iter(|| {
-            solve_care(
-                black_box(&az),
-                black_box(&bz),
-                black_box(&Matrix2::identity()),
-                black_box(&rz),
-            )
-        })
-    });
-    let mut ap = Matrix4::zeros();
-    ap[(0, 2)] = 1.0;
-    ap[(1, 3)] = 1.0;
-    let mut bp = SMatrix::<f64, 4, 2>::zeros();
-    bp[(2, 0)] = 1.0;
-    bp[(3, 1)] = 1.0;
-    let rp = Matrix2::identity() * 0.001;
-    c.bench_function("care 4x4 f64", |b| {
-        b.iter(|| {
-            solve_care(
-                black_box(&ap),
-                black_box(&bp),
-                black_box(&Matrix4::identity()),
-                black_box(&rp),
-            )
-        })
-    });
+    // The paper's z (2x2, gamma_z = 0.03) and position (4x4, gamma_p = 0.001) problems.
+    bench_care(c, "care 2x2 f64", chains::<2, 1>(0.03));
+    bench_care(c, "care 4x4 f64", chains::<4, 2>(0.001));
     // Chains of three integrators (error integral, position, velocity), the input on the
     // velocity: one axis (3x3), and two axes (6x6, the state [i_x, i_y, p_x, p_y, v_x, v_y]).
-    let a3 = Matrix3::new(0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0);
-    let b3 = SMatrix::<f64, 3, 1>::new(0.0, 0.0, 1.0);
-    let r3 = SMatrix::<f64, 1, 1>::new(0.03);
-    c.bench_function("care 3x3 f64", |b| {
-        b.iter(|| {
-            solve_care(
-                black_box(&a3),
-                black_box(&b3),
-                black_box(&Matrix3::identity()),
-                black_box(&r3),
-            )
-        })
-    });
-    let mut a6 = SMatrix::<f64, 6, 6>::zeros();
-    let mut b6 = SMatrix::<f64, 6, 2>::zeros();
-    for i in 0..4 {
-        a6[(i, i + 2)] = 1.0;
-    }
-    b6[(4, 0)] = 1.0;
-    b6[(5, 1)] = 1.0;
-    let r6 = Matrix2::identity() * 0.001;
-    c.bench_function("care 6x6 f64", |b| {
-        b.iter(|| {
-            solve_care(
-                black_box(&a6),
-                black_box(&b6),
-                black_box(&SMatrix::<f64, 6, 6>::identity()),
-                black_box(&r6),
-            )
-        })
-    });
+    bench_care(c, "care 3x3 f64", chains::<3, 1>(0.03));
+    bench_care(c, "care 6x6 f64", chains::<6, 2>(0.001));
     let (a12, b12) = hover_12x4();
-    let q12 = SMatrix::<f64, 12, 12>::identity();
-    let r4 = SMatrix::<f64, 4, 4>::identity();
-    c.bench_function("care 12x4 f64", |b| {
-        b.iter(|| {
-            solve_care(
-                black_box(&a12),
-                black_box(&b12),
-                black_box(&q12),
-                black_box(&r4),
-            )
-        })
-    });
+    let hover = (a12, b12, SMatrix::identity(), SMatrix::identity());
+    bench_care(c, "care 12x4 f64", hover);
     c.bench_function("care 2x2 closed form f64", |b| {
         b.iter(|| double_integrator_care(black_box(1.0), black_box(1.0), black_box(0.03)))
     });

@@ -142,11 +142,14 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod eig;
+mod householder;
 mod linalg;
 mod lyapunov;
 mod problem;
 mod scale;
 mod sda;
+#[cfg(test)]
+mod splitmix;
 mod staircase;
 
 use nalgebra::{Matrix2, SMatrix};
@@ -503,6 +506,7 @@ pub fn double_integrator_care<T: Real>(q1: T, q2: T, gamma: T) -> Matrix2<T> {
 mod tests {
     extern crate std;
 
+    use super::splitmix::Rng;
     use super::*;
     use nalgebra::allocator::Allocator;
     use nalgebra::{ComplexField, Const, DefaultAllocator, DimDiff, DimSub, Matrix4, U1};
@@ -537,30 +541,33 @@ mod tests {
         a / b
     }
 
-    /// Largest real part of the eigenvalues (nalgebra's Schur, independent of the solver).
-    fn max_real_eig<const N: usize>(m: &SMatrix<f64, N, N>) -> f64
-    where
-        Const<N>: DimSub<U1>,
-        DefaultAllocator:
-            Allocator<Const<N>, DimDiff<Const<N>, U1>> + Allocator<DimDiff<Const<N>, U1>>,
-    {
-        m.complex_eigenvalues()
-            .iter()
-            .map(|z| z.re)
-            .fold(f64::NEG_INFINITY, f64::max)
+    /// Spectra by nalgebra (Schur, symmetric eigensolver), independent of the solver; one
+    /// trait so that the dimension bounds nalgebra needs are written once.
+    trait Spectrum {
+        /// Largest real part of the eigenvalues.
+        fn max_real_eig(&self) -> f64;
+        /// Smallest eigenvalue of a symmetric matrix.
+        fn min_sym_eig(&self) -> f64;
     }
 
-    /// Smallest eigenvalue of a symmetric matrix.
-    fn min_sym_eig<const N: usize>(m: &SMatrix<f64, N, N>) -> f64
+    impl<const N: usize> Spectrum for SMatrix<f64, N, N>
     where
         Const<N>: DimSub<U1>,
         DefaultAllocator:
             Allocator<Const<N>, DimDiff<Const<N>, U1>> + Allocator<DimDiff<Const<N>, U1>>,
     {
-        m.symmetric_eigenvalues()
-            .iter()
-            .copied()
-            .fold(f64::INFINITY, f64::min)
+        fn max_real_eig(&self) -> f64 {
+            self.complex_eigenvalues()
+                .iter()
+                .map(|z| z.re)
+                .fold(f64::NEG_INFINITY, f64::max)
+        }
+        fn min_sym_eig(&self) -> f64 {
+            self.symmetric_eigenvalues()
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min)
+        }
     }
 
     #[rustfmt::skip]
@@ -577,13 +584,14 @@ mod tests {
 
     /// The paper's 4x4 position problem, state `[p_x, p_y, v_x, v_y]`.
     fn di4<T: Real>(gamma: T) -> (Matrix4<T>, SMatrix<T, 4, 2>, Matrix4<T>, Matrix2<T>) {
-        let mut a = Matrix4::zeros();
-        a[(0, 2)] = T::one();
-        a[(1, 3)] = T::one();
-        let mut b = SMatrix::<T, 4, 2>::zeros();
-        b[(2, 0)] = T::one();
-        b[(3, 1)] = T::one();
-        (a, b, Matrix4::identity(), Matrix2::identity() * gamma)
+        // A = [[0, I], [0, 0]], B = [0; I] in 2 x 2 blocks.
+        let one_at = |i: usize, j: usize, di: usize| if i == j + di { T::one() } else { T::zero() };
+        (
+            Matrix4::from_fn(|i, j| one_at(j, i, 2)),
+            SMatrix::from_fn(|i, j| one_at(i, j, 2)),
+            Matrix4::identity(),
+            Matrix2::identity() * gamma,
+        )
     }
 
     /// Closed form of the 4x4 problem: `P = P_2x2 (x) I_2` in the `[p; v]` ordering.
@@ -658,9 +666,7 @@ mod tests {
         r: &SMatrix<f64, M, M>,
         s: &Lqr<f64, N, M>,
     ) where
-        Const<N>: DimSub<U1>,
-        DefaultAllocator:
-            Allocator<Const<N>, DimDiff<Const<N>, U1>> + Allocator<DimDiff<Const<N>, U1>>,
+        SMatrix<f64, N, N>: Spectrum,
     {
         let res = care_residual(a, b, q, r, &s.p);
         // The solver refines until its residual is within NOISE_MARGIN of the rounding bound
@@ -671,12 +677,12 @@ mod tests {
             "residual {res:e} > max(tol, {floor:e}) (N={N}, M={M})"
         );
         assert_eq!(s.p, s.p.transpose(), "P not symmetric");
-        let lam = min_sym_eig(&s.p);
+        let lam = s.p.min_sym_eig();
         assert!(lam >= -1e-12 * s.p.norm(), "P not PSD: {lam:e}");
         let k = r.try_inverse().expect("R invertible") * b.transpose() * s.p;
         let gain_err = rel((k - s.k).norm(), s.k.norm().max(f64::MIN_POSITIVE));
         assert!(gain_err <= GAIN_TOL * 1e2, "K mismatch {gain_err:e}");
-        let re = max_real_eig(&(a - b * s.k));
+        let re = (a - b * s.k).max_real_eig();
         assert!(re < 0.0, "closed loop not Hurwitz: max Re = {re:e}");
     }
 
@@ -759,7 +765,7 @@ mod tests {
         let r = Matrix4::identity();
         let s = lqr(&a, &b, &q, &r).expect("solvable");
         assert_valid(&a, &b, &q, &r, &s);
-        assert!(min_sym_eig(&s.p) > 0.0, "Q = I must give P > 0");
+        assert!(s.p.min_sym_eig() > 0.0, "Q = I must give P > 0");
         // The z and psi loops decouple into double integrators: zddot = u1 / m with R = 1 is
         // the CARE (20) with gamma = m^2, psiddot = u4 / Izz the one with gamma = Izz^2.
         for (pos, vel, gamma) in [(2, 8, MASS * MASS), (5, 11, IZZ * IZZ)] {
@@ -775,30 +781,31 @@ mod tests {
         }
     }
 
+    /// An f32 solve of the problem `(a, b, q, r)` against its closed form `cf`.
+    fn check_f32<const N: usize, const M: usize>(
+        label: &str,
+        (a, b, q, r): (
+            SMatrix<f32, N, N>,
+            SMatrix<f32, N, M>,
+            SMatrix<f32, N, N>,
+            SMatrix<f32, M, M>,
+        ),
+        cf: &SMatrix<f32, N, N>,
+    ) {
+        let p = solve_care(&a, &b, &q, &r).expect("solvable in f32");
+        let res = care_residual(&a, &b, &q, &r, &p);
+        assert!(res <= F32_RESIDUAL_TOL, "{label}: residual {res:e}");
+        let err = (p - cf).norm() / cf.norm();
+        assert!(err <= F32_CLOSED_FORM_TOL, "{label}: {err:e}");
+    }
+
     #[test]
     fn f32_paper_cases() {
         for gamma in PAPER_GAMMAS.map(|g| g as f32) {
-            let (a, b, q, r) = di2(gamma);
-            let p = solve_care(&a, &b, &q, &r).expect("solvable in f32");
             let cf = double_integrator_care(1.0f32, 1.0, gamma);
-            let res = care_residual(&a, &b, &q, &r, &p);
-            assert!(
-                res <= F32_RESIDUAL_TOL,
-                "2x2 gamma {gamma:e}: residual {res:e}"
-            );
-            let err = (p - cf).norm() / cf.norm();
-            assert!(err <= F32_CLOSED_FORM_TOL, "2x2 gamma {gamma:e}: {err:e}");
-
-            let (a, b, q, r) = di4(gamma);
-            let p = solve_care(&a, &b, &q, &r).expect("solvable in f32");
+            check_f32(&std::format!("2x2 gamma {gamma:e}"), di2(gamma), &cf);
             let cf = di4_closed_form(gamma);
-            let res = care_residual(&a, &b, &q, &r, &p);
-            assert!(
-                res <= F32_RESIDUAL_TOL,
-                "4x4 gamma {gamma:e}: residual {res:e}"
-            );
-            let err = (p - cf).norm() / cf.norm();
-            assert!(err <= F32_CLOSED_FORM_TOL, "4x4 gamma {gamma:e}: {err:e}");
+            check_f32(&std::format!("4x4 gamma {gamma:e}"), di4(gamma), &cf);
         }
     }
 
@@ -832,7 +839,7 @@ mod tests {
             let err = (blk - cf).norm() / cf.norm();
             assert!(err <= F32_CLOSED_FORM_TOL, "block ({pos},{vel}): {err:e}");
         }
-        let re = max_real_eig(&(a64 - b64 * s.k.map(f64::from)));
+        let re = (a64 - b64 * s.k.map(f64::from)).max_real_eig();
         assert!(re < 0.0, "f32 gain does not stabilize: max Re = {re:e}");
     }
 
@@ -857,23 +864,14 @@ mod tests {
         );
     }
 
-    /// SplitMix64 with Box-Muller normals: deterministic, no dependencies.
-    struct Rng(u64);
-
+    /// Box-Muller normals from the shared SplitMix64.
     impl Rng {
-        fn next_u64(&mut self) -> u64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^ (z >> 31)
-        }
-        /// Uniform in (0, 1].
-        fn uniform(&mut self) -> f64 {
-            ((self.next_u64() >> 11) as f64 + 1.0) / (1u64 << 53) as f64
+        /// Uniform in `(0, 1]` (`[0, 1)` moved up by `2^-53`, exact).
+        fn positive_uniform(&mut self) -> f64 {
+            self.uniform() + f64::EPSILON / 2.0
         }
         fn normal(&mut self) -> f64 {
-            let (u1, u2) = (self.uniform(), self.uniform());
+            let (u1, u2) = (self.positive_uniform(), self.positive_uniform());
             ComplexField::sqrt(-2.0 * ComplexField::ln(u1))
                 * ComplexField::cos(core::f64::consts::TAU * u2)
         }
@@ -912,21 +910,19 @@ mod tests {
     /// Solves `TRIALS` random problems of size `N x M`; returns how many had unstable `A`.
     fn random_systems<const N: usize, const M: usize>(seed: u64, singular_q: bool) -> usize
     where
-        Const<N>: DimSub<U1>,
-        DefaultAllocator:
-            Allocator<Const<N>, DimDiff<Const<N>, U1>> + Allocator<DimDiff<Const<N>, U1>>,
+        SMatrix<f64, N, N>: Spectrum,
     {
         const TRIALS: usize = 25;
         let mut rng = Rng(seed);
         let mut unstable = 0;
         for _ in 0..TRIALS {
             let (mut a, b, q, r) = random_problem::<N, M>(&mut rng, singular_q);
-            if rng.uniform() < 0.3 {
+            if rng.positive_uniform() < 0.3 {
                 // Make A Hurwitz: shift its spectrum left of -0.1.
-                let re = max_real_eig(&a);
+                let re = a.max_real_eig();
                 a -= SMatrix::<f64, N, N>::identity() * (re + 0.1);
             }
-            if max_real_eig(&a) >= 0.0 {
+            if a.max_real_eig() >= 0.0 {
                 unstable += 1;
             }
             let s = lqr(&a, &b, &q, &r)
@@ -990,62 +986,47 @@ mod tests {
     #[test]
     fn error_r_not_positive_definite() {
         let (a, b, q, _) = di2(1.0);
-        let zero = SMatrix::<f64, 1, 1>::new(0.0);
-        assert_eq!(
-            solve_care(&a, &b, &q, &zero),
-            Err(RiccatiError::RNotPositiveDefinite)
-        );
-        let neg = SMatrix::<f64, 1, 1>::new(-1.0);
-        assert_eq!(
-            solve_care(&a, &b, &q, &neg),
-            Err(RiccatiError::RNotPositiveDefinite)
-        );
+        for r in [0.0, -1.0] {
+            let r = SMatrix::<f64, 1, 1>::new(r);
+            assert_eq!(lqr(&a, &b, &q, &r), Err(RiccatiError::RNotPositiveDefinite));
+        }
         let (a, b, q, _) = di4(1.0);
         let indefinite = Matrix2::new(1.0, 2.0, 2.0, 1.0);
-        assert_eq!(
-            solve_care(&a, &b, &q, &indefinite),
-            Err(RiccatiError::RNotPositiveDefinite)
-        );
         let unsymmetric = Matrix2::new(1.0, 0.5, 0.0, 1.0);
-        assert_eq!(
-            solve_care(&a, &b, &q, &unsymmetric),
-            Err(RiccatiError::RNotPositiveDefinite)
-        );
+        for r in [indefinite, unsymmetric] {
+            assert_eq!(lqr(&a, &b, &q, &r), Err(RiccatiError::RNotPositiveDefinite));
+        }
     }
 
     #[test]
     fn error_q_not_symmetric_or_indefinite() {
         let (a, b, _, r) = di2(1.0);
-        let q = Matrix2::new(1.0, 0.5, 0.0, 1.0);
-        assert_eq!(solve_care(&a, &b, &q, &r), Err(RiccatiError::QNotSymmetric));
-        let q = Matrix2::new(1.0, 0.0, 0.0, -1.0);
-        assert_eq!(
-            solve_care(&a, &b, &q, &r),
-            Err(RiccatiError::QNotPositiveSemidefinite)
-        );
-        let q = Matrix2::new(1.0, 2.0, 2.0, 1.0);
-        assert_eq!(
-            solve_care(&a, &b, &q, &r),
-            Err(RiccatiError::QNotPositiveSemidefinite)
-        );
+        let psd_err = RiccatiError::QNotPositiveSemidefinite;
+        for (q, want) in [
+            (
+                Matrix2::new(1.0, 0.5, 0.0, 1.0),
+                RiccatiError::QNotSymmetric,
+            ),
+            (Matrix2::new(1.0, 0.0, 0.0, -1.0), psd_err),
+            (Matrix2::new(1.0, 2.0, 2.0, 1.0), psd_err),
+        ] {
+            assert_eq!(solve_care(&a, &b, &q, &r), Err(want), "Q = {q}");
+        }
     }
 
     #[test]
     fn error_unstabilizable() {
-        // Mode +1 is not reached by the input.
-        let a = Matrix2::new(1.0, 0.0, 0.0, -1.0);
         let b = SMatrix::<f64, 2, 1>::new(0.0, 1.0);
         let one = SMatrix::<f64, 1, 1>::new(1.0);
-        assert_eq!(
-            solve_care(&a, &b, &Matrix2::identity(), &one),
-            Err(RiccatiError::Unstabilizable)
-        );
-        // An uncontrollable integrator (eigenvalue 0, Hamiltonian eigenvalue on the axis).
-        let a = Matrix2::new(0.0, 0.0, 0.0, -1.0);
-        assert_eq!(
-            solve_care(&a, &b, &Matrix2::identity(), &one),
-            Err(RiccatiError::Unstabilizable)
-        );
+        // Mode +1 is not reached by the input; an uncontrollable integrator (eigenvalue 0,
+        // Hamiltonian eigenvalue on the axis).
+        for a in [
+            Matrix2::new(1.0, 0.0, 0.0, -1.0),
+            Matrix2::new(0.0, 0.0, 0.0, -1.0),
+        ] {
+            let got = solve_care(&a, &b, &Matrix2::identity(), &one);
+            assert_eq!(got, Err(RiccatiError::Unstabilizable), "A = {a}");
+        }
     }
 
     #[test]
@@ -1190,7 +1171,7 @@ mod tests {
             if let Ok(s) = lqr(&a, &b, &q, &r) {
                 let res = care_residual(&a, &b, &q, &r, &s.p);
                 prop_assert!(res <= f64::EPSILON.sqrt(), "residual {}", res);
-                prop_assert!(max_real_eig(&(a - b * s.k)) < 0.0);
+                prop_assert!((a - b * s.k).max_real_eig() < 0.0);
             }
         }
     }

@@ -174,20 +174,11 @@ fn xnorm(v: &[Xf]) -> Xf {
 // ---------------------------------------------------------------------------------------
 // Deterministic randomness.
 
-struct Rng(u64);
+#[path = "../src/riccati/splitmix.rs"]
+mod splitmix;
+use splitmix::Rng;
 
 impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [0, 1).
-    fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
     fn int(&mut self, lo: i64, hi: i64) -> i64 {
         lo + (self.next_u64() % ((hi - lo + 1) as u64)) as i64
     }
@@ -317,22 +308,34 @@ struct BlockTruth {
 
 /// `sa`, `sg`, `sq`: the factors of `A`, `G = B R^-1 B^T`, `Q`; `g` is the block's `b^2 / r`.
 fn block_truth(blk: &Block, g: Xf, sa: Xf, sq: Xf) -> BlockTruth {
-    match *blk {
+    solved_block(blk, g, sa, sq).unwrap_or_else(|verdict| verdict)
+}
+
+/// The verdict alone (`Err`) unless the block is both stabilizable and detectable.
+fn solvable(stabilizable: bool, detectable: bool) -> Result<(), BlockTruth> {
+    if stabilizable && detectable {
+        Ok(())
+    } else {
+        Err(BlockTruth {
+            p: vec![],
+            moduli: vec![],
+            stabilizable,
+            detectable,
+            near_axis: false,
+        })
+    }
+}
+
+/// The solution of a block that has one (`Ok`), else its verdict (see [`block_truth`]).
+fn solved_block(blk: &Block, g: Xf, sa: Xf, sq: Xf) -> Result<BlockTruth, BlockTruth> {
+    Ok(match *blk {
         Block::Scalar { a, q, .. } => {
             let a = Xf::new(a).mul(sa);
             let q = Xf::new(q).mul(sq);
             let a_neg = a.m < 0.0;
             let stabilizable = !g.is_zero() || a_neg;
             let detectable = !q.is_zero() || a_neg;
-            if !(stabilizable && detectable) {
-                return BlockTruth {
-                    p: vec![],
-                    moduli: vec![],
-                    stabilizable,
-                    detectable,
-                    near_axis: false,
-                };
-            }
+            solvable(stabilizable, detectable)?;
             // 2 a p - g p^2 + q = 0, p >= 0, closed loop -sqrt(a^2 + g q).
             let root = a.mul(a).add(g.mul(q)).sqrt();
             let p = if a_neg {
@@ -354,15 +357,7 @@ fn block_truth(blk: &Block, g: Xf, sa: Xf, sq: Xf) -> BlockTruth {
             let q2 = Xf::new(q2).mul(sq);
             let stabilizable = !g.is_zero();
             let detectable = !q1.is_zero();
-            if !(stabilizable && detectable) {
-                return BlockTruth {
-                    p: vec![],
-                    moduli: vec![],
-                    stabilizable,
-                    detectable,
-                    near_axis: false,
-                };
-            }
+            solvable(stabilizable, detectable)?;
             // (1,1): q1 - g p2^2 = 0; (2,2): 2 alpha p2 - g p3^2 + q2 = 0; (1,2): alpha p1 = g p2 p3.
             // Stabilizing: sign(p2) = sign(alpha), p3 > 0.
             let mut p2 = q1.div(g).sqrt();
@@ -395,15 +390,7 @@ fn block_truth(blk: &Block, g: Xf, sa: Xf, sq: Xf) -> BlockTruth {
             let q = Xf::new(q).mul(sq);
             let stabilizable = s.m < 0.0;
             let detectable = !q.is_zero() || s.m < 0.0;
-            if !(stabilizable && detectable) {
-                return BlockTruth {
-                    p: vec![],
-                    moduli: vec![],
-                    stabilizable,
-                    detectable,
-                    near_axis: false,
-                };
-            }
+            solvable(stabilizable, detectable)?;
             // A^T P + P A = 2 s P: P = q / (2 |s|) I.
             let p = q.div(Xf::new(2.0).mul(s.abs()));
             let modulus = s.mul(s).add(w.mul(w)).sqrt();
@@ -416,7 +403,7 @@ fn block_truth(blk: &Block, g: Xf, sa: Xf, sq: Xf) -> BlockTruth {
                 near_axis,
             }
         }
-    }
+    })
 }
 
 /// Scale exponents of one decoupled case.
@@ -832,11 +819,7 @@ fn dense<const N: usize, const M: usize>(
     f32_range: bool,
 ) -> Case<N, M>
 where
-    nalgebra::Const<N>: nalgebra::DimSub<nalgebra::U1>,
-    nalgebra::DefaultAllocator: nalgebra::allocator::Allocator<
-            nalgebra::Const<N>,
-            nalgebra::DimDiff<nalgebra::Const<N>, nalgebra::U1>,
-        > + nalgebra::allocator::Allocator<nalgebra::DimDiff<nalgebra::Const<N>, nalgebra::U1>>,
+    SMatrix<f64, N, N>: Spectrum,
 {
     loop {
         let (u, ui) = unimodular(rng, N, 2 * N);
@@ -880,7 +863,7 @@ where
         let acl = SMatrix::<f64, N, N>::from_fn(|i, j| {
             at[i * N + j] - (0..N).map(|k| gt[i * N + k] * pt[k * N + j]).sum::<f64>()
         });
-        let ev = acl.complex_eigenvalues();
+        let ev = acl.eigenvalues();
         let re_max = ev.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
         assert!(re_max < 0.0, "construction: closed loop not Hurwitz");
         let mods: Vec<f64> = ev.iter().map(|z| z.re.hypot(z.im)).collect();
@@ -1050,6 +1033,34 @@ fn hamiltonian_spread<const N: usize, const M: usize>(
 
 // ---------------------------------------------------------------------------------------
 // Independent verification.
+
+/// nalgebra's spectra of an `N x N` matrix (independent of the solver), as one trait so that
+/// the dimension bounds they need are written once.
+trait Spectrum {
+    /// The eigenvalues (Schur form).
+    fn eigenvalues(&self) -> Vec<nalgebra::Complex<f64>>;
+    /// The smallest eigenvalue of a symmetric matrix.
+    fn min_sym_eig(&self) -> f64;
+}
+
+impl<const N: usize> Spectrum for SMatrix<f64, N, N>
+where
+    nalgebra::Const<N>: nalgebra::DimSub<nalgebra::U1>,
+    nalgebra::DefaultAllocator: nalgebra::allocator::Allocator<
+            nalgebra::Const<N>,
+            nalgebra::DimDiff<nalgebra::Const<N>, nalgebra::U1>,
+        > + nalgebra::allocator::Allocator<nalgebra::DimDiff<nalgebra::Const<N>, nalgebra::U1>>,
+{
+    fn eigenvalues(&self) -> Vec<nalgebra::Complex<f64>> {
+        self.complex_eigenvalues().iter().copied().collect()
+    }
+    fn min_sym_eig(&self) -> f64 {
+        self.symmetric_eigenvalues()
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min)
+    }
+}
 
 fn xmat<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Vec<Xf> {
     let mut v = vec![Xf::ZERO; R * C];
@@ -1283,11 +1294,7 @@ fn verify<const N: usize, const M: usize>(
     worst: &mut Worst,
 ) -> Option<String>
 where
-    nalgebra::Const<N>: nalgebra::DimSub<nalgebra::U1>,
-    nalgebra::DefaultAllocator: nalgebra::allocator::Allocator<
-            nalgebra::Const<N>,
-            nalgebra::DimDiff<nalgebra::Const<N>, nalgebra::U1>,
-        > + nalgebra::allocator::Allocator<nalgebra::DimDiff<nalgebra::Const<N>, nalgebra::U1>>,
+    SMatrix<f64, N, N>: Spectrum,
 {
     if !(p.iter().chain(k.iter()).all(|x| x.is_finite())) {
         return Some("non-finite entry".into());
@@ -1334,11 +1341,7 @@ where
             ));
         }
     } else if case.p.is_empty() {
-        let lam = p
-            .symmetric_eigenvalues()
-            .iter()
-            .cloned()
-            .fold(f64::INFINITY, f64::min);
+        let lam = p.min_sym_eig();
         if !(lam >= -tol * p.norm()) {
             return Some(format!("P not PSD: {lam:e}"));
         }
@@ -1386,32 +1389,26 @@ where
                     }
                 }
             }
+            None
         }
-        Check::Nice { perm, dexp, ka } => {
-            let x = to_nice(&acl, N, perm, dexp, -ka);
-            let m = SMatrix::<f64, N, N>::from_fn(|i, j| x[i * N + j].to_f64());
-            let re = m
-                .complex_eigenvalues()
-                .iter()
-                .map(|z| z.re)
-                .fold(f64::NEG_INFINITY, f64::max);
-            if !(re < 0.0) {
-                return Some(format!("closed loop not Hurwitz: max Re {re:e}"));
-            }
-        }
-        Check::User => {
-            let m = SMatrix::<f64, N, N>::from_fn(|i, j| acl[i * N + j].to_f64());
-            let re = m
-                .complex_eigenvalues()
-                .iter()
-                .map(|z| z.re)
-                .fold(f64::NEG_INFINITY, f64::max);
-            if !(re < 0.0) {
-                return Some(format!("closed loop not Hurwitz: max Re {re:e}"));
-            }
-        }
+        Check::Nice { perm, dexp, ka } => not_hurwitz::<N>(&to_nice(&acl, N, perm, dexp, -ka)),
+        Check::User => not_hurwitz::<N>(&acl),
     }
-    None
+}
+
+/// Why the row-major `N x N` closed loop `x` (converted to `f64`) is not Hurwitz by
+/// nalgebra's eigenvalues, or `None` if it is.
+fn not_hurwitz<const N: usize>(x: &[Xf]) -> Option<String>
+where
+    SMatrix<f64, N, N>: Spectrum,
+{
+    let m = SMatrix::<f64, N, N>::from_fn(|i, j| x[i * N + j].to_f64());
+    let re = m
+        .eigenvalues()
+        .iter()
+        .map(|z| z.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    (!(re < 0.0)).then(|| format!("closed loop not Hurwitz: max Re {re:e}"))
 }
 
 #[derive(Default, Debug)]
@@ -1441,11 +1438,7 @@ struct Stats {
 /// Runs one case in `T` and scores it.
 fn score<T: Real, const N: usize, const M: usize>(case: &Case<N, M>, tol: f64, st: &mut Stats)
 where
-    nalgebra::Const<N>: nalgebra::DimSub<nalgebra::U1>,
-    nalgebra::DefaultAllocator: nalgebra::allocator::Allocator<
-            nalgebra::Const<N>,
-            nalgebra::DimDiff<nalgebra::Const<N>, nalgebra::U1>,
-        > + nalgebra::allocator::Allocator<nalgebra::DimDiff<nalgebra::Const<N>, nalgebra::U1>>,
+    SMatrix<f64, N, N>: Spectrum,
 {
     let conv = |x: &f64| T::c(*x);
     let out = lqr(
@@ -1543,11 +1536,7 @@ fn draw_scales(rng: &mut Rng, range: i64, kd: i64, ku: i64) -> Scales {
 
 fn sweep_size<const N: usize, const M: usize>(seed: u64, st64: &mut Stats, st32: &mut Stats)
 where
-    nalgebra::Const<N>: nalgebra::DimSub<nalgebra::U1>,
-    nalgebra::DefaultAllocator: nalgebra::allocator::Allocator<
-            nalgebra::Const<N>,
-            nalgebra::DimDiff<nalgebra::Const<N>, nalgebra::U1>,
-        > + nalgebra::allocator::Allocator<nalgebra::DimDiff<nalgebra::Const<N>, nalgebra::U1>>,
+    SMatrix<f64, N, N>: Spectrum,
 {
     let mut rng = Rng(seed);
     // f64: independent scales up to 2^+-498 (1e+-150), up to 2^+-27 (1e+-8), none.

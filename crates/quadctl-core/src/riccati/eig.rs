@@ -4,6 +4,7 @@
 //! Press et al., Numerical Recipes, 3rd ed. (2007), 11.6). Used only to classify a failed
 //! solve (which modes the input cannot reach or the cost cannot see), never on the fast path.
 
+use super::householder::{self, Side};
 use crate::Real;
 
 /// Sweeps of the QR iteration per eigenvalue before giving up (the classic 30, with
@@ -84,35 +85,12 @@ fn hessenberg<T: Real, const N: usize>(a: &mut [[T; N]; N], lo: usize) {
             s2.sqrt()
         };
         v[k + 1] -= alpha;
-        let mut vn = zero;
-        for i in (k + 1)..N {
-            vn += v[i] * v[i];
-        }
-        if !(vn > zero) {
+        let Some(beta) = householder::beta(&v, (k + 1)..N) else {
             continue;
-        }
-        let beta = T::c(2.0) / vn;
+        };
         // a <- (I - beta v v^T) a (I - beta v v^T) on the block.
-        for j in lo..N {
-            let mut d = zero;
-            for i in (k + 1)..N {
-                d += v[i] * a[i][j];
-            }
-            d *= beta;
-            for i in (k + 1)..N {
-                a[i][j] -= d * v[i];
-            }
-        }
-        for i in lo..N {
-            let mut d = zero;
-            for j in (k + 1)..N {
-                d += a[i][j] * v[j];
-            }
-            d *= beta;
-            for j in (k + 1)..N {
-                a[i][j] -= d * v[j];
-            }
-        }
+        householder::reflect(a, &v, beta, Side::Left, (k + 1)..N, lo..N);
+        householder::reflect(a, &v, beta, Side::Right, lo..N, (k + 1)..N);
         for i in (k + 2)..N {
             a[i][k] = zero;
         }

@@ -192,17 +192,7 @@ pub(crate) fn solve_lower<T: Real, const M: usize, const C: usize>(
     l: &SMatrix<T, M, M>,
     b: &SMatrix<T, M, C>,
 ) -> SMatrix<T, M, C> {
-    let mut x = *b;
-    for c in 0..C {
-        for i in 0..M {
-            let mut s = x[(i, c)];
-            for j in 0..i {
-                s -= l[(i, j)] * x[(j, c)];
-            }
-            x[(i, c)] = s / l[(i, i)];
-        }
-    }
-    x
+    substitute(l, b, false)
 }
 
 /// Solves `L^T X = b` for a lower triangular `L` with non-zero diagonal (back substitution).
@@ -210,12 +200,29 @@ pub(crate) fn solve_lower_transpose<T: Real, const M: usize, const C: usize>(
     l: &SMatrix<T, M, M>,
     b: &SMatrix<T, M, C>,
 ) -> SMatrix<T, M, C> {
+    substitute(l, b, true)
+}
+
+/// Substitution with the triangle `U = L` (forward, rows in increasing order) or `U = L^T`
+/// (back, decreasing): `x_i = (b_i - sum_{j solved} U_ij x_j) / L_ii`, the sum in increasing
+/// `j` either way.
+fn substitute<T: Real, const M: usize, const C: usize>(
+    l: &SMatrix<T, M, M>,
+    b: &SMatrix<T, M, C>,
+    transpose: bool,
+) -> SMatrix<T, M, C> {
     let mut x = *b;
     for c in 0..C {
-        for i in (0..M).rev() {
+        for k in 0..M {
+            let (i, solved) = if transpose {
+                (M - 1 - k, (M - k)..M)
+            } else {
+                (k, 0..k)
+            };
             let mut s = x[(i, c)];
-            for j in (i + 1)..M {
-                s -= l[(j, i)] * x[(j, c)];
+            for j in solved {
+                let u = if transpose { l[(j, i)] } else { l[(i, j)] };
+                s -= u * x[(j, c)];
             }
             x[(i, c)] = s / l[(i, i)];
         }

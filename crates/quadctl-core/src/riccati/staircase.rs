@@ -23,6 +23,7 @@
 use nalgebra::SMatrix;
 
 use super::eig::eigenvalues;
+use super::householder::{self, Side};
 use crate::Real;
 
 /// Noise factor: an entry below `RANK_TOL * N * EPS` times the scale its row has mixed counts
@@ -111,23 +112,8 @@ fn staircase<T: Real, const N: usize, const M: usize>(
                 v[i] = bt[i][k];
             }
             v[k] -= alpha;
-            let mut vn = zero;
-            for i in k..M {
-                vn += v[i] * v[i];
-            }
-            if !(vn > zero) {
-                continue;
-            }
-            let beta = T::c(2.0) / vn;
-            for j in k..N {
-                let mut d = zero;
-                for i in k..M {
-                    d += v[i] * bt[i][j];
-                }
-                d *= beta;
-                for i in k..M {
-                    bt[i][j] -= d * v[i];
-                }
+            if let Some(beta) = householder::beta(&v, k..M) {
+                householder::reflect(&mut bt, &v, beta, Side::Left, k..M, k..N);
             }
         }
         for i in 0..N {
@@ -236,11 +222,7 @@ fn compress<T: Real, const N: usize>(
             other |= i != row && v[i] != zero;
         }
         v[row] -= alpha;
-        let mut vn = zero;
-        for i in row..N {
-            vn += v[i] * v[i];
-        }
-        if other && vn > zero {
+        if let Some(beta) = householder::beta(&v, row..N).filter(|_| other) {
             // The scale of what this reflection mixes.
             let mut touched = zero;
             for i in row..N {
@@ -258,39 +240,10 @@ fn compress<T: Real, const N: usize>(
                     level[i] = level[i].max(touched);
                 }
             }
-            let beta = T::c(2.0) / vn;
-            // x <- (I - beta v v^T) x.
-            for j in 0..nc {
-                let mut d = zero;
-                for i in row..N {
-                    d += v[i] * x[i][j];
-                }
-                d *= beta;
-                for i in row..N {
-                    x[i][j] -= d * v[i];
-                }
-            }
-            // h <- U^T h U with U = I - beta v v^T.
-            for j in 0..N {
-                let mut d = zero;
-                for i in row..N {
-                    d += v[i] * h[i][j];
-                }
-                d *= beta;
-                for i in row..N {
-                    h[i][j] -= d * v[i];
-                }
-            }
-            for i in 0..N {
-                let mut d = zero;
-                for j in row..N {
-                    d += h[i][j] * v[j];
-                }
-                d *= beta;
-                for j in row..N {
-                    h[i][j] -= d * v[j];
-                }
-            }
+            // x <- U x, h <- U^T h U with U = I - beta v v^T.
+            householder::reflect(x, &v, beta, Side::Left, row..N, 0..nc);
+            householder::reflect(h, &v, beta, Side::Left, row..N, 0..N);
+            householder::reflect(h, &v, beta, Side::Right, 0..N, row..N);
         }
         r += 1;
     }
