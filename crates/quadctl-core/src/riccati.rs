@@ -155,7 +155,7 @@ mod staircase;
 use nalgebra::{Matrix2, SMatrix};
 
 use crate::{Real, RiccatiError};
-use linalg::{all_finite, cholesky, is_psd, is_symmetric, solve, solve_lower, symmetrize};
+use linalg::{all_finite, cholesky, is_psd, is_symmetric, mul, solve, solve_lower, symmetrize};
 use problem::{Branch, Input, Problem};
 use scale::{Scaled, fro, ldexp_matrix};
 
@@ -290,7 +290,7 @@ fn solve_scaled<T: Real, const N: usize, const M: usize>(
         if !(r.omega > noise_floor) {
             break;
         }
-        let Some(d) = lyapunov::lyapunov(&(a - g * p_cur), &res_cur, gamma) else {
+        let Some(d) = lyapunov::lyapunov(&(a - mul(g, &p_cur)), &res_cur, gamma) else {
             break;
         };
         p_cur = symmetrize(&(p_cur + d));
@@ -320,7 +320,7 @@ fn solve_scaled<T: Real, const N: usize, const M: usize>(
     }
     // Closed loop in the scaled units, A' - B' K' = A' - G' P': the cheap Lyapunov
     // certificate (holds for Q > 0), else the Cayley one.
-    let a_cl = a - g * p;
+    let a_cl = a - mul(g, &p);
     let certified = lyapunov::lyapunov_certificate(&a_cl, &p)
         || (is_psd(&p) && lyapunov::is_hurwitz(&a_cl, gamma));
     if !certified {
@@ -359,17 +359,17 @@ fn residual_w<T: Real, const N: usize, const M: usize>(
     q: &SMatrix<T, N, N>,
     p: &SMatrix<T, N, N>,
 ) -> Residual<T, N, M> {
-    let atp = a.transpose() * p;
-    let pa = p * a;
-    let v = p * w.transpose();
-    let pgp = v * v.transpose();
+    let atp = mul(&a.transpose(), p);
+    let pa = mul(p, a);
+    let v = mul(p, &w.transpose());
+    let pgp = mul(&v, &v.transpose());
     let res = atp + pa - pgp + q;
     let den = fro(&atp) + fro(&pa) + fro(&pgp) + fro(q);
     let (aa, ap, aw, av) = (a.abs(), p.abs(), w.abs(), v.abs());
-    let bound = aa.transpose() * ap
-        + ap * aa
-        + (ap * aw.transpose()) * av.transpose() * T::c(2.0)
-        + av * av.transpose()
+    let bound = mul(&aa.transpose(), &ap)
+        + mul(&ap, &aa)
+        + mul(&mul(&ap, &aw.transpose()), &av.transpose()) * T::c(2.0)
+        + mul(&av, &av.transpose())
         + q.abs();
     // Entries whose bound is below 2^-F of the largest (F = `omega_floor_bits`) are judged
     // against that floor: a part of P that is zero in truth (a stable mode with no cost) is

@@ -107,6 +107,38 @@ pub(crate) fn solve2<T: Real, const N: usize, const C1: usize, const C2: usize>(
     ))
 }
 
+/// The product `A B`, bit for bit nalgebra's `a * b`: entry `(i, j)` is
+/// `a_i0 b_0j + a_i1 b_1j + ...` accumulated from `k = 0` up, as nalgebra's column-by-column
+/// `gemv` does (IEEE addition and multiplication are commutative, so only the order of the
+/// sum matters). Written on the column arrays with fixed trip counts so that every column
+/// update is one vectorized `axpy`, and without nalgebra's generic strides and copies; the
+/// solver's products are its largest cost after the eliminations.
+#[allow(clippy::needless_range_loop)]
+#[inline]
+pub(crate) fn mul<T: Real, const R: usize, const K: usize, const C: usize>(
+    a: &SMatrix<T, R, K>,
+    b: &SMatrix<T, K, C>,
+) -> SMatrix<T, R, C> {
+    let (ac, bc) = (&a.data.0, &b.data.0);
+    let mut out = [[T::zero(); R]; C];
+    if K > 0 {
+        for j in 0..C {
+            let b0 = bc[j][0];
+            let col = &mut out[j];
+            for i in 0..R {
+                col[i] = ac[0][i] * b0;
+            }
+            for k in 1..K {
+                let bk = bc[j][k];
+                for i in 0..R {
+                    col[i] += ac[k][i] * bk;
+                }
+            }
+        }
+    }
+    SMatrix::from_array_storage(ArrayStorage(out))
+}
+
 /// Solves `A X = B` (see [`solve2`]).
 #[inline]
 pub(crate) fn solve<T: Real, const N: usize, const C: usize>(
@@ -288,11 +320,15 @@ pub(crate) fn psd_rank<T: Real, const N: usize>(s: &SMatrix<T, N, N>) -> Option<
     Some(N)
 }
 
-/// Largest absolute entry (0 for an empty matrix).
+/// Largest absolute entry (0 for an empty matrix). On the column arrays, in nalgebra's
+/// iteration order (column by column), without its iterator.
+#[inline]
 pub(crate) fn max_abs<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> T {
     let mut v = T::zero();
-    for x in m.iter() {
-        v = v.max(x.abs());
+    for col in &m.data.0 {
+        for x in col {
+            v = v.max(x.abs());
+        }
     }
     v
 }
@@ -328,7 +364,7 @@ pub(crate) fn symmetrize<T: Real, const N: usize>(m: &SMatrix<T, N, N>) -> SMatr
 /// Whether every entry is finite.
 #[inline]
 pub(crate) fn all_finite<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> bool {
-    m.iter().all(|x| x.is_finite())
+    m.data.0.iter().all(|col| col.iter().all(|x| x.is_finite()))
 }
 
 #[cfg(test)]
@@ -354,6 +390,40 @@ mod tests {
         assert!((y1 - y).norm() <= SOLVE_TOL);
         let inv = inverse(&a).expect("nonsingular");
         assert!((inv * a - Matrix3::identity()).norm() <= SOLVE_TOL);
+    }
+
+    #[test]
+    fn product_is_nalgebras_bit_for_bit() {
+        // Entries of many magnitudes and both signs of zero, so that any other order of the
+        // sums (or a lost signed zero) shows.
+        let x = |i: usize, j: usize, s: u32| {
+            let v = ((i * 7 + j * 13 + s as usize) % 11) as f64 - 5.0;
+            if v == 0.0 {
+                -0.0
+            } else {
+                v * 1.1f64.powi((i + 3 * j) as i32 - 4) / 3.0
+            }
+        };
+        let a = SMatrix::<f64, 4, 3>::from_fn(|i, j| x(i, j, 1));
+        let b = SMatrix::<f64, 3, 5>::from_fn(|i, j| x(i, j, 2));
+        let (p, q) = (mul(&a, &b), a * b);
+        assert!(
+            p.iter()
+                .zip(q.iter())
+                .all(|(u, v)| u.to_bits() == v.to_bits())
+        );
+        let c = SMatrix::<f32, 4, 4>::from_fn(|i, j| x(i, j, 3) as f32);
+        let (p, q) = (mul(&c, &c.transpose()), c * c.transpose());
+        assert!(
+            p.iter()
+                .zip(q.iter())
+                .all(|(u, v)| u.to_bits() == v.to_bits())
+        );
+        let z = SMatrix::<f64, 2, 0>::zeros();
+        assert_eq!(
+            mul(&z, &SMatrix::<f64, 0, 3>::zeros()),
+            SMatrix::<f64, 2, 3>::zeros()
+        );
     }
 
     #[test]

@@ -5,7 +5,7 @@ use core::f64::consts::E;
 
 use nalgebra::SMatrix;
 
-use super::linalg::{all_finite, exceeds, inverse, symmetrize};
+use super::linalg::{all_finite, exceeds, inverse, mul, symmetrize};
 use super::scale::fro;
 use crate::Real;
 
@@ -86,7 +86,7 @@ pub(crate) fn is_hurwitz<T: Real, const N: usize>(a: &SMatrix<T, N, N>, gamma: T
             return true;
         }
         if j < max_squarings::<T>() {
-            t = t * t;
+            t = mul(&t, &t);
         }
     }
     false
@@ -110,7 +110,7 @@ pub(crate) fn lyapunov_certificate<T: Real, const N: usize>(
     for i in 0..N {
         max_diag = max_diag.max(p[(i, i)]);
     }
-    let ap = a.transpose() * p;
+    let ap = mul(&a.transpose(), p);
     let m = -(ap + ap.transpose());
     let tol_m = T::c(4.0) * n * T::EPS * fro(a) * fro(p);
     exceeds(p, T::c(4.0) * n * T::EPS * max_diag) && tol_m.is_finite() && exceeds(&m, tol_m)
@@ -132,14 +132,14 @@ pub(crate) fn lyapunov<T: Real, const N: usize>(
     gamma: T,
 ) -> Option<SMatrix<T, N, N>> {
     let (mut t, inv, gamma) = cayley(a, gamma)?;
-    let mut x = symmetrize(&(inv.transpose() * c * inv * (gamma + gamma)));
+    let mut x = symmetrize(&(mul(&mul(&inv.transpose(), c), &inv) * (gamma + gamma)));
     let half = T::c(0.5);
     let small = T::EPS.sqrt();
     let mut certified = false;
     let cap = max_squarings::<T>();
     for j in 0..64 {
-        x += symmetrize(&(t.transpose() * x * t));
-        t = t * t;
+        x += symmetrize(&mul(&mul(&t.transpose(), &x), &t));
+        t = mul(&t, &t);
         let n = t.norm();
         if !(n.is_finite() && all_finite(&x)) {
             return None;

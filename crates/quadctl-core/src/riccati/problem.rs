@@ -31,7 +31,7 @@
 
 use nalgebra::SMatrix;
 
-use super::linalg::{cholesky, is_symmetric, max_abs, psd_rank, solve_lower, symmetrize};
+use super::linalg::{cholesky, is_symmetric, max_abs, mul, psd_rank, solve_lower, symmetrize};
 use super::scale::{Scaled, balance, exponent, ldexp, ldexp_matrix};
 use crate::{Real, RiccatiError};
 
@@ -258,7 +258,7 @@ impl<T: Real, const N: usize, const M: usize> Input<T, N, M> {
 
     /// Step 2 of the module documentation.
     fn balance(&mut self) {
-        let ghat = self.w.m.transpose() * self.w.m;
+        let ghat = mul(&self.w.m.transpose(), &self.w.m);
         let e_a = (!self.a.zero).then_some(self.a.exp);
         let e_g = mag(&ghat)
             .filter(|_| !self.w.zero)
@@ -319,7 +319,7 @@ impl<T: Real, const N: usize, const M: usize> Input<T, N, M> {
         let a = scale_entries(&self.a.m, self.a.exp - tau, &neg, e);
         let w = scale_entries(&self.w.m, self.w.exp - u - tau / 2, &zero_m, &neg);
         let q = scale_entries(&self.q.m, self.q.exp + 2 * u - tau, e, e);
-        let g = w.transpose() * w;
+        let g = mul(&w.transpose(), &w);
         Problem {
             a,
             w,
@@ -382,7 +382,7 @@ impl<T: Real, const N: usize, const M: usize> Problem<T, N, M> {
         let e = &self.bal;
         let neg = e.map(|x| -x);
         let p_out = scale_entries(p, -2 * self.u, &neg, &neg);
-        let k1 = super::linalg::solve_lower_transpose(&self.l, &(self.w * p));
+        let k1 = super::linalg::solve_lower_transpose(&self.l, &mul(&self.w, p));
         let k_out = scale_entries(&k1, self.k_exp, &self.s, &neg);
         (representable(p, &p_out) && representable(&k1, &k_out)).then_some((p_out, k_out))
     }

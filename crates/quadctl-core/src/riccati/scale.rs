@@ -10,19 +10,32 @@ use crate::Real;
 
 /// Largest step of a power-of-two scaling applied in one multiplication: `2^100` in `f32`
 /// (whose normal range is `2^-126 ..= 2^127`), `2^1000` in `f64`.
+#[inline]
 fn step_bits<T: Real>() -> i32 {
     if T::EPS > T::c(1e-10) { 100 } else { 1000 }
 }
 
 /// `2^e` as an `f64`, for `|e| <= 1000`.
+#[inline]
 fn pow2_f64(e: i32) -> f64 {
     f64::from_bits(((1023 + e as i64) as u64) << 52)
 }
 
 /// `x * 2^e`, exact while the result stays normal; in steps of at most [`step_bits`] so that
 /// every factor is representable in `T`.
+///
+/// The common cases cost one multiplication or none: `e = 0` returns `x`, and a step that
+/// fits in one factor multiplies once, which is what the loop does for it (a zero or
+/// non-finite `x` comes out of the multiplication unchanged, as the loop leaves it).
+#[inline]
 pub(crate) fn ldexp<T: Real>(mut x: T, mut e: i32) -> T {
     let s = step_bits::<T>();
+    if e == 0 {
+        return x;
+    }
+    if -s <= e && e <= s {
+        return x * T::c(pow2_f64(e));
+    }
     while e != 0 && x != T::zero() && x.is_finite() {
         let k = e.clamp(-s, s);
         x *= T::c(pow2_f64(k));
@@ -49,6 +62,7 @@ pub(crate) fn ldexp_matrix<T: Real, const R: usize, const C: usize>(
 
 /// The binary exponent of a finite non-zero `x`: `2^e <= |x| < 2^(e+1)` (0 for 0 or a
 /// non-finite `x`).
+#[inline]
 pub(crate) fn exponent<T: Real>(x: T) -> i32 {
     let v = x.to_f64().abs();
     if !(v > 0.0 && v.is_finite()) {

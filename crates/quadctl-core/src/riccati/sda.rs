@@ -5,7 +5,7 @@ use core::f64::consts::E;
 
 use nalgebra::SMatrix;
 
-use super::linalg::{all_finite, inverse, max_abs, solve2, symmetrize};
+use super::linalg::{all_finite, inverse, max_abs, mul, solve2, symmetrize};
 use super::lyapunov::max_squarings;
 use super::scale::{exponent, ldexp};
 use crate::{Real, RiccatiError};
@@ -74,6 +74,7 @@ fn initial_gamma<T: Real, const N: usize>(
 /// overflow nor underflow. `None` if `H` is singular (an eigenvalue at 0: no stabilizing
 /// solution exists, and any shift serves to find that out).
 #[allow(clippy::needless_range_loop)]
+#[inline(never)]
 pub(crate) fn hamiltonian_mean<T: Real, const N: usize>(
     a: &SMatrix<T, N, N>,
     g: &SMatrix<T, N, N>,
@@ -149,6 +150,7 @@ pub(crate) fn hamiltonian_mean<T: Real, const N: usize>(
 
 /// `(A - gamma I)^-1` for a shift that keeps `A - gamma I` well-conditioned: the first of
 /// `GAMMA_FACTORS * gamma_0` with Frobenius condition number below `EPS^-1/2`, else the best.
+#[inline(never)]
 fn shifted_inverse<T: Real, const N: usize>(
     a: &SMatrix<T, N, N>,
     gamma0: T,
@@ -214,12 +216,12 @@ pub(crate) fn sda<T: Real, const N: usize>(
     // Initial SSF-I pencil from the Cayley transform (see the module doc):
     // Ghat = A_g^-1 G A_g^-T, W = I + Ghat Q,
     // E_0 = I + 2 gamma W^-1 A_g^-1, G_0 = 2 gamma W^-1 Ghat, H_0 = 2 gamma A_g^-T Q W^-1 A_g^-1.
-    let g_hat = symmetrize(&(a_inv * g * a_inv.transpose()));
-    let w = id + g_hat * q;
+    let g_hat = symmetrize(&mul(&mul(&a_inv, g), &a_inv.transpose()));
+    let w = id + mul(&g_hat, q);
     let (y1, y2) = solve2(&w, &a_inv, &g_hat).ok_or(RiccatiError::NoConvergence)?;
     let mut e = id + y1 * two_gamma;
     let mut gk = symmetrize(&(y2 * two_gamma));
-    let mut hk = symmetrize(&(a_inv.transpose() * q * y1 * two_gamma));
+    let mut hk = symmetrize(&(mul(&mul(&a_inv.transpose(), q), &y1) * two_gamma));
     if !(all_finite(&e) && all_finite(&gk) && all_finite(&hk)) {
         return Err(RiccatiError::NoConvergence);
     }
@@ -229,13 +231,13 @@ pub(crate) fn sda<T: Real, const N: usize>(
         // E_{k+1} = E_k (I + G_k H_k)^-1 E_k
         // G_{k+1} = G_k + E_k (I + G_k H_k)^-1 G_k E_k^T
         // H_{k+1} = H_k + E_k^T H_k (I + G_k H_k)^-1 E_k = H_k + [(I + G_k H_k)^-1 E_k]^T H_k E_k
-        let w = id + gk * hk;
-        let Some((y1, y2)) = solve2(&w, &e, &(gk * e.transpose())) else {
+        let w = id + mul(&gk, &hk);
+        let Some((y1, y2)) = solve2(&w, &e, &mul(&gk, &e.transpose())) else {
             return Err(RiccatiError::NoConvergence);
         };
-        let dh = symmetrize(&(y1.transpose() * (hk * e)));
-        gk = symmetrize(&(gk + e * y2));
-        e *= y1;
+        let dh = symmetrize(&mul(&y1.transpose(), &mul(&hk, &e)));
+        gk = symmetrize(&(gk + mul(&e, &y2)));
+        e = mul(&e, &y1);
         hk += dh;
         // A non-finite E or G shows up in H (and W) one step later.
         // Largest entries, not Frobenius norms: their squares could underflow (a P of 1e-200).
