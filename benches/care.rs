@@ -26,33 +26,28 @@ fn hover_12x4() -> (SMatrix<f64, 12, 12>, SMatrix<f64, 12, 4>) {
     (A, B)
 }
 
+/// A CARE `(A, B, Q, R)` with `N` states and `M` inputs.
+type Care<const N: usize, const M: usize> = (
+    SMatrix<f64, N, N>,
+    SMatrix<f64, N, M>,
+    SMatrix<f64, N, N>,
+    SMatrix<f64, M, M>,
+);
+
 /// Benchmarks `solve_care` on one problem.
 fn bench_care<const N: usize, const M: usize>(
     c: &mut Criterion,
     name: &str,
-    (a, b, q, r): (
-        SMatrix<f64, N, N>,
-        SMatrix<f64, N, M>,
-        SMatrix<f64, N, N>,
-        SMatrix<f64, M, M>,
-    ),
+    (a, b, q, r): Care<N, M>,
 ) {
     c.bench_function(name, |bench| {
         bench.iter(|| solve_care(black_box(&a), black_box(&b), black_box(&q), black_box(&r)))
     });
 }
 
-/// `k` chains of `n` integrators, interleaved (state `[x_1 .. x_k, x_1' .. x_k', ...]`), the
+/// `M` chains of `N / M` integrators, interleaved (state `[x_1 .. x_M, x_1' .. x_M', ...]`),
 /// input `i` on the last state of chain `i`; `Q = I`, `R = gamma I`.
-#[allow(clippy::type_complexity)]
-fn chains<const N: usize, const M: usize>(
-    gamma: f64,
-) -> (
-    SMatrix<f64, N, N>,
-    SMatrix<f64, N, M>,
-    SMatrix<f64, N, N>,
-    SMatrix<f64, M, M>,
-) {
+fn chains<const N: usize, const M: usize>(gamma: f64) -> Care<N, M> {
     let unit = |cond: bool| if cond { 1.0 } else { 0.0 };
     (
         SMatrix::from_fn(|i, j| unit(j == i + M)),

@@ -570,8 +570,16 @@ mod tests {
         }
     }
 
+    /// A CARE `(A, B, Q, R)` with `N` states and `M` inputs.
+    type Care<T, const N: usize, const M: usize> = (
+        SMatrix<T, N, N>,
+        SMatrix<T, N, M>,
+        SMatrix<T, N, N>,
+        SMatrix<T, M, M>,
+    );
+
     #[rustfmt::skip]
-    fn di2<T: Real>(gamma: T) -> (Matrix2<T>, SMatrix<T, 2, 1>, Matrix2<T>, SMatrix<T, 1, 1>) {
+    fn di2<T: Real>(gamma: T) -> Care<T, 2, 1> {
         let (o, z) = (T::one(), T::zero());
         (
             Matrix2::new(z, o,
@@ -583,7 +591,7 @@ mod tests {
     }
 
     /// The paper's 4x4 position problem, state `[p_x, p_y, v_x, v_y]`.
-    fn di4<T: Real>(gamma: T) -> (Matrix4<T>, SMatrix<T, 4, 2>, Matrix4<T>, Matrix2<T>) {
+    fn di4<T: Real>(gamma: T) -> Care<T, 4, 2> {
         // A = [[0, I], [0, 0]], B = [0; I] in 2 x 2 blocks.
         let one_at = |i: usize, j: usize, di: usize| if i == j + di { T::one() } else { T::zero() };
         (
@@ -784,12 +792,7 @@ mod tests {
     /// An f32 solve of the problem `(a, b, q, r)` against its closed form `cf`.
     fn check_f32<const N: usize, const M: usize>(
         label: &str,
-        (a, b, q, r): (
-            SMatrix<f32, N, N>,
-            SMatrix<f32, N, M>,
-            SMatrix<f32, N, N>,
-            SMatrix<f32, M, M>,
-        ),
+        (a, b, q, r): Care<f32, N, M>,
         cf: &SMatrix<f32, N, N>,
     ) {
         let p = solve_care(&a, &b, &q, &r).expect("solvable in f32");
@@ -883,16 +886,10 @@ mod tests {
     /// Random well-posed problem: `A ~ N(0,1)` (mostly unstable), `B ~ N(0,1)`,
     /// `Q = C^T C + 1e-3 I` (`C` `N x N`, or `1 x N` with no `I` term for a singular `Q`),
     /// `R = D^T D + 0.1 I`.
-    #[allow(clippy::type_complexity)]
     fn random_problem<const N: usize, const M: usize>(
         rng: &mut Rng,
         singular_q: bool,
-    ) -> (
-        SMatrix<f64, N, N>,
-        SMatrix<f64, N, M>,
-        SMatrix<f64, N, N>,
-        SMatrix<f64, M, M>,
-    ) {
+    ) -> Care<f64, N, M> {
         let a = rng.matrix::<N, N>();
         let b = rng.matrix::<N, M>();
         let q = if singular_q {

@@ -74,6 +74,7 @@ fn initial_gamma<T: Real, const N: usize>(
 /// overflow nor underflow. `None` if `H` is singular (an eigenvalue at 0: no stabilizing
 /// solution exists, and any shift serves to find that out).
 #[allow(clippy::needless_range_loop)]
+// Out of line (it runs once per solve): its cost shows apart in a profile.
 #[inline(never)]
 pub(crate) fn hamiltonian_mean<T: Real, const N: usize>(
     a: &SMatrix<T, N, N>,
@@ -150,6 +151,7 @@ pub(crate) fn hamiltonian_mean<T: Real, const N: usize>(
 
 /// `(A - gamma I)^-1` for a shift that keeps `A - gamma I` well-conditioned: the first of
 /// `GAMMA_FACTORS * gamma_0` with Frobenius condition number below `EPS^-1/2`, else the best.
+// Out of line, as `hamiltonian_mean`.
 #[inline(never)]
 fn shifted_inverse<T: Real, const N: usize>(
     a: &SMatrix<T, N, N>,
