@@ -19,7 +19,7 @@
 //! | [`trace`], [`metrics`] | struct-of-arrays [`Trace`], [`Metrics`] with precise definitions |
 //! | [`mod@monte_carlo`] | [`monte_carlo()`] over mismatch, wind and noise, thread-count independent; [`run_range`] chunks |
 //! | [`dispersion`], [`mc_table`] | [`Distribution`]s of the dispersed quantities; [`McTable`], per-run columns |
-//! | [`sink`], [`mcap_sink`] | the injected logging sink, the MCAP file sink for Foxglove |
+//! | [`sink`], [`mod@mcap`] | the injected logging sink, the MCAP file sink for Foxglove ([`McapSink`]) |
 //! | [`rng`] | the seeded, platform-independent PRNG |
 //! | [`report`] | the runs of `reproduce` and the metrics table of the CLI and Python |
 //!
@@ -41,7 +41,7 @@ pub mod flight_reference;
 pub mod integrator;
 pub mod kind;
 pub mod mc_table;
-pub mod mcap_sink;
+pub mod mcap;
 pub mod metrics;
 pub mod monte_carlo;
 pub mod open_loop;
@@ -58,6 +58,9 @@ pub mod sink;
 pub mod trace;
 pub mod waypoint_list;
 
+/// The MCAP sink's module under its former name.
+pub use self::mcap as mcap_sink;
+pub use self::mcap::McapSink;
 pub use config::{ModelKind, Scenario, SimConfig, check_initial_state};
 pub use dispersion::{Dispersion, Distribution};
 pub use disturbance::{Mismatch, Options, SensorNoise, Wind};
