@@ -1,56 +1,52 @@
-"""Reading a quadctl MCAP log's /telemetry back into the arrays of a SimResult."""
+"""Reading a quadctl MCAP log's /telemetry back into the arrays of a SimResult.
+
+Where each trace column is in a /telemetry message comes from the file itself: the
+``trace_paths`` entry of its ``quadctl.run`` metadata (quadctl_sim::mcap::TRACE_PATHS), so a new
+trace column needs no change here."""
 
 from __future__ import annotations
 
 import json
+from functools import reduce
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from mcap.reader import make_reader
 
-XYZ = ("x", "y", "z")
-RPY = ("roll", "pitch", "yaw")
 
-
-def telemetry(path: str | Path) -> list[dict]:
+def telemetry(path: str | Path) -> list[dict[str, Any]]:
     with open(path, "rb") as f:
         reader = make_reader(f)
         return [json.loads(m.data) for _, _, m in reader.iter_messages(topics=["/telemetry"])]
 
 
+def trace_paths(path: str | Path) -> dict[str, list[str]]:
+    """``{column: [dotted /telemetry path of each component]}`` from the file's metadata."""
+    with open(path, "rb") as f:
+        for record in make_reader(f).iter_metadata():
+            if record.name == "quadctl.run":
+                paths: dict[str, list[str]] = json.loads(record.metadata["trace_paths"])
+                return paths
+    raise AssertionError(f"{path}: no quadctl.run metadata record")
+
+
 def arrays_from_mcap(path: str | Path) -> dict[str, np.ndarray]:
     """The SimResult arrays, rebuilt from the JSON telemetry (serde_json writes the shortest
-    round-trip representation of each f64, so the numbers come back bit for bit)."""
+    round-trip representation of each f64, so the numbers come back bit for bit). A column of
+    one path is 1-D; integer values (the flag bits) come back as uint32."""
     msgs = telemetry(path)
 
-    def col(get) -> np.ndarray:  # type: ignore[no-untyped-def]
-        return np.array([get(m) for m in msgs], dtype=np.float64)
+    def leaf(m: dict[str, Any], dotted: str) -> Any:
+        return reduce(lambda v, key: v[key], dotted.split("."), m)
 
-    def vec(get, keys) -> np.ndarray:  # type: ignore[no-untyped-def]
-        return np.array([[get(m)[k] for k in keys] for m in msgs], dtype=np.float64)
-
-    return {
-        "t": col(lambda m: m["t"]),
-        "position": vec(lambda m: m["state"]["position"], XYZ),
-        "velocity": vec(lambda m: m["state"]["velocity"], XYZ),
-        "attitude": vec(lambda m: m["state"]["attitude"], RPY),
-        "attitude_rate": vec(lambda m: m["state"]["attitude_rate"], RPY),
-        "position_ref": vec(lambda m: m["reference"]["position"], XYZ),
-        "velocity_ref": vec(lambda m: m["reference"]["velocity"], XYZ),
-        "attitude_ref": vec(lambda m: m["diagnostics"]["attitude_ref"], RPY),
-        "thrust": col(lambda m: m["command"]["u1"]),
-        "torque": vec(lambda m: m["command"], ("u2", "u3", "u4")),
-        "rotor_speed": vec(lambda m: m["command"]["rotor_speed"], ("r1", "r2", "r3", "r4")),
-        "chi_z": vec(lambda m: m["diagnostics"]["chi_z"], ("z", "vz")),
-        "chi_p": vec(lambda m: m["diagnostics"]["chi_p"], ("x", "y", "vx", "vy")),
-        "lyapunov_z": col(lambda m: m["diagnostics"]["V_z"]),
-        "lyapunov_p": col(lambda m: m["diagnostics"]["V_p"]),
-        "v1": col(lambda m: m["diagnostics"]["v1"]),
-        "gamma_alt": col(lambda m: m["diagnostics"]["gamma_alt"]),
-        "u_p": vec(lambda m: m["diagnostics"]["u_p"], ("u11", "u22")),
-        "gamma_pos": col(lambda m: m["diagnostics"]["gamma_pos"]),
-        "flags": np.array([m["diagnostics"]["flags"] for m in msgs], dtype=np.uint32),
-    }
+    arrays = {}
+    for column, paths in trace_paths(path).items():
+        rows = [[leaf(m, p) for p in paths] for m in msgs]
+        ints = bool(rows) and all(type(v) is int for row in rows for v in row)
+        a = np.array(rows, dtype=np.uint32 if ints else np.float64)
+        arrays[column] = a[:, 0] if len(paths) == 1 else a
+    return arrays
 
 
 def assert_bitwise_equal(result_arrays: dict[str, np.ndarray], mcap_arrays: dict[str, np.ndarray]) -> None:

@@ -10,7 +10,8 @@ or from the shell (exit status 0 when every file passes, 1 when one fails, 2 on 
 
     python tests/mcap/check_mcap.py run.mcap [more.mcap ...]
 
-Requires the ``mcap`` and ``jsonschema`` packages (both in the ``test`` extra of pyproject.toml).
+Requires the ``mcap``, ``mcap-protobuf-support`` (the published protobuf decoder) and ``jsonschema``
+packages (all in the ``test`` extra of pyproject.toml).
 
 Do not add an ``__init__.py`` to this folder: a regular package named ``mcap`` here would shadow
 the ``mcap`` library for anything that has ``tests/`` on ``sys.path``.
@@ -26,6 +27,7 @@ from typing import Any
 
 import jsonschema
 from mcap.reader import NonSeekingReader, make_reader
+from mcap_protobuf.decoder import DecoderFactory
 
 __all__ = ["McapCheckError", "check_file", "main"]
 
@@ -70,11 +72,15 @@ def check_file(
       ``channel_message_counts`` (and the total equals ``message_count``), and the first and last
       log times equal ``message_start_time`` / ``message_end_time``;
     - log times are monotonic (non-decreasing) per channel in file order;
-    - every channel has message encoding ``json`` and a ``jsonschema`` schema that is itself a
-      valid JSON Schema without ``$ref`` (Foxglove does not resolve it);
-    - every message is UTF-8 JSON that validates against its channel's schema. The sink writes a
-      non-finite number as ``null``; that fails validation unless ``allow_nonfinite=True``.
-      ``validate_every=n`` validates only every n-th message of each channel (all are parsed).
+    - every channel has either message encoding ``json`` and a ``jsonschema`` schema that is
+      itself a valid JSON Schema without ``$ref`` (Foxglove does not resolve it), or message
+      encoding ``protobuf`` and a ``protobuf`` schema (a FileDescriptorSet, as Foxglove publishes
+      its message types) that defines the message type it names;
+    - every JSON message is UTF-8 JSON that validates against its channel's schema. The sink
+      writes a non-finite number as ``null``; that fails validation unless
+      ``allow_nonfinite=True``. Every protobuf message decodes as its schema's type.
+      ``validate_every=n`` validates (or decodes) only every n-th message of each channel (all
+      JSON messages are parsed).
 
     Returns a dict::
 
@@ -118,16 +124,30 @@ def check_file(
         indexed = sum(1 for _ in reader.iter_messages(log_time_order=False))
 
     validators: dict[int, jsonschema.protocols.Validator] = {}
+    decoders: dict[int, Any] = {}
     schema_names: dict[int, str] = {}
+    protobuf = DecoderFactory()
     for channel_id, channel in summary.channels.items():
-        if channel.message_encoding != "json":
-            fail(f"{channel.topic}: message encoding {channel.message_encoding!r}, not 'json'")
-            continue
         schema_record = summary.schemas.get(channel.schema_id)
         if schema_record is None:
             fail(f"{channel.topic}: no schema (id {channel.schema_id})")
             continue
         schema_names[channel_id] = schema_record.name
+        if channel.message_encoding == "protobuf":
+            try:
+                decoder = protobuf.decoder_for(channel.message_encoding, schema_record)
+            except Exception as e:  # a FileDescriptorSet that does not parse or lacks the type
+                fail(f"{channel.topic}: invalid protobuf schema {schema_record.name!r}: {e!r}")
+                continue
+            if decoder is None:
+                fail(f"{channel.topic}: schema encoding {schema_record.encoding!r} for protobuf")
+                continue
+            decoders[channel_id] = decoder
+            continue
+        if channel.message_encoding != "json":
+            fail(f"{channel.topic}: message encoding {channel.message_encoding!r}, "
+                 "not 'json' or 'protobuf'")
+            continue
         if schema_record.encoding != "jsonschema":
             fail(f"{channel.topic}: schema encoding {schema_record.encoding!r}")
             continue
@@ -163,6 +183,15 @@ def check_file(
                 if previous is not None and t < previous:
                     fail(f"{channel.topic}: log time {t} ns after {previous} ns")
                 last_time[cid] = t
+                decoder = decoders.get(cid)
+                if decoder is not None:
+                    if (counts[cid] - 1) % validate_every == 0:
+                        try:
+                            decoder(message.data)
+                        except Exception as e:  # google.protobuf's DecodeError, among others
+                            fail(f"{channel.topic}: message {counts[cid]} does not decode as "
+                                 f"{schema_names.get(cid)}: {e!r}")
+                    continue
                 try:
                     value = json.loads(message.data)
                 except ValueError as e:

@@ -9,11 +9,15 @@ from __future__ import annotations
 
 import json
 import os
+import struct
 import sys
 from pathlib import Path
 
 import pytest
+from google.protobuf import descriptor_pb2
+from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
+from mcap_protobuf.decoder import DecoderFactory
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
@@ -50,6 +54,33 @@ def write(path: Path, messages, *, schema=SCHEMA, finish: bool = True) -> Path:
         if finish:
             writer.finish()
     return path
+
+
+def point_descriptor_set() -> bytes:
+    """A FileDescriptorSet of one protobuf type ``test.Point {double x = 1;}``, the form in which
+    Foxglove publishes its message schemas."""
+    fd = descriptor_pb2.FileDescriptorProto(name="test/point.proto", package="test", syntax="proto3")
+    point = fd.message_type.add(name="Point")
+    point.field.add(name="x", number=1, type=descriptor_pb2.FieldDescriptorProto.TYPE_DOUBLE,
+                    label=descriptor_pb2.FieldDescriptorProto.LABEL_OPTIONAL)
+    return descriptor_pb2.FileDescriptorSet(file=[fd]).SerializeToString()
+
+
+def write_protobuf(path: Path, payloads: list[bytes], *, name: str = "test.Point") -> Path:
+    """Writes one protobuf channel ``/p`` with the ``test.Point`` schema registered as ``name``."""
+    with open(path, "wb") as stream:
+        writer = Writer(stream, compression=CompressionType.ZSTD)
+        writer.start()
+        schema_id = writer.register_schema(name=name, encoding="protobuf", data=point_descriptor_set())
+        channel = writer.register_channel(topic="/p", message_encoding="protobuf", schema_id=schema_id)
+        for i, data in enumerate(payloads):
+            writer.add_message(channel_id=channel, log_time=i, publish_time=i, data=data)
+        writer.finish()
+    return path
+
+
+#: ``test.Point {x: 1.5}``: field 1, wire type 1 (64-bit), then the little-endian double.
+POINT = b"\x09" + struct.pack("<d", 1.5)
 
 
 def good_messages(n: int = 50):
@@ -116,6 +147,25 @@ def test_a_schema_with_ref_is_caught(tmp_path):
         check_file(write(tmp_path / "ref.mcap", [("/a", 0, {"t": 1.0})], schema=schema))
 
 
+def test_protobuf_messages_decode_with_the_published_decoder(tmp_path):
+    result = check_file(write_protobuf(tmp_path / "pb.mcap", [POINT] * 5))
+    assert result["topics"] == {"/p": 5}
+    assert result["schemas"] == {"/p": "test.Point"}
+
+
+def test_a_protobuf_message_that_does_not_decode_is_caught(tmp_path):
+    # Field 2 as a length-delimited record of 255 bytes, with none following: truncated.
+    path = write_protobuf(tmp_path / "bad.mcap", [POINT, b"\x12\xff"])
+    with pytest.raises(McapCheckError, match="message 2 does not decode as test.Point"):
+        check_file(path)
+
+
+def test_a_protobuf_schema_without_its_type_is_caught(tmp_path):
+    path = write_protobuf(tmp_path / "noname.mcap", [POINT], name="test.Missing")
+    with pytest.raises(McapCheckError, match="invalid protobuf schema 'test.Missing'"):
+        check_file(path)
+
+
 def test_cli_exit_status(tmp_path, capsys):
     good = write(tmp_path / "good.mcap", good_messages(3))
     bad = write(tmp_path / "bad.mcap", good_messages(3), finish=False)
@@ -139,5 +189,18 @@ def test_the_rust_sinks_file_passes(tmp_path):
     assert topics["/tf"] == topics["/telemetry"] > 0
     assert topics["/reference_path"] == topics["/vehicle"] == 1
     assert result["schemas"]["/tf"] == "foxglove.FrameTransform"
+    assert result["schemas"]["/reference_path"] == result["schemas"]["/vehicle"] == "foxglove.SceneUpdate"
     assert result["schemas"]["/telemetry"] == "quadctl.Telemetry"
     assert result["metadata"]["quadctl.run"]["quadctl_version"]
+    # Foxglove's messages, read back with the published protobuf decoder.
+    with open(path, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        decoded = reader.iter_decoded_messages(topics=["/tf", "/vehicle"])
+        by_topic: dict[str, list] = {}
+        for _, channel, _, proto in decoded:
+            by_topic.setdefault(channel.topic, []).append(proto)
+    first = by_topic["/tf"][0]
+    assert (first.parent_frame_id, first.child_frame_id) == ("world", "body")
+    vehicle = by_topic["/vehicle"][0].entities[0]
+    assert vehicle.frame_id == "body" and vehicle.frame_locked
+    assert len(vehicle.cylinders) == 4

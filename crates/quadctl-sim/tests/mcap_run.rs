@@ -1,13 +1,16 @@
 //! A run's initial state, events and vehicle reach its MCAP file: the metadata record holds the
 //! initial state, the first `/telemetry` message is that state, `/events` has one message per
-//! event, and `/vehicle` draws the simulated airframe (an `x` frame here, not the paper's `+`).
+//! event, and `/vehicle` (a protobuf `foxglove.SceneUpdate`) draws the simulated airframe (an `x`
+//! frame here, not the paper's `+`).
 
+use foxglove::Decode;
+use foxglove::messages::SceneUpdate;
 use mcap::MessageStream;
 use mcap::read::Summary;
 use nalgebra::Vector3;
 use quadctl_core::{LawKind, State, Vehicle};
-use quadctl_sim::mcap_sink::McapSink;
-use quadctl_sim::mcap_sink::{METADATA_NAME, TOPIC_EVENTS, TOPIC_TELEMETRY, TOPIC_VEHICLE};
+use quadctl_sim::McapSink;
+use quadctl_sim::mcap::{METADATA_NAME, TOPIC_EVENTS, TOPIC_TELEMETRY, TOPIC_VEHICLE};
 use quadctl_sim::{Event, Events, Scenario, SimConfig, simulate};
 use serde_json::Value;
 
@@ -51,11 +54,11 @@ fn initial_state_events_and_vehicle_are_in_the_file() {
     let mut scene = None;
     for m in MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
-        let v: Value = serde_json::from_slice(&m.data).unwrap();
+        let json = || serde_json::from_slice::<Value>(&m.data).unwrap();
         match m.channel.topic.as_str() {
-            TOPIC_TELEMETRY => telemetry.push(v),
-            TOPIC_EVENTS => events.push(v),
-            TOPIC_VEHICLE => scene = Some(v),
+            TOPIC_TELEMETRY => telemetry.push(json()),
+            TOPIC_EVENTS => events.push(json()),
+            TOPIC_VEHICLE => scene = SceneUpdate::decode(&m.data[..]).ok(),
             _ => {}
         }
     }
@@ -64,13 +67,13 @@ fn initial_state_events_and_vehicle_are_in_the_file() {
     assert_eq!(telemetry[0]["state"]["velocity"], initial["velocity"]);
     assert_eq!(events.len(), 2);
     // The x frame's rotors sit on the diagonals: every rotor disc is off both body axes.
-    let entity = &scene.unwrap()["entities"][0];
-    let discs = entity["cylinders"].as_array().unwrap();
+    let entity = &scene.expect("a /vehicle scene that decodes").entities[0];
+    let discs = &entity.cylinders;
     assert_eq!(discs.len(), 4);
     for (disc, rotor) in discs.iter().zip(&vehicle.airframe.rotors) {
-        let p = &disc["pose"]["position"];
-        assert_eq!(p["x"], rotor.position.x);
-        assert_eq!(p["y"], rotor.position.y);
+        let p = disc.pose.and_then(|p| p.position).unwrap_or_default();
+        assert_eq!(p.x, rotor.position.x);
+        assert_eq!(p.y, rotor.position.y);
         assert!(rotor.position.x.abs() > 0.1 && rotor.position.y.abs() > 0.1);
     }
 }

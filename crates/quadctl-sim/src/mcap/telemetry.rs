@@ -123,7 +123,7 @@ const fn at(column: &'static str, paths: &'static [&'static str]) -> TracePath {
     TracePath { column, paths }
 }
 
-/// [`TRACE_PATHS`] as JSON: `{column: [path, ...]}` in column order.
+/// [`TRACE_PATHS`] as JSON: `{column: [path, ...]}`.
 pub(super) fn trace_paths_json() -> Value {
     let columns: Map<String, Value> = TRACE_PATHS
         .iter()

@@ -100,7 +100,7 @@ impl Tick {
             torque: Vector3::new(1e-3, -2e-3, 3e-4),
         };
         let mut flags = Flags::NONE;
-        if i % 100 == 0 {
+        if i.is_multiple_of(100) {
             flags.insert(Flags::ROTOR_SATURATED);
         }
         let command = Command {
@@ -263,7 +263,7 @@ impl Readback {
     fn decoded<T: Decode>(&self, topic: &str) -> Vec<T> {
         let msgs = self.messages.get(topic).map_or(&[][..], |m| &m[..]);
         msgs.iter()
-            .map(|(_, _, data)| T::decode(&data[..]).ok().expect("decodes"))
+            .map(|(_, _, data)| T::decode(&data[..]).expect("decodes"))
             .collect()
     }
 }
@@ -448,12 +448,12 @@ fn a_run_reads_back_with_every_topic_schema_and_count() {
     let tf = &back.decoded::<FrameTransform>(TOPIC_TF)[750];
     assert_eq!(tf.parent_frame_id, FRAME_WORLD);
     assert_eq!(tf.child_frame_id, FRAME_BODY);
-    let translation = tf.translation.clone().unwrap_or_default();
+    let translation = tf.translation.unwrap_or_default();
     assert_eq!(translation.x, state.position.x);
     let stamp = tf.timestamp.unwrap_or_default();
     assert_eq!((stamp.sec(), stamp.nsec()), (0, 750_000_000));
     let q = quaternion_zyx(&state.attitude);
-    assert_eq!(tf.rotation.clone().unwrap_or_default().w, q.w);
+    assert_eq!(tf.rotation.unwrap_or_default().w, q.w);
 
     // The reference path: one LINE_STRIP with every point.
     let scene = &back.decoded::<SceneUpdate>(TOPIC_REFERENCE_PATH)[0];
@@ -566,7 +566,7 @@ fn non_finite_values_are_written_as_null() {
     assert_close(&v["state"]["position"]["y"], tick.state.position.y);
     // Protobuf carries the NaN itself.
     let tf = &back.decoded::<FrameTransform>(TOPIC_TF)[0];
-    assert!(tf.translation.clone().unwrap_or_default().x.is_nan());
+    assert!(tf.translation.unwrap_or_default().x.is_nan());
 }
 
 /// A stream that fails every write once `budget` bytes have been written.
