@@ -307,25 +307,18 @@ impl JsonSchema for FlagBits {
 
     /// A strict object of one boolean per name of [`FLAG_NAMES`], as [`FlagBits`] serializes.
     fn json_schema(_: &mut SchemaGenerator) -> Schema {
+        let bit = |bit: Flags| json!({"type": "boolean", "description": format!("Flags bit {:#x}", bit.0)});
         let properties: Map<String, Value> = FLAG_NAMES
             .iter()
-            .map(|(name, bit)| {
-                let bit =
-                    json!({"type": "boolean", "description": format!("Flags bit {:#x}", bit.0)});
-                ((*name).to_owned(), bit)
-            })
+            .map(|(name, flag)| ((*name).to_owned(), bit(*flag)))
             .collect();
         let required: Vec<&str> = FLAG_NAMES.iter().map(|(name, _)| *name).collect();
-        let schema = json!({
-            "type": "object",
-            "properties": properties,
-            "required": required,
-            "additionalProperties": false,
-        });
-        match schema {
-            Value::Object(map) => Schema::from(map),
-            _ => Schema::from(true),
-        }
+        let mut schema = Map::new();
+        schema.insert("type".into(), "object".into());
+        schema.insert("properties".into(), properties.into());
+        schema.insert("required".into(), required.into());
+        schema.insert("additionalProperties".into(), false.into());
+        Schema::from(schema)
     }
 }
 
