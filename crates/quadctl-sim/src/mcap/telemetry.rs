@@ -1,5 +1,5 @@
 //! `/telemetry` (`quadctl.Telemetry`): one message per control tick, whose JSON Schema is
-//! derived from [`TelemetryMsg`] itself (the doc comment of each field is its description, with
+//! derived from its message type (`TelemetryMsg`) (the doc comment of each field is its description, with
 //! the unit and the paper's equation), and [`TRACE_PATHS`]: where each column of the trace
 //! ([`crate::TRACE_COLUMNS`]) is in the message.
 //!
