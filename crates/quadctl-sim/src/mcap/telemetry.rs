@@ -1,7 +1,7 @@
 //! `/telemetry` (`quadctl.Telemetry`): one message per control tick, whose JSON Schema is
-//! derived from its message type (`TelemetryMsg`) (the doc comment of each field is its description, with
-//! the unit and the paper's equation), and [`TRACE_PATHS`]: where each column of the trace
-//! ([`crate::TRACE_COLUMNS`]) is in the message.
+//! derived from the message type `TelemetryMsg` itself (the doc comment of each field is its
+//! description, with the unit and the paper's equation), and [`TRACE_PATHS`]: where each column
+//! of the trace ([`crate::TRACE_COLUMNS`]) is in the message.
 //!
 //! A new trace column is one line in `trace.rs`; a test here fails until the message carries it
 //! (a field below and its line in [`TRACE_PATHS`]). The table is written into every file's
