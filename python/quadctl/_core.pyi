@@ -1096,6 +1096,7 @@ class MonteCarloResult:
 def monte_carlo(
     base: _ScenarioName | SimConfig | MonteCarloConfig | None = None,
     law: _LawName | None = None,
+    *,
     runs: SupportsIndex | None = None,
     seed: SupportsIndex | None = None,
     mass_spread: _Real | None = None,

@@ -116,38 +116,31 @@ def path_3d(results: SimResult | Sequence[SimResult]) -> Figure:
     return fig
 
 
-def position(results: SimResult | Sequence[SimResult]) -> Figure:
-    """x, y, z against time (solid) with their references (dashed): Figures 4, 9, 12."""
-    rs = _results(results)
+def _tracking(rs: list[SimResult], names: Sequence[str], unit: str, column: str, legend: str) -> Figure:
+    """Three rows (one a component of ``column``, solid, with ``column + "_ref"`` dashed) and a
+    column of panels a run."""
     fig, axes = plt.subplots(3, len(rs), figsize=(4.6 * len(rs), 7.0), sharex="col", squeeze=False, layout="constrained")
     for j, (r, tag) in enumerate(zip(rs, _panel_labels(len(rs)))):
-        for i, name in enumerate(_AXIS_NAMES):
+        for i, name in enumerate(names):
             ax: Axes = axes[i, j]
-            ax.plot(r.t, r.position_ref[:, i], **REFERENCE_STYLE)
-            ax.plot(r.t, r.position[:, i], label="quadrotor", **RESPONSE_STYLE)
-            ax.set_ylabel(f"{name} [m]")
+            ax.plot(r.t, getattr(r, column + "_ref")[:, i], **REFERENCE_STYLE)
+            ax.plot(r.t, getattr(r, column)[:, i], label="quadrotor", **RESPONSE_STYLE)
+            ax.set_ylabel(f"{name} [{unit}]")
             ax.grid(True, alpha=0.3)
         axes[0, j].set_title(tag + _title(r))
-        axes[0, j].legend(loc="lower right", fontsize="small")
+        axes[0, j].legend(loc=legend, fontsize="small")
         axes[-1, j].set_xlabel("time [s]")
     return fig
+
+
+def position(results: SimResult | Sequence[SimResult]) -> Figure:
+    """x, y, z against time (solid) with their references (dashed): Figures 4, 9, 12."""
+    return _tracking(_results(results), _AXIS_NAMES, "m", "position", "lower right")
 
 
 def attitude(results: SimResult | Sequence[SimResult]) -> Figure:
     """Roll, pitch, yaw (solid) with the reference attitude (dashed): Figures 5, 10, 13."""
-    rs = _results(results)
-    fig, axes = plt.subplots(3, len(rs), figsize=(4.6 * len(rs), 7.0), sharex="col", squeeze=False, layout="constrained")
-    for j, (r, tag) in enumerate(zip(rs, _panel_labels(len(rs)))):
-        for i, name in enumerate(_ANGLE_NAMES):
-            ax: Axes = axes[i, j]
-            ax.plot(r.t, r.attitude_ref[:, i], **REFERENCE_STYLE)
-            ax.plot(r.t, r.attitude[:, i], label="quadrotor", **RESPONSE_STYLE)
-            ax.set_ylabel(f"{name} [rad]")
-            ax.grid(True, alpha=0.3)
-        axes[0, j].set_title(tag + _title(r))
-        axes[0, j].legend(loc="upper right", fontsize="small")
-        axes[-1, j].set_xlabel("time [s]")
-    return fig
+    return _tracking(_results(results), _ANGLE_NAMES, "rad", "attitude", "upper right")
 
 
 def thrust(results: SimResult | Sequence[SimResult]) -> Figure:

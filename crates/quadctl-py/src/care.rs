@@ -4,7 +4,7 @@
 use crate::convert::matrix;
 use crate::errors::{Exc, err, invalid, riccati};
 use nalgebra::{DMatrix, SMatrix};
-use numpy::ndarray::Array2;
+use numpy::ndarray::ArrayView2;
 use numpy::{Complex64, PyArray1, PyArray2};
 use pyo3::prelude::*;
 use quadctl_core::RiccatiError;
@@ -129,15 +129,16 @@ fn solve(
     }
 }
 
-/// A writable `(rows, cols)` array from row-major entries.
+/// A writable `(rows, cols)` array from row-major entries (a fresh numpy array, copied: no
+/// Rust-owned base object to make and free for a few entries).
 fn out(
     py: Python<'_>,
     rows: usize,
     cols: usize,
     data: Vec<f64>,
 ) -> PyResult<Bound<'_, PyArray2<f64>>> {
-    let a = Array2::from_shape_vec((rows, cols), data).map_err(|e| invalid(e.to_string()))?;
-    Ok(PyArray2::from_owned_array(py, a))
+    let a = ArrayView2::from_shape((rows, cols), &data).map_err(|e| invalid(e.to_string()))?;
+    Ok(PyArray2::from_array(py, &a))
 }
 
 /// The stabilizing solution `P` of the continuous algebraic Riccati equation

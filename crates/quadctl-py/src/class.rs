@@ -112,13 +112,29 @@ pub(crate) fn replace<P: Frozen>(p: &P, changes: Option<&Bound<'_, PyDict>>) -> 
     apply::<P>(p.inner(), pairs, &what, false).map(P::wrap)
 }
 
-/// The fields as a dict, in constructor order (`cls(**d)` makes the same object).
-pub(crate) fn to_dict<'py, P: Frozen>(p: &P, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+/// A dict of `(field, value)` pairs, in order.
+pub(crate) fn dict<'py, 'a>(
+    py: Python<'py>,
+    fields: impl IntoIterator<Item = (&'a str, Bound<'py, PyAny>)>,
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    for (k, v) in p.args(py)? {
+    for (k, v) in fields {
         d.set_item(k, v)?;
     }
     Ok(d)
+}
+
+/// The value of field `name` among `(field, value)` pairs (None if it is none of them).
+pub(crate) fn field<'py>(
+    fields: Vec<(&str, Bound<'py, PyAny>)>,
+    name: &str,
+) -> Option<Bound<'py, PyAny>> {
+    fields.into_iter().find(|(k, _)| *k == name).map(|(_, v)| v)
+}
+
+/// The fields as a dict, in constructor order (`cls(**d)` makes the same object).
+pub(crate) fn to_dict<'py, P: Frozen>(p: &P, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    dict(py, p.args(py)?)
 }
 
 /// `(cls, args)` with the constructor's positional arguments.
@@ -291,11 +307,7 @@ macro_rules! readonly_class {
             )+
             /// Every field as a dict.
             fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
-                let d = pyo3::types::PyDict::new(py);
-                for (k, v) in self.fields(py)? {
-                    d.set_item(k, v)?;
-                }
-                Ok(d)
+                $crate::class::dict(py, self.fields(py)?)
             }
             fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
                 $crate::class::repr(stringify!($name), self.fields(py)?)

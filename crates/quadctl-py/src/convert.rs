@@ -104,6 +104,14 @@ pub(crate) fn float_array<'py>(
 
 /// `obj` as `(rows, cols, row-major entries)`; a scalar (0-D) is 1x1. Finiteness unchecked.
 pub(crate) fn matrix(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(usize, usize, Vec<f64>)> {
+    // A C-ordered float64 matrix (the common case, `solve_care`'s hot path) is copied as it is,
+    // without the borrow bookkeeping of `readonly()`.
+    if let Ok(a) = obj.cast::<PyArray2<f64>>()
+        && a.is_c_contiguous()
+        && let Ok(v) = a.to_vec()
+    {
+        return Ok((a.shape()[0], a.shape()[1], v));
+    }
     let arr = float_array(obj, name)?;
     let ro = arr.readonly();
     let (rows, cols) = match ro.shape() {

@@ -4,7 +4,7 @@
 use crate::convert::{Bool, Conv, Real, V, real, string, type_name, unknown};
 use crate::errors::{invalid, invalid_type, sim};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyString, PyTuple};
+use pyo3::types::{PyDict, PyFloat, PyList, PyString, PyTuple};
 use quadctl_sim::events::{AppliedEvent, Event as CoreEvent, EventKind, Events, MAX_EVENTS};
 
 /// A timed plant change. Make one with `Event.mass_step(t, factor, scale_inertia=False)`
@@ -29,9 +29,9 @@ const KINDS: [(&str, &[&str]); 4] = [
     ("wind_step", &["mean"]),
 ];
 
-fn made(inner: CoreEvent) -> PyResult<Event> {
-    inner.validate().map_err(sim)?;
-    Ok(Event { inner })
+/// A kind's name as a Python str.
+fn name_str<'py>(py: Python<'py>, name: &str) -> Bound<'py, PyAny> {
+    PyString::new(py, name).into_any()
 }
 
 impl Event {
@@ -51,11 +51,7 @@ impl Event {
         })
     }
     fn field<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
-        Ok(self
-            .fields(py)?
-            .into_iter()
-            .find(|(k, _)| *k == name)
-            .map(|(_, v)| v))
+        Ok(crate::class::field(self.fields(py)?, name))
     }
 }
 
@@ -113,55 +109,78 @@ impl Event {
                 mean: V::<3>::load(&need(mean, "mean")?, "mean")?,
             },
         };
-        made(CoreEvent { t, kind })
+        let inner = CoreEvent { t, kind };
+        inner.validate().map_err(sim)?;
+        Ok(Self { inner })
     }
 
     /// At `t` [s] the plant's mass is multiplied by `factor` (in [0.1, 10]); with
     /// `scale_inertia` its inertia too (else a point payload at the centre of mass).
     #[staticmethod]
     #[pyo3(signature = (t, factor, scale_inertia=None), text_signature = "(t, factor, scale_inertia=False)")]
-    fn mass_step(
-        t: &Bound<'_, PyAny>,
-        factor: &Bound<'_, PyAny>,
-        scale_inertia: Option<&Bound<'_, PyAny>>,
+    fn mass_step<'py>(
+        t: &Bound<'py, PyAny>,
+        factor: &Bound<'py, PyAny>,
+        scale_inertia: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Self> {
-        let scale_inertia = scale_inertia.map_or(Ok(false), |o| Bool::load(o, "scale_inertia"))?;
-        let kind = EventKind::MassStep {
-            factor: real(factor, "factor")?,
+        Self::new(
+            &name_str(t.py(), "mass_step"),
+            t,
+            Some(factor),
+            None,
+            None,
             scale_inertia,
-        };
-        made(CoreEvent {
-            t: real(t, "t")?,
-            kind,
-        })
+        )
     }
 
     /// At `t` [s] the rotors' thrust factor b is multiplied by `factor` (in [0.1, 2]). The
     /// paper model, which has no rotors, scales the applied u1, u2, u3 alike.
     #[staticmethod]
-    fn thrust_factor_step(t: &Bound<'_, PyAny>, factor: &Bound<'_, PyAny>) -> PyResult<Self> {
-        made(CoreEvent::thrust_factor_step(
-            real(t, "t")?,
-            real(factor, "factor")?,
-        ))
+    fn thrust_factor_step<'py>(
+        t: &Bound<'py, PyAny>,
+        factor: &Bound<'py, PyAny>,
+    ) -> PyResult<Self> {
+        Self::new(
+            &name_str(t.py(), "thrust_factor_step"),
+            t,
+            Some(factor),
+            None,
+            None,
+            None,
+        )
     }
 
     /// From `t` [s] (default 0) on, the constant force `force` [N] (earth frame, z up; each
     /// component in [-100, 100]) acts on the centre of mass.
     #[staticmethod]
     #[pyo3(signature = (force, t=None), text_signature = "(force, t=0.0)")]
-    fn external_force(force: &Bound<'_, PyAny>, t: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
-        let t = t.map_or(Ok(0.0), |t| real(t, "t"))?;
-        made(CoreEvent::external_force(t, V::<3>::load(force, "force")?))
+    fn external_force<'py>(
+        force: &Bound<'py, PyAny>,
+        t: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Self> {
+        let zero = PyFloat::new(force.py(), 0.0).into_any();
+        let t = t.unwrap_or(&zero);
+        Self::new(
+            &name_str(t.py(), "external_force"),
+            t,
+            None,
+            Some(force),
+            None,
+            None,
+        )
     }
 
     /// At `t` [s] the mean wind becomes `mean` [m/s] (each component in [-50, 50]); needs drag.
     #[staticmethod]
-    fn wind_step(t: &Bound<'_, PyAny>, mean: &Bound<'_, PyAny>) -> PyResult<Self> {
-        made(CoreEvent::wind_step(
-            real(t, "t")?,
-            V::<3>::load(mean, "mean")?,
-        ))
+    fn wind_step<'py>(t: &Bound<'py, PyAny>, mean: &Bound<'py, PyAny>) -> PyResult<Self> {
+        Self::new(
+            &name_str(t.py(), "wind_step"),
+            t,
+            None,
+            None,
+            Some(mean),
+            None,
+        )
     }
 
     /// `"mass_step"`, `"thrust_factor_step"`, `"external_force"` or `"wind_step"`.
@@ -202,20 +221,15 @@ impl Event {
     }
     /// `kind`, `t` and the kind's own fields, as a dict (`Event(**d)` makes it again).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        d.set_item("kind", self.kind())?;
-        d.set_item("t", self.inner.t)?;
-        for (k, v) in self.fields(py)? {
-            d.set_item(k, v)?;
-        }
-        Ok(d)
+        let head = [
+            ("kind", name_str(py, self.kind())),
+            ("t", Real::show(py, &self.inner.t)?),
+        ];
+        crate::class::dict(py, head.into_iter().chain(self.fields(py)?))
     }
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let (py, e) = (slf.py(), slf.get());
-        let mut args = vec![
-            PyString::new(py, e.kind()).into_any(),
-            Real::show(py, &e.inner.t)?,
-        ];
+        let mut args = vec![name_str(py, e.kind()), Real::show(py, &e.inner.t)?];
         for name in ["factor", "force", "mean", "scale_inertia"] {
             args.push(
                 e.field(py, name)?

@@ -14,7 +14,6 @@ mod design;
 mod errors;
 mod events;
 mod external;
-mod mc_wire;
 mod monte_carlo;
 mod plant;
 mod reference;
@@ -37,50 +36,26 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
         flags.set_item(name, f)?;
     }
     m.add("FLAGS", flags)?;
-    m.add_function(wrap_pyfunction!(care::solve_care, m)?)?;
-    m.add_function(wrap_pyfunction!(care::lqr, m)?)?;
-    m.add_function(wrap_pyfunction!(controller::flag_names, m)?)?;
-    m.add_class::<vehicle::Vehicle>()?;
-    m.add_class::<design::Limits>()?;
-    m.add_class::<design::IntegralAction>()?;
-    m.add_class::<design::Design>()?;
-    m.add_class::<design::Gains>()?;
-    m.add_class::<design::PidGains>()?;
-    m.add_class::<design::AttitudeSpec>()?;
-    m.add_class::<design::AttitudePidConfig>()?;
-    m.add_class::<design::PdGains>()?;
-    m.add_class::<controller::State>()?;
-    m.add_class::<controller::Reference>()?;
-    m.add_class::<controller::Command>()?;
-    m.add_class::<controller::Controller>()?;
-    m.add_class::<sim::Wind>()?;
-    m.add_class::<sim::SensorNoise>()?;
-    m.add_class::<sim::Mismatch>()?;
-    m.add_class::<events::Event>()?;
-    m.add_class::<sim::SimConfig>()?;
-    m.add_class::<sim::SimResult>()?;
-    m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
-    m.add_function(wrap_pyfunction!(sim::compare, m)?)?;
-    m.add_function(wrap_pyfunction!(sim::_sim_result, m)?)?;
-    m.add_function(wrap_pyfunction!(sim::reproduce, m)?)?;
-    m.add_function(wrap_pyfunction!(sim::reproduce_runs, m)?)?;
-    m.add_function(wrap_pyfunction!(sim::metrics_table, m)?)?;
-    // Issue 11 (py11a): references, the open-loop plant.
-    m.add_class::<reference::Hover>()?;
-    m.add_class::<reference::Lemniscate>()?;
-    m.add_class::<reference::Waypoints>()?;
-    m.add_class::<reference::SampledTrajectory>()?;
-    m.add_class::<plant::Wrench>()?;
-    m.add_class::<plant::PlantState>()?;
-    m.add_class::<plant::Plant>()?;
+    macro_rules! add {
+        (classes $($c:path),+; functions $($f:path),+;) => {
+            $(m.add_class::<$c>()?;)+
+            $(m.add_function(wrap_pyfunction!($f, m)?)?;)+
+        };
+    }
+    add! {
+        classes vehicle::Vehicle, design::Limits, design::IntegralAction, design::Design,
+            design::Gains, design::PidGains, design::AttitudeSpec, design::AttitudePidConfig,
+            design::PdGains, controller::State, controller::Reference, controller::Command,
+            controller::Controller, sim::Wind, sim::SensorNoise, sim::Mismatch, events::Event,
+            sim::SimConfig, sim::SimResult, reference::Hover, reference::Lemniscate,
+            reference::Waypoints, reference::SampledTrajectory, plant::Wrench, plant::PlantState,
+            plant::Plant, monte_carlo::Fixed, monte_carlo::Uniform, monte_carlo::Normal,
+            monte_carlo::Dispersion, monte_carlo::MonteCarloConfig, monte_carlo::MonteCarloResult;
+        functions care::solve_care, care::lqr, controller::flag_names, sim::simulate,
+            sim::compare, sim::_sim_result, sim::reproduce, sim::reproduce_runs,
+            sim::metrics_table, monte_carlo::monte_carlo;
+    }
     sim::add_constants(m)?;
-    m.add_class::<monte_carlo::Fixed>()?;
-    m.add_class::<monte_carlo::Uniform>()?;
-    m.add_class::<monte_carlo::Normal>()?;
-    m.add_class::<monte_carlo::Dispersion>()?;
-    m.add_class::<monte_carlo::MonteCarloConfig>()?;
-    m.add_class::<monte_carlo::MonteCarloResult>()?;
-    m.add_function(wrap_pyfunction!(monte_carlo::monte_carlo, m)?)?;
     monte_carlo::add_constants(m)?;
     Ok(())
 }

@@ -6,19 +6,19 @@
 //! In process the batch runs on the rayon pool with the GIL released. With `executor=` the
 //! batch goes out in chunks through `quadctl._distributed` (Dask or `concurrent.futures`): each
 //! chunk is `MonteCarloConfig._run_range`, the Rust `run_range` on the worker's calling thread,
-//! and its runs come back as bytes ([`crate::mc_wire`]) that `_summarize` turns into the summary
+//! and its runs come back as bytes (`quadctl_sim::mc_wire`) that `_summarize` turns into the summary
 //! with `McSummary::from_runs`, so the numbers are those of the in-process batch bit for bit.
 
-use crate::class::apply;
+use crate::class::{Frozen, apply};
 use crate::convert::{Bool, Conv, Obj, Real, U64, arr1, arr2, type_name, u64_arg};
 use crate::errors::{invalid, invalid_type, sim};
-use crate::mc_wire;
 use crate::sim::{SimConfig, config_of, metrics_dict};
 use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::PyImportError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList, PyString, PyTuple};
 use quadctl_sim::mc_table::OUTCOME_NAMES;
+use quadctl_sim::mc_wire;
 use quadctl_sim::monte_carlo::{MAX_RUNS, run_range};
 use quadctl_sim::{
     Dispersion as CoreDispersion, Distribution, McConfig, McOutcome, McRun, McSummary, McTable,
@@ -361,15 +361,6 @@ fn summarize(mc: &McConfig, chunks: &Bound<'_, PyAny>) -> PyResult<MonteCarloRes
     })
 }
 
-/// The arguments given (not None), by name.
-fn given<'py>(
-    args: &[(&'static str, Option<&Bound<'py, PyAny>>)],
-) -> Vec<(&'static str, Bound<'py, PyAny>)> {
-    args.iter()
-        .filter_map(|(k, v)| v.filter(|v| !v.is_none()).map(|v| (*k, v.clone())))
-        .collect()
-}
-
 /// Monte Carlo around a base configuration: a `SimConfig` or a scenario name plus `law`
 /// (or a whole `MonteCarloConfig`, then give nothing else of the batch); the batch's fields
 /// as in `MonteCarloConfig`; `dispersion=` a `Dispersion`, or its fields one by one
@@ -384,64 +375,47 @@ fn given<'py>(
 /// stderr); off by default. `executor=None` with `progress` or `chunk_size` runs the chunks on
 /// a thread pool of this process.
 #[pyfunction]
-#[pyo3(signature = (base=None, law=None, runs=None, seed=None, mass_spread=None, inertia_spread=None,
-    wind_speed_max=None, converged_tolerance=None, converged_window=None, lost_control_distance=None,
-    dispersion=None, mass_scale=None, inertia_scale=None, thrust_factor_scale=None,
-    rotor_time_constant=None, gust_std=None, noise_scale=None, initial_position=None,
-    initial_velocity=None, initial_attitude=None, initial_attitude_rate=None,
-    executor=None, chunk_size=None, progress=None, controller=None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (base=None, law=None, *, executor=None, chunk_size=None, progress=None,
+    controller=None, **fields),
+    text_signature = "(base=None, law=None, *, runs=None, seed=None, mass_spread=None, \
+    inertia_spread=None, wind_speed_max=None, converged_tolerance=None, converged_window=None, \
+    lost_control_distance=None, dispersion=None, mass_scale=None, inertia_scale=None, \
+    thrust_factor_scale=None, rotor_time_constant=None, gust_std=None, noise_scale=None, \
+    initial_position=None, initial_velocity=None, initial_attitude=None, \
+    initial_attitude_rate=None, executor=None, chunk_size=None, progress=None, controller=None)")]
 pub(crate) fn monte_carlo(
     py: Python<'_>,
     base: Option<&Bound<'_, PyAny>>,
     law: Option<&Bound<'_, PyAny>>,
-    runs: Option<&Bound<'_, PyAny>>,
-    seed: Option<&Bound<'_, PyAny>>,
-    mass_spread: Option<&Bound<'_, PyAny>>,
-    inertia_spread: Option<&Bound<'_, PyAny>>,
-    wind_speed_max: Option<&Bound<'_, PyAny>>,
-    converged_tolerance: Option<&Bound<'_, PyAny>>,
-    converged_window: Option<&Bound<'_, PyAny>>,
-    lost_control_distance: Option<&Bound<'_, PyAny>>,
-    dispersion: Option<&Bound<'_, PyAny>>,
-    mass_scale: Option<&Bound<'_, PyAny>>,
-    inertia_scale: Option<&Bound<'_, PyAny>>,
-    thrust_factor_scale: Option<&Bound<'_, PyAny>>,
-    rotor_time_constant: Option<&Bound<'_, PyAny>>,
-    gust_std: Option<&Bound<'_, PyAny>>,
-    noise_scale: Option<&Bound<'_, PyAny>>,
-    initial_position: Option<&Bound<'_, PyAny>>,
-    initial_velocity: Option<&Bound<'_, PyAny>>,
-    initial_attitude: Option<&Bound<'_, PyAny>>,
-    initial_attitude_rate: Option<&Bound<'_, PyAny>>,
     executor: Option<&Bound<'_, PyAny>>,
     chunk_size: Option<&Bound<'_, PyAny>>,
     progress: Option<&Bound<'_, PyAny>>,
     controller: Option<&Bound<'_, PyAny>>,
+    fields: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<MonteCarloResult> {
-    let batch = given(&[
-        ("runs", runs),
-        ("seed", seed),
-        ("mass_spread", mass_spread),
-        ("inertia_spread", inertia_spread),
-        ("wind_speed_max", wind_speed_max),
-        ("converged_tolerance", converged_tolerance),
-        ("converged_window", converged_window),
-        ("lost_control_distance", lost_control_distance),
-        ("dispersion", dispersion),
-    ]);
-    let per_quantity = given(&[
-        ("mass_scale", mass_scale),
-        ("inertia_scale", inertia_scale),
-        ("thrust_factor_scale", thrust_factor_scale),
-        ("rotor_time_constant", rotor_time_constant),
-        ("gust_std", gust_std),
-        ("noise_scale", noise_scale),
-        ("initial_position", initial_position),
-        ("initial_velocity", initial_velocity),
-        ("initial_attitude", initial_attitude),
-        ("initial_attitude_rate", initial_attitude_rate),
-    ]);
+    // The keywords given (not None): the batch's fields, and the dispersion's one by one.
+    let (mut batch, mut per_quantity) = (Vec::new(), Vec::new());
+    for (k, v) in fields
+        .into_iter()
+        .flat_map(|d| d.iter())
+        .filter(|(_, v)| !v.is_none())
+    {
+        let k = k.extract::<String>()?;
+        let name = |all: &[&'static str]| all.iter().copied().find(|f| *f == k);
+        match (name(MonteCarloConfig::FIELDS), name(Dispersion::FIELDS)) {
+            (Some(f), _) => batch.push((f, v)),
+            (None, Some(f)) => per_quantity.push((f, v)),
+            (None, None) => {
+                return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                    "monte_carlo() got an unexpected keyword argument '{k}'"
+                )));
+            }
+        }
+    }
+    let dispersion = batch
+        .iter()
+        .find(|(k, _)| *k == "dispersion")
+        .map(|(_, v)| v);
     let names = |v: &[(&str, Bound<'_, PyAny>)]| {
         v.iter()
             .map(|(k, _)| format!("{k}="))

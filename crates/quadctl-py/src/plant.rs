@@ -9,7 +9,7 @@ use crate::sim::{SimConfig, config_of};
 use crate::vehicle::Vehicle;
 use nalgebra::{Vector3, Vector4};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyTuple};
+use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 use quadctl_core::Wrench as CoreWrench;
 use quadctl_sim::{
     OpenLoopPlant, PaperState, PlantCommand, PlantState as CoreState, RigidState,
@@ -103,16 +103,35 @@ pub(crate) struct PlantState {
 }
 
 impl PlantState {
-    /// A field both models have.
-    fn shared(
-        &self,
-        paper: fn(&PaperState) -> Vector3<f64>,
-        rigid: fn(&RigidState) -> Vector3<f64>,
-    ) -> Vector3<f64> {
-        match &self.inner {
-            CoreState::Paper(s) => paper(s),
-            CoreState::Rigid(s) => rigid(s),
-        }
+    /// `(field, value)`: position, velocity, attitude, then the model's own.
+    fn fields<'py>(&self, py: Python<'py>) -> PyResult<Vec<(&'static str, Bound<'py, PyAny>)>> {
+        let v = |x: &Vector3<f64>| V::<3>::show(py, x);
+        let (p, w, a, own) = match &self.inner {
+            CoreState::Paper(s) => (
+                s.position,
+                s.velocity,
+                s.attitude,
+                vec![("attitude_rate", v(&s.attitude_rate)?)],
+            ),
+            CoreState::Rigid(s) => (
+                s.position,
+                s.velocity,
+                s.attitude,
+                vec![
+                    ("body_rate", v(&s.body_rate)?),
+                    ("rotor_speed", V::<4>::show(py, &s.rotor_speed)?),
+                ],
+            ),
+        };
+        let shared = [
+            ("position", v(&p)?),
+            ("velocity", v(&w)?),
+            ("attitude", v(&a)?),
+        ];
+        Ok(shared.into_iter().chain(own).collect())
+    }
+    fn field<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
+        Ok(crate::class::field(self.fields(py)?, name))
     }
 }
 
@@ -166,75 +185,41 @@ impl PlantState {
     }
     /// Position [m].
     #[getter]
-    fn position<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        V::<3>::show(py, &self.shared(|s| s.position, |s| s.position))
+    fn position<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.field(py, "position")
     }
     /// Velocity [m/s].
     #[getter]
-    fn velocity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        V::<3>::show(py, &self.shared(|s| s.velocity, |s| s.velocity))
+    fn velocity<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.field(py, "velocity")
     }
     /// Euler angles `(phi, theta, psi)` [rad].
     #[getter]
-    fn attitude<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        V::<3>::show(py, &self.shared(|s| s.attitude, |s| s.attitude))
+    fn attitude<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.field(py, "attitude")
     }
     /// Euler-angle rates [rad/s] (paper model; None for the rigid body: see `Plant.observe`).
     #[getter]
     fn attitude_rate<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        match &self.inner {
-            CoreState::Paper(s) => V::<3>::show(py, &s.attitude_rate).map(Some),
-            CoreState::Rigid(_) => Ok(None),
-        }
+        self.field(py, "attitude_rate")
     }
     /// Body rates `(p, q, r)` [rad/s] (rigid body; None for the paper model).
     #[getter]
     fn body_rate<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        match &self.inner {
-            CoreState::Rigid(s) => V::<3>::show(py, &s.body_rate).map(Some),
-            CoreState::Paper(_) => Ok(None),
-        }
+        self.field(py, "body_rate")
     }
     /// Rotor speeds `Omega_i` [rad/s] (rigid body; None for the paper model).
     #[getter]
     fn rotor_speed<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        match &self.inner {
-            CoreState::Rigid(s) => V::<4>::show(py, &s.rotor_speed).map(Some),
-            CoreState::Paper(_) => Ok(None),
-        }
+        self.field(py, "rotor_speed")
     }
     /// The fields as a dict (`model` and the model's own fields).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        d.set_item("model", self.model())?;
-        d.set_item("position", self.position(py)?)?;
-        d.set_item("velocity", self.velocity(py)?)?;
-        d.set_item("attitude", self.attitude(py)?)?;
-        match &self.inner {
-            CoreState::Paper(_) => d.set_item("attitude_rate", self.attitude_rate(py)?)?,
-            CoreState::Rigid(_) => {
-                d.set_item("body_rate", self.body_rate(py)?)?;
-                d.set_item("rotor_speed", self.rotor_speed(py)?)?;
-            }
-        }
-        Ok(d)
+        let model = ("model", PyString::new(py, self.model()).into_any());
+        crate::class::dict(py, std::iter::once(model).chain(self.fields(py)?))
     }
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        let d = self.to_dict(py)?;
-        let fields: Vec<(String, Bound<'_, PyAny>)> = d
-            .iter()
-            .skip(1)
-            .map(|(k, v)| Ok((k.extract::<String>()?, v)))
-            .collect::<PyResult<_>>()?;
-        let parts: PyResult<Vec<String>> = fields
-            .into_iter()
-            .map(|(k, v)| Ok(format!("{k}={}", v.repr()?)))
-            .collect();
-        Ok(format!(
-            "PlantState.{}({})",
-            self.model(),
-            parts?.join(", ")
-        ))
+        crate::class::repr(&format!("PlantState.{}", self.model()), self.fields(py)?)
     }
 }
 

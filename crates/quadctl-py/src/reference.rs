@@ -55,110 +55,99 @@ frozen_class! {
     extra {}
 }
 
-/// A waypoint mission: `position` (N, 3) [m], arrival `time` (N,) [s] strictly increasing, and
-/// `yaw` (N,) [rad] (default zeros), N >= 1. Consecutive waypoints are joined by minimum-jerk
-/// segments (at rest at every waypoint; yaw the shortest way round), any number of waypoints
-/// (the Rust `WaypointList`). Before the first time the first waypoint is held, after the last
-/// the last. A run flying it lasts until the last time + 2 s by default and starts at rest at
-/// the first waypoint. Errors name the entry: `waypoints.time at index 3 = ...: must be ...`.
-#[pyclass(module = "quadctl._core", frozen, eq, from_py_object)]
-#[derive(Clone, PartialEq)]
-pub(crate) struct Waypoints {
-    pub(crate) inner: WaypointList,
-}
-
-#[pymethods]
-impl Waypoints {
-    #[new]
-    #[pyo3(signature = (position, time, yaw=None))]
-    fn new(
-        position: &Bound<'_, PyAny>,
-        time: &Bound<'_, PyAny>,
-        yaw: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
-        let p = rows::<3>(position, "waypoints.position")?;
-        let t = column(time, "waypoints.time")?;
-        let y = match yaw.filter(|y| !y.is_none()) {
-            Some(y) => column(y, "waypoints.yaw")?,
-            None => vec![0.0; p.len()],
-        };
-        for (name, n) in [("waypoints.time", t.len()), ("waypoints.yaw", y.len())] {
-            if n != p.len() {
-                return Err(invalid(format!(
-                    "{name}: expected {} entries (one per row of waypoints.position), got {n}",
-                    p.len()
-                )));
-            }
+/// The getters of a reference made of samples (read-only arrays, in the constructor's order),
+/// its `end_time` (the last time [s]), `len`, `__reduce__` (the getters are the constructor's
+/// arguments) and `__repr__`.
+macro_rules! samples_class {
+    (
+        $(#[$cm:meta])* $name:ident($core:ty), $s:ident => {
+            $($(#[$m:meta])* $f:ident: $arr:ident($get:expr),)+
         }
-        let points: Vec<Waypoint<f64>> = p
-            .iter()
-            .zip(&t)
-            .zip(&y)
-            .map(|((p, &t), &y)| Waypoint::new(Vector3::from(*p), y, t))
-            .collect();
-        Ok(Self {
-            inner: WaypointList::new(&points).map_err(sim)?,
-        })
-    }
-    /// Positions [m], (N, 3).
-    #[getter]
-    fn position<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        arr2(
-            py,
-            self.inner
-                .points()
-                .iter()
-                .map(|w| w.position.into())
-                .collect(),
-        )
-    }
-    /// Arrival times [s], (N,).
-    #[getter]
-    fn time<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        arr1(py, self.inner.points().iter().map(|w| w.time).collect())
-    }
-    /// Yaws [rad], (N,).
-    #[getter]
-    fn yaw<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        arr1(py, self.inner.points().iter().map(|w| w.yaw).collect())
-    }
-    /// Arrival time at the last waypoint [s].
-    #[getter]
-    fn end_time(&self) -> f64 {
-        self.inner.end_time()
-    }
-    fn __len__(&self) -> usize {
-        self.inner.len()
-    }
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let (py, s) = (slf.py(), slf.get());
-        let args = (s.position(py), s.time(py), s.yaw(py));
-        (slf.as_any().get_type(), args).into_pyobject(py)
-    }
-    fn __repr__(&self) -> String {
-        format!(
-            "Waypoints(n={}, end_time={})",
-            self.inner.len(),
-            self.inner.end_time()
-        )
-    }
+        new { $($new:tt)* }
+    ) => {
+        $(#[$cm])*
+        #[pyclass(module = "quadctl._core", frozen, eq, from_py_object)]
+        #[derive(Clone, PartialEq)]
+        pub(crate) struct $name {
+            pub(crate) inner: $core,
+        }
+
+        #[pymethods]
+        impl $name {
+            $($(#[$m])* #[getter]
+            fn $f<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+                let $s = &self.inner;
+                $arr(py, $get)
+            })+
+            /// The last time [s].
+            #[getter]
+            fn end_time(&self) -> f64 {
+                self.inner.end_time()
+            }
+            fn __len__(&self) -> usize {
+                self.inner.len()
+            }
+            fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+                let (py, s) = (slf.py(), slf.get());
+                (slf.as_any().get_type(), ($(s.$f(py),)+)).into_pyobject(py)
+            }
+            fn __repr__(&self) -> String {
+                let (n, end) = (self.inner.len(), self.inner.end_time());
+                format!(concat!(stringify!($name), "(n={}, end_time={})"), n, end)
+            }
+            $($new)*
+        }
+    };
 }
 
-/// A sampled trajectory (a planner's output, a recorded flight): times `t` (N,) [s] strictly
-/// increasing, `position` (N, 3) [m], and optionally `velocity` (N, 3) [m/s], `acceleration`
-/// (N, 3) [m/s^2] and `yaw` (N,) [rad], all finite, float64 or any real array-like. Between
-/// samples each axis is the quintic Hermite interpolant through the given position, velocity
-/// and acceleration (the Rust core's `Sampled`); yaw is linear, the shortest way.
-///
-/// A missing `velocity` is `numpy.gradient(position, t, axis=0)` (second-order central
-/// differences inside, first-order at the ends; zeros for a single sample), a missing
-/// `acceleration` the same gradient of the velocity, a missing `yaw` zeros. Errors name the
-/// argument and the entry: `sampled.t at index 2 = 0.5: must be finite and > the previous
-/// time`, `sampled.position: expected shape (N, 3)`, `sampled.velocity (x) at index 4 = nan`.
-#[pyclass(module = "quadctl._core", frozen, eq, from_py_object)]
-#[derive(Clone, PartialEq)]
-pub(crate) struct SampledTrajectory {
-    pub(crate) inner: CoreSampled,
+samples_class! {
+    /// A waypoint mission: `position` (N, 3) [m], arrival `time` (N,) [s] strictly increasing, and
+    /// `yaw` (N,) [rad] (default zeros), N >= 1. Consecutive waypoints are joined by minimum-jerk
+    /// segments (at rest at every waypoint; yaw the shortest way round), any number of waypoints
+    /// (the Rust `WaypointList`). Before the first time the first waypoint is held, after the last
+    /// the last. A run flying it lasts until the last time + 2 s by default and starts at rest at
+    /// the first waypoint. Errors name the entry: `waypoints.time at index 3 = ...: must be ...`.
+    Waypoints(WaypointList), w => {
+        /// Positions [m], (N, 3).
+        position: arr2(w.points().iter().map(|p| p.position.into()).collect()),
+        /// Arrival times [s], (N,).
+        time: arr1(w.points().iter().map(|p| p.time).collect()),
+        /// Yaws [rad], (N,).
+        yaw: arr1(w.points().iter().map(|p| p.yaw).collect()),
+    }
+    new {
+        #[new]
+        #[pyo3(signature = (position, time, yaw=None))]
+        fn new(
+            position: &Bound<'_, PyAny>,
+            time: &Bound<'_, PyAny>,
+            yaw: Option<&Bound<'_, PyAny>>,
+        ) -> PyResult<Self> {
+            let p = rows::<3>(position, "waypoints.position")?;
+            let t = column(time, "waypoints.time")?;
+            let y = match yaw.filter(|y| !y.is_none()) {
+                Some(y) => column(y, "waypoints.yaw")?,
+                None => vec![0.0; p.len()],
+            };
+            for (name, n) in [("waypoints.time", t.len()), ("waypoints.yaw", y.len())] {
+                if n != p.len() {
+                    return Err(invalid(format!(
+                        "{name}: expected {} entries (one per row of waypoints.position), got {n}",
+                        p.len()
+                    )));
+                }
+            }
+            let points: Vec<Waypoint<f64>> = p
+                .iter()
+                .zip(&t)
+                .zip(&y)
+                .map(|((p, &t), &y)| Waypoint::new(Vector3::from(*p), y, t))
+                .collect();
+            Ok(Self {
+                inner: WaypointList::new(&points).map_err(sim)?,
+            })
+        }
+    }
 }
 
 /// `o` unless it is None.
@@ -179,103 +168,76 @@ fn gradient(py: Python<'_>, y: &[[f64; 3]], t: &[f64], name: &str) -> PyResult<V
     rows::<3>(&g, name)
 }
 
-#[pymethods]
-impl SampledTrajectory {
-    #[new]
-    #[pyo3(signature = (t, position, velocity=None, acceleration=None, yaw=None))]
-    fn new(
-        py: Python<'_>,
-        t: &Bound<'_, PyAny>,
-        position: &Bound<'_, PyAny>,
-        velocity: Option<&Bound<'_, PyAny>>,
-        acceleration: Option<&Bound<'_, PyAny>>,
-        yaw: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
-        let t = column(t, "sampled.t")?;
-        let p = rows::<3>(position, "sampled.position")?;
-        let v = given(velocity)
-            .map(|v| rows::<3>(v, "sampled.velocity"))
-            .transpose()?;
-        let a = given(acceleration)
-            .map(|a| rows::<3>(a, "sampled.acceleration"))
-            .transpose()?;
-        let y = match given(yaw) {
-            Some(y) => column(y, "sampled.yaw")?,
-            None => vec![0.0; t.len()],
-        };
-        // The times, positions and what was given are checked (and named) before any
-        // derivative is estimated from them.
-        let zeros = vec![[0.0; 3]; t.len()];
-        CoreSampled::new(
-            &t,
-            &p,
-            v.as_deref().unwrap_or(&zeros),
-            a.as_deref().unwrap_or(&zeros),
-            &y,
-        )
-        .map_err(sim)?;
-        let v = match v {
-            Some(v) => v,
-            None => gradient(py, &p, &t, "sampled.velocity")?,
-        };
-        let a = match a {
-            Some(a) => a,
-            None => gradient(py, &v, &t, "sampled.acceleration")?,
-        };
-        Ok(Self {
-            inner: CoreSampled::new(&t, &p, &v, &a, &y).map_err(sim)?,
-        })
+samples_class! {
+    /// A sampled trajectory (a planner's output, a recorded flight): times `t` (N,) [s] strictly
+    /// increasing, `position` (N, 3) [m], and optionally `velocity` (N, 3) [m/s], `acceleration`
+    /// (N, 3) [m/s^2] and `yaw` (N,) [rad], all finite, float64 or any real array-like. Between
+    /// samples each axis is the quintic Hermite interpolant through the given position, velocity
+    /// and acceleration (the Rust core's `Sampled`); yaw is linear, the shortest way.
+    ///
+    /// A missing `velocity` is `numpy.gradient(position, t, axis=0)` (second-order central
+    /// differences inside, first-order at the ends; zeros for a single sample), a missing
+    /// `acceleration` the same gradient of the velocity, a missing `yaw` zeros. Errors name the
+    /// argument and the entry: `sampled.t at index 2 = 0.5: must be finite and > the previous
+    /// time`, `sampled.position: expected shape (N, 3)`, `sampled.velocity (x) at index 4 = nan`.
+    SampledTrajectory(CoreSampled), s => {
+        /// Sample times [s], (N,).
+        t: arr1(s.times().to_vec()),
+        /// Positions [m], (N, 3).
+        position: arr2(s.position().to_vec()),
+        /// Velocities [m/s], (N, 3) (as given or estimated).
+        velocity: arr2(s.velocity().to_vec()),
+        /// Accelerations [m/s^2], (N, 3) (as given or estimated).
+        acceleration: arr2(s.acceleration().to_vec()),
+        /// Yaws [rad], (N,).
+        yaw: arr1(s.yaw().to_vec()),
     }
-    /// Sample times [s], (N,).
-    #[getter]
-    fn t<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        arr1(py, self.inner.times().to_vec())
-    }
-    /// Positions [m], (N, 3).
-    #[getter]
-    fn position<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        arr2(py, self.inner.position().to_vec())
-    }
-    /// Velocities [m/s], (N, 3) (as given or estimated).
-    #[getter]
-    fn velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        arr2(py, self.inner.velocity().to_vec())
-    }
-    /// Accelerations [m/s^2], (N, 3) (as given or estimated).
-    #[getter]
-    fn acceleration<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        arr2(py, self.inner.acceleration().to_vec())
-    }
-    /// Yaws [rad], (N,).
-    #[getter]
-    fn yaw<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        arr1(py, self.inner.yaw().to_vec())
-    }
-    /// Time of the last sample [s].
-    #[getter]
-    fn end_time(&self) -> f64 {
-        self.inner.end_time()
-    }
-    fn __len__(&self) -> usize {
-        self.inner.len()
-    }
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let (py, s) = (slf.py(), slf.get());
-        let args = (
-            s.t(py),
-            s.position(py),
-            s.velocity(py),
-            s.acceleration(py),
-            s.yaw(py),
-        );
-        (slf.as_any().get_type(), args).into_pyobject(py)
-    }
-    fn __repr__(&self) -> String {
-        format!(
-            "SampledTrajectory(n={}, end_time={})",
-            self.inner.len(),
-            self.inner.end_time()
-        )
+    new {
+        #[new]
+        #[pyo3(signature = (t, position, velocity=None, acceleration=None, yaw=None))]
+        fn new(
+            py: Python<'_>,
+            t: &Bound<'_, PyAny>,
+            position: &Bound<'_, PyAny>,
+            velocity: Option<&Bound<'_, PyAny>>,
+            acceleration: Option<&Bound<'_, PyAny>>,
+            yaw: Option<&Bound<'_, PyAny>>,
+        ) -> PyResult<Self> {
+            let t = column(t, "sampled.t")?;
+            let p = rows::<3>(position, "sampled.position")?;
+            let v = given(velocity)
+                .map(|v| rows::<3>(v, "sampled.velocity"))
+                .transpose()?;
+            let a = given(acceleration)
+                .map(|a| rows::<3>(a, "sampled.acceleration"))
+                .transpose()?;
+            let y = match given(yaw) {
+                Some(y) => column(y, "sampled.yaw")?,
+                None => vec![0.0; t.len()],
+            };
+            // The times, positions and what was given are checked (and named) before any
+            // derivative is estimated from them.
+            let zeros = vec![[0.0; 3]; t.len()];
+            CoreSampled::new(
+                &t,
+                &p,
+                v.as_deref().unwrap_or(&zeros),
+                a.as_deref().unwrap_or(&zeros),
+                &y,
+            )
+            .map_err(sim)?;
+            let v = match v {
+                Some(v) => v,
+                None => gradient(py, &p, &t, "sampled.velocity")?,
+            };
+            let a = match a {
+                Some(a) => a,
+                None => gradient(py, &v, &t, "sampled.acceleration")?,
+            };
+            Ok(Self {
+                inner: CoreSampled::new(&t, &p, &v, &a, &y).map_err(sim)?,
+            })
+        }
     }
 }
 

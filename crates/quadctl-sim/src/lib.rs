@@ -41,6 +41,7 @@ pub mod flight_reference;
 pub mod integrator;
 pub mod kind;
 pub mod mc_table;
+pub mod mc_wire;
 pub mod mcap_sink;
 pub mod metrics;
 pub mod monte_carlo;

@@ -1,13 +1,13 @@
 //! The runs of a Monte Carlo chunk as bytes, so that a chunk run in another process (a Dask or
-//! `concurrent.futures` worker) comes back to the caller exactly: every `f64` travels as its
+//! `concurrent.futures` worker of the Python package) comes back to the caller exactly: every `f64` travels as its
 //! bit pattern, so the caller's `McSummary::from_runs` sees the very numbers the worker
 //! computed. The format is private to one build of the package (the workers import the same
 //! `quadctl`); it starts with a tag and the number of runs, and a short or stray byte is an
 //! error, never a panic.
 
+use crate::monte_carlo::{ControlLoss, McOutcome, McRun};
+use crate::{Metrics, Quantity};
 use quadctl_core::State;
-use quadctl_sim::monte_carlo::{ControlLoss, McOutcome, McRun};
-use quadctl_sim::{Metrics, Quantity};
 
 /// The first bytes of an encoded chunk (and its format version).
 const TAG: &[u8; 8] = b"qcmc\x00\x00\x00\x01";
@@ -125,7 +125,7 @@ macro_rules! wire_metrics {
         wire_struct!(Metrics { $($f),+ });
     };
 }
-quadctl_sim::metric_fields!(wire_metrics);
+crate::metric_fields!(wire_metrics);
 
 wire_struct!(State<f64> {
     position as [f64; 3],
@@ -202,7 +202,7 @@ impl Wire for McOutcome {
 }
 
 /// The runs as bytes.
-pub(crate) fn encode(runs: &[McRun]) -> Vec<u8> {
+pub fn encode(runs: &[McRun]) -> Vec<u8> {
     let mut out = Vec::with_capacity(16 + runs.len() * 512);
     out.extend_from_slice(TAG);
     runs.len().put(&mut out);
@@ -211,7 +211,7 @@ pub(crate) fn encode(runs: &[McRun]) -> Vec<u8> {
 }
 
 /// The runs back from [`encode`]'s bytes; `None` if they are not exactly such bytes.
-pub(crate) fn decode(bytes: &[u8]) -> Option<Vec<McRun>> {
+pub fn decode(bytes: &[u8]) -> Option<Vec<McRun>> {
     let mut r = Reader(bytes.strip_prefix(TAG)?);
     let n = usize::take(&mut r)?;
     // Every run takes well over 64 bytes: a count past that is not ours.
@@ -222,4 +222,27 @@ pub(crate) fn decode(bytes: &[u8]) -> Option<Vec<McRun>> {
         .map(|_| McRun::take(&mut r))
         .collect::<Option<Vec<_>>>()?;
     r.0.is_empty().then_some(runs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{McConfig, Scenario, SimConfig};
+    use quadctl_core::LawKind;
+
+    #[test]
+    fn runs_come_back_bit_for_bit_and_bad_bytes_are_none() {
+        let mut base = SimConfig::paper(Scenario::Step, LawKind::InverseOptimal);
+        base.duration = 0.5;
+        let mut mc = McConfig::new(base);
+        mc.runs = 3;
+        let runs = crate::run_range(&mc, 0..3).expect("runs");
+        let bytes = encode(&runs);
+        let back = decode(&bytes).expect("decodes");
+        assert_eq!(encode(&back), bytes);
+        assert_eq!(back.len(), 3);
+        assert!(decode(&bytes[..bytes.len() - 1]).is_none());
+        assert!(decode(&[bytes.as_slice(), &[0]].concat()).is_none());
+        assert!(decode(b"qcmc").is_none());
+    }
 }
