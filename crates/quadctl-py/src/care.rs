@@ -47,33 +47,17 @@ fn solve_nm<const N: usize, const M: usize>(
     ))
 }
 
-macro_rules! dispatch_m {
-    ($n:literal, $m:expr, $args:tt) => {
-        match $m {
-            1 => Some(solve_nm::<$n, 1> $args),
-            2 => Some(solve_nm::<$n, 2> $args),
-            3 => Some(solve_nm::<$n, 3> $args),
-            4 => Some(solve_nm::<$n, 4> $args),
+/// `Some(solve_nm::<n, m>(args))` for the run-time `(n, m)`, None outside the sizes listed.
+macro_rules! dispatch {
+    ($n:expr, $m:expr, $args:tt; $($N:literal)+; $ms:tt) => {
+        match $n {
+            $($N => dispatch!(@m $N, $m, $args, $ms),)+
             _ => None,
         }
     };
-}
-
-macro_rules! dispatch {
-    ($n:expr, $m:expr, $args:tt) => {
-        match $n {
-            1 => dispatch_m!(1, $m, $args),
-            2 => dispatch_m!(2, $m, $args),
-            3 => dispatch_m!(3, $m, $args),
-            4 => dispatch_m!(4, $m, $args),
-            5 => dispatch_m!(5, $m, $args),
-            6 => dispatch_m!(6, $m, $args),
-            7 => dispatch_m!(7, $m, $args),
-            8 => dispatch_m!(8, $m, $args),
-            9 => dispatch_m!(9, $m, $args),
-            10 => dispatch_m!(10, $m, $args),
-            11 => dispatch_m!(11, $m, $args),
-            12 => dispatch_m!(12, $m, $args),
+    (@m $N:literal, $m:expr, $args:tt, ($($M:literal)+)) => {
+        match $m {
+            $($M => Some(solve_nm::<$N, $M> $args),)+
             _ => None,
         }
     };
@@ -120,7 +104,7 @@ fn solve(
     let [a, b, q, r] = args.map(|(o, name)| matrix(o, name));
     let mats = [a?, b?, q?, r?];
     let (n, m) = check(&mats)?;
-    match dispatch!(n, m, (&mats, with_gain)) {
+    match dispatch!(n, m, (&mats, with_gain); 1 2 3 4 5 6 7 8 9 10 11 12; (1 2 3 4)) {
         Some(Ok(sol)) => Ok((n, m, sol)),
         Some(Err(e)) => Err(riccati(e)),
         None => Err(invalid(format!(

@@ -153,6 +153,35 @@ pub(crate) fn repr<'py>(name: &str, fields: Vec<(&str, Bound<'py, PyAny>)>) -> P
     Ok(format!("{name}({})", parts?.join(", ")))
 }
 
+/// A frozen, comparable, picklable Python class wrapping a Rust value `inner`.
+macro_rules! frozen_struct {
+    ($(#[$cm:meta])* $name:ident($core:ty)) => {
+        $(#[$cm])*
+        #[pyclass(module = "quadctl._core", frozen, eq, from_py_object)]
+        #[derive(Clone, PartialEq)]
+        pub(crate) struct $name {
+            pub(crate) inner: $core,
+        }
+    };
+}
+
+/// The `#[pymethods]` of a class whose fields depend on its variant: a getter per name that
+/// looks the field up in the class's `fields(py)` (None where the variant has none), and the
+/// class's other methods (`extra`).
+macro_rules! variant_getters {
+    ($name:ident { $($(#[$m:meta])* $f:ident,)+ } extra { $($extra:tt)* }) => {
+        #[pymethods]
+        impl $name {
+            $($(#[$m])*
+            #[getter]
+            fn $f<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+                Ok($crate::class::field(self.fields(py)?, stringify!($f)))
+            })+
+            $($extra)*
+        }
+    };
+}
+
 /// The class of a `Copy` Rust value from its field list; see the module documentation. `extra`
 /// holds the class's other methods (they go into the same `#[pymethods]` block).
 macro_rules! frozen_class {
@@ -166,12 +195,7 @@ macro_rules! frozen_class {
         fields { $($(#[$fm:meta])* $f:ident : $conv:ty => $($path:ident).+,)+ }
         extra { $($extra:tt)* }
     ) => {
-        $(#[$cm])*
-        #[pyclass(module = "quadctl._core", frozen, eq, from_py_object)]
-        #[derive(Clone, PartialEq)]
-        pub(crate) struct $name {
-            pub(crate) inner: $core,
-        }
+        frozen_struct!($(#[$cm])* $name($core));
 
         impl $crate::convert::Wrap for $name {
             type Inner = $core;

@@ -262,6 +262,41 @@ pub(crate) fn arr2<const N: usize>(py: Python<'_>, v: Vec<[f64; N]>) -> Bound<'_
     a.into_any()
 }
 
+/// A column of values as a read-only numpy array that takes over the `Vec` (no copy), and back
+/// from such an array (copied).
+pub(crate) trait Column: Sized {
+    fn into_py(self, py: Python<'_>) -> Bound<'_, PyAny>;
+    fn from_py(a: &Bound<'_, PyAny>) -> Option<Self>;
+}
+macro_rules! column_1d {
+    ($($t:ty),+) => {$(
+        impl Column for Vec<$t> {
+            fn into_py(self, py: Python<'_>) -> Bound<'_, PyAny> {
+                arr1(py, self)
+            }
+            fn from_py(a: &Bound<'_, PyAny>) -> Option<Self> {
+                a.cast::<PyArray1<$t>>().ok()?.to_vec().ok()
+            }
+        }
+    )+};
+}
+column_1d!(f64, u32, u64, u8, bool);
+impl<const N: usize> Column for Vec<[f64; N]> {
+    fn into_py(self, py: Python<'_>) -> Bound<'_, PyAny> {
+        arr2(py, self)
+    }
+    fn from_py(a: &Bound<'_, PyAny>) -> Option<Self> {
+        let a = a.cast::<PyArray2<f64>>().ok()?.readonly();
+        let v = a.as_array();
+        (v.ncols() == N).then(|| {
+            v.rows()
+                .into_iter()
+                .map(|r| std::array::from_fn(|i| r[i]))
+                .collect()
+        })
+    }
+}
+
 /// A writable `(R, C)` array of a matrix.
 pub(crate) fn mat_out<'py, const R: usize, const C: usize>(
     py: Python<'py>,

@@ -7,18 +7,16 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyFloat, PyList, PyString, PyTuple};
 use quadctl_sim::events::{AppliedEvent, Event as CoreEvent, EventKind, Events, MAX_EVENTS};
 
-/// A timed plant change. Make one with `Event.mass_step(t, factor, scale_inertia=False)`
-/// (mass x factor, factor in [0.1, 10]; inertia too if `scale_inertia`),
-/// `Event.thrust_factor_step(t, factor)` (rotor thrust factor b x factor, in [0.1, 2]; battery
-/// sag < 1), `Event.external_force(force, t=0.0)` (earth-frame force [N] from t on, each
-/// component in [-100, 100]) or `Event.wind_step(t, mean)` (mean wind [m/s] from t on, each
-/// component in [-50, 50]; needs drag). `t` [s] must be >= 0 (and <= the run's duration). An
-/// event acts at the first control tick at or after `t`; factors compound, a force or wind
-/// replaces the previous one.
-#[pyclass(module = "quadctl._core", frozen, eq, from_py_object)]
-#[derive(Clone, PartialEq)]
-pub(crate) struct Event {
-    pub(crate) inner: CoreEvent,
+frozen_struct! {
+    /// A timed plant change. Make one with `Event.mass_step(t, factor, scale_inertia=False)`
+    /// (mass x factor, factor in [0.1, 10]; inertia too if `scale_inertia`),
+    /// `Event.thrust_factor_step(t, factor)` (rotor thrust factor b x factor, in [0.1, 2]; battery
+    /// sag < 1), `Event.external_force(force, t=0.0)` (earth-frame force [N] from t on, each
+    /// component in [-100, 100]) or `Event.wind_step(t, mean)` (mean wind [m/s] from t on, each
+    /// component in [-50, 50]; needs drag). `t` [s] must be >= 0 (and <= the run's duration). An
+    /// event acts at the first control tick at or after `t`; factors compound, a force or wind
+    /// replaces the previous one.
+    Event(CoreEvent)
 }
 
 /// The kinds and the fields each has besides `t`, in constructor order.
@@ -28,11 +26,6 @@ const KINDS: [(&str, &[&str]); 4] = [
     ("external_force", &["force"]),
     ("wind_step", &["mean"]),
 ];
-
-/// A kind's name as a Python str.
-fn name_str<'py>(py: Python<'py>, name: &str) -> Bound<'py, PyAny> {
-    PyString::new(py, name).into_any()
-}
 
 impl Event {
     /// `(field, value)` of the kind's own fields.
@@ -50,30 +43,16 @@ impl Event {
             EventKind::WindStep { mean } => vec![("mean", V::<3>::show(py, &mean)?)],
         })
     }
-    fn field<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
-        Ok(crate::class::field(self.fields(py)?, name))
-    }
-}
-
-#[pymethods]
-impl Event {
-    /// The general form (what pickling uses): `kind` one of "mass_step", "thrust_factor_step",
-    /// "external_force", "wind_step", and exactly the fields of that kind.
-    #[new]
-    #[pyo3(signature = (kind, t, factor=None, force=None, mean=None, scale_inertia=None))]
-    fn new<'py>(
-        kind: &Bound<'py, PyAny>,
+    /// An event of kind `k` at `t` with `[factor, force, mean, scale_inertia]` (those given).
+    fn make<'py>(
+        k: &str,
         t: &Bound<'py, PyAny>,
-        factor: Option<&Bound<'py, PyAny>>,
-        force: Option<&Bound<'py, PyAny>>,
-        mean: Option<&Bound<'py, PyAny>>,
-        scale_inertia: Option<&Bound<'py, PyAny>>,
+        [factor, force, mean, scale_inertia]: [Option<&Bound<'py, PyAny>>; 4],
     ) -> PyResult<Self> {
-        let k = string(kind, "kind")?;
         let t = real(t, "t")?;
         let Some((_, allowed)) = KINDS.iter().find(|(name, _)| *name == k) else {
             let names = KINDS.map(|(n, _)| n);
-            return Err(unknown("kind", "event kind", &k, &names, ""));
+            return Err(unknown("kind", "event kind", k, &names, ""));
         };
         let given = [
             ("factor", factor),
@@ -93,7 +72,7 @@ impl Event {
             o.cloned()
                 .ok_or_else(|| invalid(format!("{name}: required for a {k} event")))
         };
-        let kind = match k.as_str() {
+        let kind = match k {
             "mass_step" => EventKind::MassStep {
                 factor: real(&need(factor, "factor")?, "factor")?,
                 scale_inertia: scale_inertia
@@ -113,135 +92,126 @@ impl Event {
         inner.validate().map_err(sim)?;
         Ok(Self { inner })
     }
+    fn field<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
+        Ok(crate::class::field(self.fields(py)?, name))
+    }
+}
 
-    /// At `t` [s] the plant's mass is multiplied by `factor` (in [0.1, 10]); with
-    /// `scale_inertia` its inertia too (else a point payload at the centre of mass).
-    #[staticmethod]
-    #[pyo3(signature = (t, factor, scale_inertia=None), text_signature = "(t, factor, scale_inertia=False)")]
-    fn mass_step<'py>(
-        t: &Bound<'py, PyAny>,
-        factor: &Bound<'py, PyAny>,
-        scale_inertia: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Self> {
-        Self::new(
-            &name_str(t.py(), "mass_step"),
-            t,
-            Some(factor),
-            None,
-            None,
-            scale_inertia,
-        )
+variant_getters! {
+    Event {
+        /// The factor of a mass or thrust-factor step, else None.
+        factor,
+        /// The force [N] of an external-force event, else None.
+        force,
+        /// The mean wind [m/s] of a wind step, else None.
+        mean,
     }
-
-    /// At `t` [s] the rotors' thrust factor b is multiplied by `factor` (in [0.1, 2]). The
-    /// paper model, which has no rotors, scales the applied u1, u2, u3 alike.
-    #[staticmethod]
-    fn thrust_factor_step<'py>(
-        t: &Bound<'py, PyAny>,
-        factor: &Bound<'py, PyAny>,
-    ) -> PyResult<Self> {
-        Self::new(
-            &name_str(t.py(), "thrust_factor_step"),
-            t,
-            Some(factor),
-            None,
-            None,
-            None,
-        )
-    }
-
-    /// From `t` [s] (default 0) on, the constant force `force` [N] (earth frame, z up; each
-    /// component in [-100, 100]) acts on the centre of mass.
-    #[staticmethod]
-    #[pyo3(signature = (force, t=None), text_signature = "(force, t=0.0)")]
-    fn external_force<'py>(
-        force: &Bound<'py, PyAny>,
-        t: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Self> {
-        let zero = PyFloat::new(force.py(), 0.0).into_any();
-        let t = t.unwrap_or(&zero);
-        Self::new(
-            &name_str(t.py(), "external_force"),
-            t,
-            None,
-            Some(force),
-            None,
-            None,
-        )
-    }
-
-    /// At `t` [s] the mean wind becomes `mean` [m/s] (each component in [-50, 50]); needs drag.
-    #[staticmethod]
-    fn wind_step<'py>(t: &Bound<'py, PyAny>, mean: &Bound<'py, PyAny>) -> PyResult<Self> {
-        Self::new(
-            &name_str(t.py(), "wind_step"),
-            t,
-            None,
-            None,
-            Some(mean),
-            None,
-        )
-    }
-
-    /// `"mass_step"`, `"thrust_factor_step"`, `"external_force"` or `"wind_step"`.
-    #[getter]
-    fn kind(&self) -> &'static str {
-        self.inner.kind.name()
-    }
-    /// Time [s].
-    #[getter]
-    fn t(&self) -> f64 {
-        self.inner.t
-    }
-    /// The factor of a mass or thrust-factor step, else None.
-    #[getter]
-    fn factor<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        self.field(py, "factor")
-    }
-    /// The force [N] of an external-force event, else None.
-    #[getter]
-    fn force<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        self.field(py, "force")
-    }
-    /// The mean wind [m/s] of a wind step, else None.
-    #[getter]
-    fn mean<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        self.field(py, "mean")
-    }
-    /// Whether a mass step scales the inertia too (False for the other kinds).
-    #[getter]
-    fn scale_inertia(&self) -> bool {
-        matches!(
-            self.inner.kind,
-            EventKind::MassStep {
-                scale_inertia: true,
-                ..
-            }
-        )
-    }
-    /// `kind`, `t` and the kind's own fields, as a dict (`Event(**d)` makes it again).
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let head = [
-            ("kind", name_str(py, self.kind())),
-            ("t", Real::show(py, &self.inner.t)?),
-        ];
-        crate::class::dict(py, head.into_iter().chain(self.fields(py)?))
-    }
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let (py, e) = (slf.py(), slf.get());
-        let mut args = vec![name_str(py, e.kind()), Real::show(py, &e.inner.t)?];
-        for name in ["factor", "force", "mean", "scale_inertia"] {
-            args.push(
-                e.field(py, name)?
-                    .unwrap_or_else(|| py.None().into_bound(py)),
-            );
+    extra {
+        /// The general form (what pickling uses): `kind` one of "mass_step", "thrust_factor_step",
+        /// "external_force", "wind_step", and exactly the fields of that kind.
+        #[new]
+        #[pyo3(signature = (kind, t, factor=None, force=None, mean=None, scale_inertia=None))]
+        fn new<'py>(
+            kind: &Bound<'py, PyAny>,
+            t: &Bound<'py, PyAny>,
+            factor: Option<&Bound<'py, PyAny>>,
+            force: Option<&Bound<'py, PyAny>>,
+            mean: Option<&Bound<'py, PyAny>>,
+            scale_inertia: Option<&Bound<'py, PyAny>>,
+        ) -> PyResult<Self> {
+            let k = string(kind, "kind")?;
+            Self::make(&k, t, [factor, force, mean, scale_inertia])
         }
-        (slf.get_type(), PyTuple::new(py, args)?).into_pyobject(py)
-    }
-    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        let name = format!("Event.{}", self.kind());
-        let t = ("t", Real::show(py, &self.inner.t)?);
-        crate::class::repr(&name, std::iter::once(t).chain(self.fields(py)?).collect())
+
+        /// At `t` [s] the plant's mass is multiplied by `factor` (in [0.1, 10]); with
+        /// `scale_inertia` its inertia too (else a point payload at the centre of mass).
+        #[staticmethod]
+        #[pyo3(signature = (t, factor, scale_inertia=None), text_signature = "(t, factor, scale_inertia=False)")]
+        fn mass_step<'py>(
+            t: &Bound<'py, PyAny>,
+            factor: &Bound<'py, PyAny>,
+            scale_inertia: Option<&Bound<'py, PyAny>>,
+        ) -> PyResult<Self> {
+            Self::make("mass_step", t, [Some(factor), None, None, scale_inertia])
+        }
+
+        /// At `t` [s] the rotors' thrust factor b is multiplied by `factor` (in [0.1, 2]). The
+        /// paper model, which has no rotors, scales the applied u1, u2, u3 alike.
+        #[staticmethod]
+        fn thrust_factor_step<'py>(
+            t: &Bound<'py, PyAny>,
+            factor: &Bound<'py, PyAny>,
+        ) -> PyResult<Self> {
+            Self::make("thrust_factor_step", t, [Some(factor), None, None, None])
+        }
+
+        /// From `t` [s] (default 0) on, the constant force `force` [N] (earth frame, z up; each
+        /// component in [-100, 100]) acts on the centre of mass.
+        #[staticmethod]
+        #[pyo3(signature = (force, t=None), text_signature = "(force, t=0.0)")]
+        fn external_force<'py>(
+            force: &Bound<'py, PyAny>,
+            t: Option<&Bound<'py, PyAny>>,
+        ) -> PyResult<Self> {
+            let zero = PyFloat::new(force.py(), 0.0).into_any();
+            let t = t.unwrap_or(&zero);
+            Self::make("external_force", t, [None, Some(force), None, None])
+        }
+
+        /// At `t` [s] the mean wind becomes `mean` [m/s] (each component in [-50, 50]); needs drag.
+        #[staticmethod]
+        fn wind_step<'py>(t: &Bound<'py, PyAny>, mean: &Bound<'py, PyAny>) -> PyResult<Self> {
+            Self::make("wind_step", t, [None, None, Some(mean), None])
+        }
+
+        /// `"mass_step"`, `"thrust_factor_step"`, `"external_force"` or `"wind_step"`.
+        #[getter]
+        fn kind(&self) -> &'static str {
+            self.inner.kind.name()
+        }
+        /// Time [s].
+        #[getter]
+        fn t(&self) -> f64 {
+            self.inner.t
+        }
+        /// Whether a mass step scales the inertia too (False for the other kinds).
+        #[getter]
+        fn scale_inertia(&self) -> bool {
+            matches!(
+                self.inner.kind,
+                EventKind::MassStep {
+                    scale_inertia: true,
+                    ..
+                }
+            )
+        }
+        /// `kind`, `t` and the kind's own fields, as a dict (`Event(**d)` makes it again).
+        fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+            let head = [
+                ("kind", PyString::new(py, self.kind()).into_any()),
+                ("t", Real::show(py, &self.inner.t)?),
+            ];
+            crate::class::dict(py, head.into_iter().chain(self.fields(py)?))
+        }
+        fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+            let (py, e) = (slf.py(), slf.get());
+            let mut args = vec![
+                PyString::new(py, e.kind()).into_any(),
+                Real::show(py, &e.inner.t)?,
+            ];
+            for name in ["factor", "force", "mean", "scale_inertia"] {
+                args.push(
+                    e.field(py, name)?
+                        .unwrap_or_else(|| py.None().into_bound(py)),
+                );
+            }
+            (slf.get_type(), PyTuple::new(py, args)?).into_pyobject(py)
+        }
+        fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+            let name = format!("Event.{}", self.kind());
+            let t = ("t", Real::show(py, &self.inner.t)?);
+            crate::class::repr(&name, std::iter::once(t).chain(self.fields(py)?).collect())
+        }
     }
 }
 

@@ -10,7 +10,7 @@
 //! with `McSummary::from_runs`, so the numbers are those of the in-process batch bit for bit.
 
 use crate::class::{Frozen, apply};
-use crate::convert::{Bool, Conv, Obj, Real, U64, arr1, arr2, type_name, u64_arg};
+use crate::convert::{Bool, Column, Conv, Obj, Real, U64, type_name, u64_arg};
 use crate::errors::{invalid, invalid_type, sim};
 use crate::sim::{SimConfig, config_of, metrics_dict};
 use numpy::{PyArray1, PyArray2};
@@ -171,33 +171,26 @@ impl Conv<Distribution> for Dist {
         )))
     }
     fn show<'py>(py: Python<'py>, v: &Distribution) -> PyResult<Bound<'py, PyAny>> {
-        Ok(match *v {
-            Distribution::Fixed => Bound::new(py, Fixed {})?.into_any(),
-            Distribution::Uniform { low, high } => Bound::new(
-                py,
-                Uniform {
-                    inner: UniformLaw { low, high },
-                },
-            )?
-            .into_any(),
+        match *v {
+            Distribution::Fixed => Ok(Bound::new(py, Fixed {})?.into_any()),
+            Distribution::Uniform { low, high } => {
+                Obj::<Uniform>::show(py, &UniformLaw { low, high })
+            }
             Distribution::Normal {
                 mean,
                 std,
                 low,
                 high,
-            } => Bound::new(
+            } => Obj::<Normal>::show(
                 py,
-                Normal {
-                    inner: NormalLaw {
-                        mean,
-                        std,
-                        low,
-                        high,
-                    },
+                &NormalLaw {
+                    mean,
+                    std,
+                    low,
+                    high,
                 },
-            )?
-            .into_any(),
-        })
+            ),
+        }
     }
 }
 
@@ -383,6 +376,7 @@ fn summarize(mc: &McConfig, chunks: &Bound<'_, PyAny>) -> PyResult<MonteCarloRes
     thrust_factor_scale=None, rotor_time_constant=None, gust_std=None, noise_scale=None, \
     initial_position=None, initial_velocity=None, initial_attitude=None, \
     initial_attitude_rate=None, executor=None, chunk_size=None, progress=None, controller=None)")]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn monte_carlo(
     py: Python<'_>,
     base: Option<&Bound<'_, PyAny>>,
@@ -510,20 +504,52 @@ fn percentiles<'py>(
     Ok(Some(d))
 }
 
-/// A column of `McTable` as a read-only numpy array, and the names of its pandas columns.
-trait TableColumn {
-    fn array(self, py: Python<'_>) -> Bound<'_, PyAny>;
+/// A metric's value in a per-run array: NaN where the run diverged or the metric is undefined.
+trait NanRow {
+    type Row;
+    fn row(v: Option<&Self>) -> Self::Row;
+    fn array(py: Python<'_>, rows: Vec<Self::Row>) -> Bound<'_, PyAny>;
 }
-macro_rules! table_column {
-    ($($t:ty => $f:ident),+) => {$(
-        impl TableColumn for Vec<$t> {
-            fn array(self, py: Python<'_>) -> Bound<'_, PyAny> {
-                $f(py, self)
-            }
-        }
-    )+};
+/// A metric of every run as one array (see [`NanRow`]).
+fn nan_column<'py, T: NanRow>(
+    py: Python<'py>,
+    runs: &[McRun],
+    f: impl Fn(&quadctl_sim::Metrics) -> &T,
+) -> Bound<'py, PyAny> {
+    T::array(
+        py,
+        runs.iter()
+            .map(|r| T::row(r.outcome.metrics().map(&f)))
+            .collect(),
+    )
 }
-table_column!(u64 => arr1, u8 => arr1, bool => arr1, f64 => arr1, [f64; 3] => arr2, [f64; 4] => arr2);
+impl NanRow for f64 {
+    type Row = f64;
+    fn row(v: Option<&f64>) -> f64 {
+        v.copied().unwrap_or(f64::NAN)
+    }
+    fn array(py: Python<'_>, rows: Vec<f64>) -> Bound<'_, PyAny> {
+        PyArray1::from_vec(py, rows).into_any()
+    }
+}
+impl NanRow for Option<f64> {
+    type Row = f64;
+    fn row(v: Option<&Option<f64>>) -> f64 {
+        v.copied().flatten().unwrap_or(f64::NAN)
+    }
+    fn array(py: Python<'_>, rows: Vec<f64>) -> Bound<'_, PyAny> {
+        f64::array(py, rows)
+    }
+}
+impl<T: NanRow<Row = f64> + Copy> NanRow for [T; 3] {
+    type Row = [f64; 3];
+    fn row(v: Option<&[T; 3]>) -> [f64; 3] {
+        std::array::from_fn(|i| T::row(v.map(|a| &a[i])))
+    }
+    fn array(py: Python<'_>, rows: Vec<[f64; 3]>) -> Bound<'_, PyAny> {
+        PyArray2::from_owned_array(py, numpy::ndarray::Array2::from(rows)).into_any()
+    }
+}
 
 /// The suffixes of the pandas columns of the vector columns of `McTable`.
 const XYZ: &[&str] = &["x", "y", "z"];
@@ -539,7 +565,7 @@ fn table_columns(
     // The destructuring names every column: one added to `McTable` fails to compile here.
     macro_rules! cols { ($($f:ident $(/ $s:ident)?),+) => {{
         let McTable { $($f),+ } = t;
-        vec![$((stringify!($f), $f.array(py), cols!(@s $($s)?))),+]
+        vec![$((stringify!($f), $f.into_py(py), cols!(@s $($s)?))),+]
     }}; (@s) => { &[] }; (@s $s:ident) => { $s }; }
     cols!(
         index,
@@ -671,57 +697,25 @@ impl MonteCarloResult {
         });
         PyList::new(py, runs.collect::<PyResult<Vec<_>>>()?)
     }
-    /// Per-run scalar metrics as (runs,) arrays keyed by the Rust names (`rmse_3d`,
-    /// `max_error`, `final_error`, `settling_time`, `max_tilt`, `time_saturated`,
-    /// `thrust_effort`, `torque_effort`, `cost_z`, `cost_p`, `final_thrust`), plus
-    /// `mass_scale`, `final_window_error` (NaN if diverged), `converged` and `lost_control`
-    /// (bool) and `rmse` (runs, 3).
+    /// Every metric of every run as an array keyed by the Rust `Metrics` names ((runs,), or
+    /// (runs, 3) for the per-axis ones; NaN if the run diverged or the metric is undefined),
+    /// plus `mass_scale`, `final_window_error` (NaN if diverged), `converged` and
+    /// `lost_control` (bool).
     #[getter]
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let rs = &self.summary.results;
         let d = PyDict::new(py);
         macro_rules! put { ($($f:ident),+) => { $(
-            let v: Vec<f64> = rs.iter().map(|r| r.outcome.metrics().map_or(f64::NAN, |m| m.$f)).collect();
-            d.set_item(stringify!($f), PyArray1::from_vec(py, v))?;
+            d.set_item(stringify!($f), nan_column(py, rs, |m| &m.$f))?;
         )+ }; }
-        put!(
-            rmse_3d,
-            max_error,
-            final_error,
-            max_tilt,
-            time_saturated,
-            thrust_effort,
-            torque_effort,
-            cost_z,
-            cost_p,
-            final_thrust
-        );
-        let col = |f: &dyn Fn(&quadctl_sim::McRun) -> f64| {
-            PyArray1::from_vec(py, rs.iter().map(f).collect())
-        };
-        let settling = |r: &quadctl_sim::McRun| {
-            r.outcome
-                .metrics()
-                .and_then(|m| m.settling_time)
-                .unwrap_or(f64::NAN)
-        };
-        d.set_item("settling_time", col(&settling))?;
-        let rmse: Vec<[f64; 3]> = rs
-            .iter()
-            .map(|r| r.outcome.metrics().map_or([f64::NAN; 3], |m| m.rmse))
-            .collect();
-        d.set_item(
-            "rmse",
-            PyArray2::from_owned_array(py, numpy::ndarray::Array2::from(rmse)),
-        )?;
+        quadctl_sim::metric_fields!(put);
+        let col = |f: &dyn Fn(&McRun) -> f64| PyArray1::from_vec(py, rs.iter().map(f).collect());
         d.set_item("mass_scale", col(&|r| r.mass_scale))?;
         d.set_item(
             "final_window_error",
             col(&|r| r.final_window_error.unwrap_or(f64::NAN)),
         )?;
-        let flag = |f: &dyn Fn(&quadctl_sim::McRun) -> bool| {
-            PyArray1::from_vec(py, rs.iter().map(f).collect())
-        };
+        let flag = |f: &dyn Fn(&McRun) -> bool| PyArray1::from_vec(py, rs.iter().map(f).collect());
         d.set_item("converged", flag(&|r| r.converged))?;
         d.set_item(
             "lost_control",

@@ -91,15 +91,13 @@ fn small_floats<const N: usize>(o: &Bound<'_, PyAny>) -> Option<[f64; N]> {
     Some(out)
 }
 
-/// The full state of a plant model, as `Plant.step` takes and returns it: position [m],
-/// velocity [m/s] (earth frame, z up), Euler angles `(phi, theta, psi)` [rad], and for the
-/// paper model the Euler-angle rates [rad/s], for the rigid body the body rates `(p, q, r)`
-/// [rad/s] and the rotor speeds [rad/s]. Make one with `Plant.initial_state`,
-/// `PlantState.paper(...)` or `PlantState.rigid(...)`.
-#[pyclass(module = "quadctl._core", frozen, eq, from_py_object)]
-#[derive(Clone, PartialEq)]
-pub(crate) struct PlantState {
-    pub(crate) inner: CoreState,
+frozen_struct! {
+    /// The full state of a plant model, as `Plant.step` takes and returns it: position [m],
+    /// velocity [m/s] (earth frame, z up), Euler angles `(phi, theta, psi)` [rad], and for the
+    /// paper model the Euler-angle rates [rad/s], for the rigid body the body rates `(p, q, r)`
+    /// [rad/s] and the rotor speeds [rad/s]. Make one with `Plant.initial_state`,
+    /// `PlantState.paper(...)` or `PlantState.rigid(...)`.
+    PlantState(CoreState)
 }
 
 impl PlantState {
@@ -130,96 +128,78 @@ impl PlantState {
         ];
         Ok(shared.into_iter().chain(own).collect())
     }
-    fn field<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
-        Ok(crate::class::field(self.fields(py)?, name))
-    }
 }
 
 fn v3(o: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
     vector::<3>(o, name, true).map(Vector3::from)
 }
 
-#[pymethods]
-impl PlantState {
-    /// A paper-model state (all finite).
-    #[staticmethod]
-    fn paper(
-        position: &Bound<'_, PyAny>,
-        velocity: &Bound<'_, PyAny>,
-        attitude: &Bound<'_, PyAny>,
-        attitude_rate: &Bound<'_, PyAny>,
-    ) -> PyResult<Self> {
-        Ok(Self {
-            inner: CoreState::Paper(PaperState {
-                position: v3(position, "position")?,
-                velocity: v3(velocity, "velocity")?,
-                attitude: v3(attitude, "attitude")?,
-                attitude_rate: v3(attitude_rate, "attitude_rate")?,
-            }),
-        })
+variant_getters! {
+    PlantState {
+        /// Position [m].
+        position,
+        /// Velocity [m/s].
+        velocity,
+        /// Euler angles `(phi, theta, psi)` [rad].
+        attitude,
+        /// Euler-angle rates [rad/s] (paper model; None for the rigid body: see `Plant.observe`).
+        attitude_rate,
+        /// Body rates `(p, q, r)` [rad/s] (rigid body; None for the paper model).
+        body_rate,
+        /// Rotor speeds `Omega_i` [rad/s] (rigid body; None for the paper model).
+        rotor_speed,
     }
-    /// A rigid-body state (all finite; rotor speeds in [0, max_rotor_speed] are the plant's
-    /// range).
-    #[staticmethod]
-    fn rigid(
-        position: &Bound<'_, PyAny>,
-        velocity: &Bound<'_, PyAny>,
-        attitude: &Bound<'_, PyAny>,
-        body_rate: &Bound<'_, PyAny>,
-        rotor_speed: &Bound<'_, PyAny>,
-    ) -> PyResult<Self> {
-        Ok(Self {
-            inner: CoreState::Rigid(RigidState {
-                position: v3(position, "position")?,
-                velocity: v3(velocity, "velocity")?,
-                attitude: v3(attitude, "attitude")?,
-                body_rate: v3(body_rate, "body_rate")?,
-                rotor_speed: Vector4::from(vector::<4>(rotor_speed, "rotor_speed", true)?),
-            }),
-        })
-    }
-    /// `"paper"` or `"rigid"`.
-    #[getter]
-    fn model(&self) -> &'static str {
-        self.inner.model().name()
-    }
-    /// Position [m].
-    #[getter]
-    fn position<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        self.field(py, "position")
-    }
-    /// Velocity [m/s].
-    #[getter]
-    fn velocity<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        self.field(py, "velocity")
-    }
-    /// Euler angles `(phi, theta, psi)` [rad].
-    #[getter]
-    fn attitude<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        self.field(py, "attitude")
-    }
-    /// Euler-angle rates [rad/s] (paper model; None for the rigid body: see `Plant.observe`).
-    #[getter]
-    fn attitude_rate<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        self.field(py, "attitude_rate")
-    }
-    /// Body rates `(p, q, r)` [rad/s] (rigid body; None for the paper model).
-    #[getter]
-    fn body_rate<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        self.field(py, "body_rate")
-    }
-    /// Rotor speeds `Omega_i` [rad/s] (rigid body; None for the paper model).
-    #[getter]
-    fn rotor_speed<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        self.field(py, "rotor_speed")
-    }
-    /// The fields as a dict (`model` and the model's own fields).
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let model = ("model", PyString::new(py, self.model()).into_any());
-        crate::class::dict(py, std::iter::once(model).chain(self.fields(py)?))
-    }
-    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        crate::class::repr(&format!("PlantState.{}", self.model()), self.fields(py)?)
+    extra {
+        /// A paper-model state (all finite).
+        #[staticmethod]
+        fn paper(
+            position: &Bound<'_, PyAny>,
+            velocity: &Bound<'_, PyAny>,
+            attitude: &Bound<'_, PyAny>,
+            attitude_rate: &Bound<'_, PyAny>,
+        ) -> PyResult<Self> {
+            Ok(Self {
+                inner: CoreState::Paper(PaperState {
+                    position: v3(position, "position")?,
+                    velocity: v3(velocity, "velocity")?,
+                    attitude: v3(attitude, "attitude")?,
+                    attitude_rate: v3(attitude_rate, "attitude_rate")?,
+                }),
+            })
+        }
+        /// A rigid-body state (all finite; rotor speeds in [0, max_rotor_speed] are the plant's
+        /// range).
+        #[staticmethod]
+        fn rigid(
+            position: &Bound<'_, PyAny>,
+            velocity: &Bound<'_, PyAny>,
+            attitude: &Bound<'_, PyAny>,
+            body_rate: &Bound<'_, PyAny>,
+            rotor_speed: &Bound<'_, PyAny>,
+        ) -> PyResult<Self> {
+            Ok(Self {
+                inner: CoreState::Rigid(RigidState {
+                    position: v3(position, "position")?,
+                    velocity: v3(velocity, "velocity")?,
+                    attitude: v3(attitude, "attitude")?,
+                    body_rate: v3(body_rate, "body_rate")?,
+                    rotor_speed: Vector4::from(vector::<4>(rotor_speed, "rotor_speed", true)?),
+                }),
+            })
+        }
+        /// `"paper"` or `"rigid"`.
+        #[getter]
+        fn model(&self) -> &'static str {
+            self.inner.model().name()
+        }
+        /// The fields as a dict (`model` and the model's own fields).
+        fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+            let model = ("model", PyString::new(py, self.model()).into_any());
+            crate::class::dict(py, std::iter::once(model).chain(self.fields(py)?))
+        }
+        fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+            crate::class::repr(&format!("PlantState.{}", self.model()), self.fields(py)?)
+        }
     }
 }
 

@@ -65,12 +65,7 @@ macro_rules! samples_class {
         }
         new { $($new:tt)* }
     ) => {
-        $(#[$cm])*
-        #[pyclass(module = "quadctl._core", frozen, eq, from_py_object)]
-        #[derive(Clone, PartialEq)]
-        pub(crate) struct $name {
-            pub(crate) inner: $core,
-        }
+        frozen_struct!($(#[$cm])* $name($core));
 
         #[pymethods]
         impl $name {

@@ -4,13 +4,11 @@
 
 use crate::class::{Frozen, apply};
 use crate::controller::Controller;
-use crate::convert::{Bool, Conv, Name, Obj, Real, U64, V, V3s, arr1, arr2, type_name};
+use crate::convert::{Bool, Column, Conv, Name, Obj, Real, U64, V, V3s, type_name};
 use crate::design::{AttitudePidConfig, Design, PdGains};
 use crate::errors::{Exc, err, invalid, invalid_type, sim};
 use crate::events::{EventList, applied_dict};
 use crate::reference::{InitialState, RefArg};
-use numpy::prelude::*;
-use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 use quadctl_sim::config::{MAX_CONTROL_PERIOD, MAX_DT, MAX_DURATION, MIN_DT};
@@ -154,43 +152,6 @@ frozen_class! {
         fn attitude(&self) -> AttitudePidConfig {
             AttitudePidConfig { inner: self.inner.attitude_pid }
         }
-    }
-}
-
-/// A trace column as a read-only numpy array (taking over the `Vec`) and back (copying).
-trait Column: Sized {
-    fn into_py(self, py: Python<'_>) -> Bound<'_, PyAny>;
-    fn from_py(a: &Bound<'_, PyAny>) -> Option<Self>;
-}
-impl Column for Vec<f64> {
-    fn into_py(self, py: Python<'_>) -> Bound<'_, PyAny> {
-        arr1(py, self)
-    }
-    fn from_py(a: &Bound<'_, PyAny>) -> Option<Self> {
-        a.cast::<PyArray1<f64>>().ok()?.to_vec().ok()
-    }
-}
-impl Column for Vec<u32> {
-    fn into_py(self, py: Python<'_>) -> Bound<'_, PyAny> {
-        arr1(py, self)
-    }
-    fn from_py(a: &Bound<'_, PyAny>) -> Option<Self> {
-        a.cast::<PyArray1<u32>>().ok()?.to_vec().ok()
-    }
-}
-impl<const N: usize> Column for Vec<[f64; N]> {
-    fn into_py(self, py: Python<'_>) -> Bound<'_, PyAny> {
-        arr2(py, self)
-    }
-    fn from_py(a: &Bound<'_, PyAny>) -> Option<Self> {
-        let a = a.cast::<PyArray2<f64>>().ok()?.readonly();
-        let v = a.as_array();
-        (v.ncols() == N).then(|| {
-            v.rows()
-                .into_iter()
-                .map(|r| std::array::from_fn(|i| r[i]))
-                .collect()
-        })
     }
 }
 
@@ -522,18 +483,13 @@ pub(crate) fn config_of(
 /// `scenario`: `"step"` (Figures 3-7), `"circle"` (Figures 8-15), `"figure8"`, `"mission"` or a
 /// `SimConfig` (then give nothing else). `controller`: a `Controller` (its law, design,
 /// attitude PID and PD gains are used; its PID memory is not), or any object with a method
-/// `step(state, reference, dt)` (a `State`, a `Reference`, T_c [s]) returning a command: a
-/// `Command` (its wrench is applied), a `Wrench`, a `(thrust, torque)` pair or 4 rotor speeds
-/// squared. Such an object runs in the built-in loop in place of the law (the GIL is held;
-/// an exception it raises stops the run and propagates with a note of the tick's time; not
-/// with `ideal_attitude`); its commands carry no diagnostics, so `chi_z`, `chi_p`, the
-/// Lyapunov values and `cost_z`/`cost_p` are zero, the flags hold only the allocator's rotor
-/// saturation, and `law` is `"external"`. It is slower than the built-in law by one Python
-/// call per tick plus what its `step` costs: a wrapper of `quadctl.Controller` runs the 10 s
-/// step 1.5-1.6x slower (+0.7-0.8 us a tick, of which 0.25 us is the Python call; `python
-/// benches/peers/python_controller.py`, load average 10 on 2 cores, BENCHMARKS.md "Python").
-/// `mcap`: also write the MCAP log to this path during the run. Every other keyword is a `SimConfig` field (`law=`, `duration=`,
-/// `events=`, `reference=`, `initial_state=`, ...).
+/// `step(state, reference, dt)` (a `State`, a `Reference`, T_c [s]) returning a `Command`, a
+/// `Wrench`, a `(thrust, torque)` pair or 4 rotor speeds squared. Such an object runs in the
+/// loop in place of the law with the GIL held (not with `ideal_attitude`); an exception it
+/// raises stops the run with a note of the tick's time; `chi_z`, `chi_p`, the Lyapunov values
+/// and `cost_z`/`cost_p` are zero, the flags hold only the rotor saturation, `law` is
+/// `"external"` (its cost per tick: BENCHMARKS.md "Python"). `mcap`: also write the MCAP log
+/// to this path during the run. Every other keyword is a `SimConfig` field.
 #[pyfunction]
 #[pyo3(signature = (scenario=None, controller=None, mcap=None, **fields))]
 pub(crate) fn simulate(

@@ -236,6 +236,7 @@ mod tests {
         base.duration = 0.5;
         let mut mc = McConfig::new(base);
         mc.runs = 3;
+        mc.converged_window = 0.25;
         let runs = crate::run_range(&mc, 0..3).expect("runs");
         let bytes = encode(&runs);
         let back = decode(&bytes).expect("decodes");
