@@ -18,3 +18,8 @@ B = np.zeros((4, 2)); B[2, 0] = B[3, 1] = 1.0
 Q, R = np.eye(4), 0.001 * np.eye(2)
 care = statistics.median(t / 2000 for t in timeit.repeat(lambda: quadctl.solve_care(A, B, Q, R), number=2000, repeat=15))
 print(f"python quadctl.solve_care(4x4) median {care*1e6:.2f} us")
+# The same solve with Fortran-ordered inputs: they take the general path (numpy's borrow
+# bookkeeping and an element-wise copy) that a C-ordered float64 array skips.
+Af, Bf, Qf, Rf = (np.asfortranarray(m) for m in (A, B, Q, R))
+care_f = statistics.median(t / 2000 for t in timeit.repeat(lambda: quadctl.solve_care(Af, Bf, Qf, Rf), number=2000, repeat=15))
+print(f"python quadctl.solve_care(4x4, Fortran-ordered inputs) median {care_f*1e6:.2f} us")
