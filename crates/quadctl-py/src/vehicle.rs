@@ -12,46 +12,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyString;
 use quadctl_core::{Airframe, DesignError, Rotor, Spin, Vehicle as CoreVehicle};
 
-/// The arm length of the paper's vehicle [m], the default of a preset layout.
-const DEFAULT_ARM: f64 = 0.23;
-const FRAMES: [&str; 2] = ["plus", "x"];
-
-/// The preset of `name` (`"plus"` or `"x"`) with arm `arm` and the coefficients of `like`.
-fn preset(name: &str, arm: f64, like: &Airframe<f64>) -> Airframe<f64> {
-    let make = if name == "x" {
-        Airframe::<f64>::x
-    } else {
-        Airframe::<f64>::plus
-    };
-    let (b, d, lo, hi) = (
-        like.thrust_factor,
-        like.drag_factor,
-        like.min_rotor_speed,
-        like.max_rotor_speed,
-    );
-    make(arm, b, d, lo, hi)
-}
-
-/// The preset and arm length that reproduce `frame` exactly, if any. The arm is recovered from
-/// rotor 1: `(0, l)` for `+`, `(a, a)` with `a = l / sqrt 2` for `x`. For `x` the product
-/// rounds, so several arms within a few ulps of `a sqrt 2` give the same layout; the one with
-/// the shortest decimal form is taken, which is the one a person typed
-/// (`Vehicle(frame="x", arm_length=0.17).arm_length == 0.17`).
-fn detect(frame: &Airframe<f64>) -> Option<(&'static str, f64)> {
-    let p = frame.rotors[0].position;
-    if p.y > 0.0 && preset("plus", p.y, frame) == *frame {
-        return Some(("plus", p.y));
-    }
-    let centre = p.x / core::f64::consts::FRAC_1_SQRT_2;
-    // For a positive float, adding k to its bits moves it k ulps (no `next_up` at the MSRV).
-    let ulps = |k: i64| f64::from_bits(centre.to_bits().wrapping_add_signed(k));
-    [0, 1, -1, 2, -2]
-        .map(ulps)
-        .into_iter()
-        .filter(|&arm| centre > 0.0 && arm > 0.0 && preset("x", arm, frame) == *frame)
-        .min_by_key(|arm| format!("{arm:?}").len())
-        .map(|arm| ("x", arm))
-}
+use quadctl_sim::frame_preset::{DEFAULT_ARM, FRAMES, detect, preset};
 
 fn none(py: Python<'_>) -> Bound<'_, PyAny> {
     py.None().into_bound(py)

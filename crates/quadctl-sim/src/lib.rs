@@ -38,6 +38,7 @@ pub mod disturbance;
 pub mod error;
 pub mod events;
 pub mod flight_reference;
+pub mod frame_preset;
 pub mod integrator;
 pub mod kind;
 pub mod mc_table;
