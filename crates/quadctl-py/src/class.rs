@@ -112,13 +112,29 @@ pub(crate) fn replace<P: Frozen>(p: &P, changes: Option<&Bound<'_, PyDict>>) -> 
     apply::<P>(p.inner(), pairs, &what, false).map(P::wrap)
 }
 
-/// The fields as a dict, in constructor order (`cls(**d)` makes the same object).
-pub(crate) fn to_dict<'py, P: Frozen>(p: &P, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+/// A dict of `(field, value)` pairs, in order.
+pub(crate) fn dict<'py, 'a>(
+    py: Python<'py>,
+    fields: impl IntoIterator<Item = (&'a str, Bound<'py, PyAny>)>,
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    for (k, v) in p.args(py)? {
+    for (k, v) in fields {
         d.set_item(k, v)?;
     }
     Ok(d)
+}
+
+/// The value of field `name` among `(field, value)` pairs (None if it is none of them).
+pub(crate) fn field<'py>(
+    fields: Vec<(&str, Bound<'py, PyAny>)>,
+    name: &str,
+) -> Option<Bound<'py, PyAny>> {
+    fields.into_iter().find(|(k, _)| *k == name).map(|(_, v)| v)
+}
+
+/// The fields as a dict, in constructor order (`cls(**d)` makes the same object).
+pub(crate) fn to_dict<'py, P: Frozen>(p: &P, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    dict(py, p.args(py)?)
 }
 
 /// `(cls, args)` with the constructor's positional arguments.
@@ -137,6 +153,35 @@ pub(crate) fn repr<'py>(name: &str, fields: Vec<(&str, Bound<'py, PyAny>)>) -> P
     Ok(format!("{name}({})", parts?.join(", ")))
 }
 
+/// A frozen, comparable, picklable Python class wrapping a Rust value `inner`.
+macro_rules! frozen_struct {
+    ($(#[$cm:meta])* $name:ident($core:ty)) => {
+        $(#[$cm])*
+        #[pyclass(module = "quadctl._core", frozen, eq, from_py_object)]
+        #[derive(Clone, PartialEq)]
+        pub(crate) struct $name {
+            pub(crate) inner: $core,
+        }
+    };
+}
+
+/// The `#[pymethods]` of a class whose fields depend on its variant: a getter per name that
+/// looks the field up in the class's `fields(py)` (None where the variant has none), and the
+/// class's other methods (`extra`).
+macro_rules! variant_getters {
+    ($name:ident { $($(#[$m:meta])* $f:ident,)+ } extra { $($extra:tt)* }) => {
+        #[pymethods]
+        impl $name {
+            $($(#[$m])*
+            #[getter]
+            fn $f<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+                Ok($crate::class::field(self.fields(py)?, stringify!($f)))
+            })+
+            $($extra)*
+        }
+    };
+}
+
 /// The class of a `Copy` Rust value from its field list; see the module documentation. `extra`
 /// holds the class's other methods (they go into the same `#[pymethods]` block).
 macro_rules! frozen_class {
@@ -150,12 +195,7 @@ macro_rules! frozen_class {
         fields { $($(#[$fm:meta])* $f:ident : $conv:ty => $($path:ident).+,)+ }
         extra { $($extra:tt)* }
     ) => {
-        $(#[$cm])*
-        #[pyclass(module = "quadctl._core", frozen, eq, from_py_object)]
-        #[derive(Clone, PartialEq)]
-        pub(crate) struct $name {
-            pub(crate) inner: $core,
-        }
+        frozen_struct!($(#[$cm])* $name($core));
 
         impl $crate::convert::Wrap for $name {
             type Inner = $core;
@@ -291,11 +331,7 @@ macro_rules! readonly_class {
             )+
             /// Every field as a dict.
             fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
-                let d = pyo3::types::PyDict::new(py);
-                for (k, v) in self.fields(py)? {
-                    d.set_item(k, v)?;
-                }
-                Ok(d)
+                $crate::class::dict(py, self.fields(py)?)
             }
             fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
                 $crate::class::repr(stringify!($name), self.fields(py)?)

@@ -104,6 +104,14 @@ pub(crate) fn float_array<'py>(
 
 /// `obj` as `(rows, cols, row-major entries)`; a scalar (0-D) is 1x1. Finiteness unchecked.
 pub(crate) fn matrix(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(usize, usize, Vec<f64>)> {
+    // A C-ordered float64 matrix (the common case, `solve_care`'s hot path) is copied as it is,
+    // without the borrow bookkeeping of `readonly()`.
+    if let Ok(a) = obj.cast::<PyArray2<f64>>()
+        && a.is_c_contiguous()
+        && let Ok(v) = a.to_vec()
+    {
+        return Ok((a.shape()[0], a.shape()[1], v));
+    }
     let arr = float_array(obj, name)?;
     let ro = arr.readonly();
     let (rows, cols) = match ro.shape() {
@@ -252,6 +260,41 @@ pub(crate) fn arr2<const N: usize>(py: Python<'_>, v: Vec<[f64; N]>) -> Bound<'_
     let a = PyArray2::from_owned_array(py, Array2::from(v));
     let _ = a.readwrite().make_nonwriteable();
     a.into_any()
+}
+
+/// A column of values as a read-only numpy array that takes over the `Vec` (no copy), and back
+/// from such an array (copied).
+pub(crate) trait Column: Sized {
+    fn into_py(self, py: Python<'_>) -> Bound<'_, PyAny>;
+    fn from_py(a: &Bound<'_, PyAny>) -> Option<Self>;
+}
+macro_rules! column_1d {
+    ($($t:ty),+) => {$(
+        impl Column for Vec<$t> {
+            fn into_py(self, py: Python<'_>) -> Bound<'_, PyAny> {
+                arr1(py, self)
+            }
+            fn from_py(a: &Bound<'_, PyAny>) -> Option<Self> {
+                a.cast::<PyArray1<$t>>().ok()?.to_vec().ok()
+            }
+        }
+    )+};
+}
+column_1d!(f64, u32, u64, u8, bool);
+impl<const N: usize> Column for Vec<[f64; N]> {
+    fn into_py(self, py: Python<'_>) -> Bound<'_, PyAny> {
+        arr2(py, self)
+    }
+    fn from_py(a: &Bound<'_, PyAny>) -> Option<Self> {
+        let a = a.cast::<PyArray2<f64>>().ok()?.readonly();
+        let v = a.as_array();
+        (v.ncols() == N).then(|| {
+            v.rows()
+                .into_iter()
+                .map(|r| std::array::from_fn(|i| r[i]))
+                .collect()
+        })
+    }
 }
 
 /// A writable `(R, C)` array of a matrix.

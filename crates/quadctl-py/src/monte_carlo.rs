@@ -6,19 +6,19 @@
 //! In process the batch runs on the rayon pool with the GIL released. With `executor=` the
 //! batch goes out in chunks through `quadctl._distributed` (Dask or `concurrent.futures`): each
 //! chunk is `MonteCarloConfig._run_range`, the Rust `run_range` on the worker's calling thread,
-//! and its runs come back as bytes ([`crate::mc_wire`]) that `_summarize` turns into the summary
+//! and its runs come back as bytes (`quadctl_sim::mc_wire`) that `_summarize` turns into the summary
 //! with `McSummary::from_runs`, so the numbers are those of the in-process batch bit for bit.
 
-use crate::class::apply;
-use crate::convert::{Bool, Conv, Obj, Real, U64, arr1, arr2, type_name, u64_arg};
+use crate::class::{Frozen, apply};
+use crate::convert::{Bool, Column, Conv, Obj, Real, U64, type_name, u64_arg};
 use crate::errors::{invalid, invalid_type, sim};
-use crate::mc_wire;
 use crate::sim::{SimConfig, config_of, metrics_dict};
 use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::PyImportError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList, PyString, PyTuple};
 use quadctl_sim::mc_table::OUTCOME_NAMES;
+use quadctl_sim::mc_wire;
 use quadctl_sim::monte_carlo::{MAX_RUNS, run_range};
 use quadctl_sim::{
     Dispersion as CoreDispersion, Distribution, McConfig, McOutcome, McRun, McSummary, McTable,
@@ -171,33 +171,26 @@ impl Conv<Distribution> for Dist {
         )))
     }
     fn show<'py>(py: Python<'py>, v: &Distribution) -> PyResult<Bound<'py, PyAny>> {
-        Ok(match *v {
-            Distribution::Fixed => Bound::new(py, Fixed {})?.into_any(),
-            Distribution::Uniform { low, high } => Bound::new(
-                py,
-                Uniform {
-                    inner: UniformLaw { low, high },
-                },
-            )?
-            .into_any(),
+        match *v {
+            Distribution::Fixed => Ok(Bound::new(py, Fixed {})?.into_any()),
+            Distribution::Uniform { low, high } => {
+                Obj::<Uniform>::show(py, &UniformLaw { low, high })
+            }
             Distribution::Normal {
                 mean,
                 std,
                 low,
                 high,
-            } => Bound::new(
+            } => Obj::<Normal>::show(
                 py,
-                Normal {
-                    inner: NormalLaw {
-                        mean,
-                        std,
-                        low,
-                        high,
-                    },
+                &NormalLaw {
+                    mean,
+                    std,
+                    low,
+                    high,
                 },
-            )?
-            .into_any(),
-        })
+            ),
+        }
     }
 }
 
@@ -361,15 +354,6 @@ fn summarize(mc: &McConfig, chunks: &Bound<'_, PyAny>) -> PyResult<MonteCarloRes
     })
 }
 
-/// The arguments given (not None), by name.
-fn given<'py>(
-    args: &[(&'static str, Option<&Bound<'py, PyAny>>)],
-) -> Vec<(&'static str, Bound<'py, PyAny>)> {
-    args.iter()
-        .filter_map(|(k, v)| v.filter(|v| !v.is_none()).map(|v| (*k, v.clone())))
-        .collect()
-}
-
 /// Monte Carlo around a base configuration: a `SimConfig` or a scenario name plus `law`
 /// (or a whole `MonteCarloConfig`, then give nothing else of the batch); the batch's fields
 /// as in `MonteCarloConfig`; `dispersion=` a `Dispersion`, or its fields one by one
@@ -384,64 +368,48 @@ fn given<'py>(
 /// stderr); off by default. `executor=None` with `progress` or `chunk_size` runs the chunks on
 /// a thread pool of this process.
 #[pyfunction]
-#[pyo3(signature = (base=None, law=None, runs=None, seed=None, mass_spread=None, inertia_spread=None,
-    wind_speed_max=None, converged_tolerance=None, converged_window=None, lost_control_distance=None,
-    dispersion=None, mass_scale=None, inertia_scale=None, thrust_factor_scale=None,
-    rotor_time_constant=None, gust_std=None, noise_scale=None, initial_position=None,
-    initial_velocity=None, initial_attitude=None, initial_attitude_rate=None,
-    executor=None, chunk_size=None, progress=None, controller=None))]
+#[pyo3(signature = (base=None, law=None, *, executor=None, chunk_size=None, progress=None,
+    controller=None, **fields),
+    text_signature = "(base=None, law=None, *, runs=None, seed=None, mass_spread=None, \
+    inertia_spread=None, wind_speed_max=None, converged_tolerance=None, converged_window=None, \
+    lost_control_distance=None, dispersion=None, mass_scale=None, inertia_scale=None, \
+    thrust_factor_scale=None, rotor_time_constant=None, gust_std=None, noise_scale=None, \
+    initial_position=None, initial_velocity=None, initial_attitude=None, \
+    initial_attitude_rate=None, executor=None, chunk_size=None, progress=None, controller=None)")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn monte_carlo(
     py: Python<'_>,
     base: Option<&Bound<'_, PyAny>>,
     law: Option<&Bound<'_, PyAny>>,
-    runs: Option<&Bound<'_, PyAny>>,
-    seed: Option<&Bound<'_, PyAny>>,
-    mass_spread: Option<&Bound<'_, PyAny>>,
-    inertia_spread: Option<&Bound<'_, PyAny>>,
-    wind_speed_max: Option<&Bound<'_, PyAny>>,
-    converged_tolerance: Option<&Bound<'_, PyAny>>,
-    converged_window: Option<&Bound<'_, PyAny>>,
-    lost_control_distance: Option<&Bound<'_, PyAny>>,
-    dispersion: Option<&Bound<'_, PyAny>>,
-    mass_scale: Option<&Bound<'_, PyAny>>,
-    inertia_scale: Option<&Bound<'_, PyAny>>,
-    thrust_factor_scale: Option<&Bound<'_, PyAny>>,
-    rotor_time_constant: Option<&Bound<'_, PyAny>>,
-    gust_std: Option<&Bound<'_, PyAny>>,
-    noise_scale: Option<&Bound<'_, PyAny>>,
-    initial_position: Option<&Bound<'_, PyAny>>,
-    initial_velocity: Option<&Bound<'_, PyAny>>,
-    initial_attitude: Option<&Bound<'_, PyAny>>,
-    initial_attitude_rate: Option<&Bound<'_, PyAny>>,
     executor: Option<&Bound<'_, PyAny>>,
     chunk_size: Option<&Bound<'_, PyAny>>,
     progress: Option<&Bound<'_, PyAny>>,
     controller: Option<&Bound<'_, PyAny>>,
+    fields: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<MonteCarloResult> {
-    let batch = given(&[
-        ("runs", runs),
-        ("seed", seed),
-        ("mass_spread", mass_spread),
-        ("inertia_spread", inertia_spread),
-        ("wind_speed_max", wind_speed_max),
-        ("converged_tolerance", converged_tolerance),
-        ("converged_window", converged_window),
-        ("lost_control_distance", lost_control_distance),
-        ("dispersion", dispersion),
-    ]);
-    let per_quantity = given(&[
-        ("mass_scale", mass_scale),
-        ("inertia_scale", inertia_scale),
-        ("thrust_factor_scale", thrust_factor_scale),
-        ("rotor_time_constant", rotor_time_constant),
-        ("gust_std", gust_std),
-        ("noise_scale", noise_scale),
-        ("initial_position", initial_position),
-        ("initial_velocity", initial_velocity),
-        ("initial_attitude", initial_attitude),
-        ("initial_attitude_rate", initial_attitude_rate),
-    ]);
+    // The keywords given (not None): the batch's fields, and the dispersion's one by one.
+    let (mut batch, mut per_quantity) = (Vec::new(), Vec::new());
+    for (k, v) in fields
+        .into_iter()
+        .flat_map(|d| d.iter())
+        .filter(|(_, v)| !v.is_none())
+    {
+        let k = k.extract::<String>()?;
+        let name = |all: &[&'static str]| all.iter().copied().find(|f| *f == k);
+        match (name(MonteCarloConfig::FIELDS), name(Dispersion::FIELDS)) {
+            (Some(f), _) => batch.push((f, v)),
+            (None, Some(f)) => per_quantity.push((f, v)),
+            (None, None) => {
+                return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                    "monte_carlo() got an unexpected keyword argument '{k}'"
+                )));
+            }
+        }
+    }
+    let dispersion = batch
+        .iter()
+        .find(|(k, _)| *k == "dispersion")
+        .map(|(_, v)| v);
     let names = |v: &[(&str, Bound<'_, PyAny>)]| {
         v.iter()
             .map(|(k, _)| format!("{k}="))
@@ -536,20 +504,52 @@ fn percentiles<'py>(
     Ok(Some(d))
 }
 
-/// A column of `McTable` as a read-only numpy array, and the names of its pandas columns.
-trait TableColumn {
-    fn array(self, py: Python<'_>) -> Bound<'_, PyAny>;
+/// A metric's value in a per-run array: NaN where the run diverged or the metric is undefined.
+trait NanRow {
+    type Row;
+    fn row(v: Option<&Self>) -> Self::Row;
+    fn array(py: Python<'_>, rows: Vec<Self::Row>) -> Bound<'_, PyAny>;
 }
-macro_rules! table_column {
-    ($($t:ty => $f:ident),+) => {$(
-        impl TableColumn for Vec<$t> {
-            fn array(self, py: Python<'_>) -> Bound<'_, PyAny> {
-                $f(py, self)
-            }
-        }
-    )+};
+/// A metric of every run as one array (see [`NanRow`]).
+fn nan_column<'py, T: NanRow>(
+    py: Python<'py>,
+    runs: &[McRun],
+    f: impl Fn(&quadctl_sim::Metrics) -> &T,
+) -> Bound<'py, PyAny> {
+    T::array(
+        py,
+        runs.iter()
+            .map(|r| T::row(r.outcome.metrics().map(&f)))
+            .collect(),
+    )
 }
-table_column!(u64 => arr1, u8 => arr1, bool => arr1, f64 => arr1, [f64; 3] => arr2, [f64; 4] => arr2);
+impl NanRow for f64 {
+    type Row = f64;
+    fn row(v: Option<&f64>) -> f64 {
+        v.copied().unwrap_or(f64::NAN)
+    }
+    fn array(py: Python<'_>, rows: Vec<f64>) -> Bound<'_, PyAny> {
+        PyArray1::from_vec(py, rows).into_any()
+    }
+}
+impl NanRow for Option<f64> {
+    type Row = f64;
+    fn row(v: Option<&Option<f64>>) -> f64 {
+        v.copied().flatten().unwrap_or(f64::NAN)
+    }
+    fn array(py: Python<'_>, rows: Vec<f64>) -> Bound<'_, PyAny> {
+        f64::array(py, rows)
+    }
+}
+impl<T: NanRow<Row = f64> + Copy> NanRow for [T; 3] {
+    type Row = [f64; 3];
+    fn row(v: Option<&[T; 3]>) -> [f64; 3] {
+        std::array::from_fn(|i| T::row(v.map(|a| &a[i])))
+    }
+    fn array(py: Python<'_>, rows: Vec<[f64; 3]>) -> Bound<'_, PyAny> {
+        PyArray2::from_owned_array(py, numpy::ndarray::Array2::from(rows)).into_any()
+    }
+}
 
 /// The suffixes of the pandas columns of the vector columns of `McTable`.
 const XYZ: &[&str] = &["x", "y", "z"];
@@ -565,7 +565,7 @@ fn table_columns(
     // The destructuring names every column: one added to `McTable` fails to compile here.
     macro_rules! cols { ($($f:ident $(/ $s:ident)?),+) => {{
         let McTable { $($f),+ } = t;
-        vec![$((stringify!($f), $f.array(py), cols!(@s $($s)?))),+]
+        vec![$((stringify!($f), $f.into_py(py), cols!(@s $($s)?))),+]
     }}; (@s) => { &[] }; (@s $s:ident) => { $s }; }
     cols!(
         index,
@@ -697,57 +697,25 @@ impl MonteCarloResult {
         });
         PyList::new(py, runs.collect::<PyResult<Vec<_>>>()?)
     }
-    /// Per-run scalar metrics as (runs,) arrays keyed by the Rust names (`rmse_3d`,
-    /// `max_error`, `final_error`, `settling_time`, `max_tilt`, `time_saturated`,
-    /// `thrust_effort`, `torque_effort`, `cost_z`, `cost_p`, `final_thrust`), plus
-    /// `mass_scale`, `final_window_error` (NaN if diverged), `converged` and `lost_control`
-    /// (bool) and `rmse` (runs, 3).
+    /// Every metric of every run as an array keyed by the Rust `Metrics` names ((runs,), or
+    /// (runs, 3) for the per-axis ones; NaN if the run diverged or the metric is undefined),
+    /// plus `mass_scale`, `final_window_error` (NaN if diverged), `converged` and
+    /// `lost_control` (bool).
     #[getter]
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let rs = &self.summary.results;
         let d = PyDict::new(py);
         macro_rules! put { ($($f:ident),+) => { $(
-            let v: Vec<f64> = rs.iter().map(|r| r.outcome.metrics().map_or(f64::NAN, |m| m.$f)).collect();
-            d.set_item(stringify!($f), PyArray1::from_vec(py, v))?;
+            d.set_item(stringify!($f), nan_column(py, rs, |m| &m.$f))?;
         )+ }; }
-        put!(
-            rmse_3d,
-            max_error,
-            final_error,
-            max_tilt,
-            time_saturated,
-            thrust_effort,
-            torque_effort,
-            cost_z,
-            cost_p,
-            final_thrust
-        );
-        let col = |f: &dyn Fn(&quadctl_sim::McRun) -> f64| {
-            PyArray1::from_vec(py, rs.iter().map(f).collect())
-        };
-        let settling = |r: &quadctl_sim::McRun| {
-            r.outcome
-                .metrics()
-                .and_then(|m| m.settling_time)
-                .unwrap_or(f64::NAN)
-        };
-        d.set_item("settling_time", col(&settling))?;
-        let rmse: Vec<[f64; 3]> = rs
-            .iter()
-            .map(|r| r.outcome.metrics().map_or([f64::NAN; 3], |m| m.rmse))
-            .collect();
-        d.set_item(
-            "rmse",
-            PyArray2::from_owned_array(py, numpy::ndarray::Array2::from(rmse)),
-        )?;
+        quadctl_sim::metric_fields!(put);
+        let col = |f: &dyn Fn(&McRun) -> f64| PyArray1::from_vec(py, rs.iter().map(f).collect());
         d.set_item("mass_scale", col(&|r| r.mass_scale))?;
         d.set_item(
             "final_window_error",
             col(&|r| r.final_window_error.unwrap_or(f64::NAN)),
         )?;
-        let flag = |f: &dyn Fn(&quadctl_sim::McRun) -> bool| {
-            PyArray1::from_vec(py, rs.iter().map(f).collect())
-        };
+        let flag = |f: &dyn Fn(&McRun) -> bool| PyArray1::from_vec(py, rs.iter().map(f).collect());
         d.set_item("converged", flag(&|r| r.converged))?;
         d.set_item(
             "lost_control",

@@ -9,7 +9,7 @@ use crate::sim::{SimConfig, config_of};
 use crate::vehicle::Vehicle;
 use nalgebra::{Vector3, Vector4};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyTuple};
+use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 use quadctl_core::Wrench as CoreWrench;
 use quadctl_sim::{
     OpenLoopPlant, PaperState, PlantCommand, PlantState as CoreState, RigidState,
@@ -91,28 +91,42 @@ fn small_floats<const N: usize>(o: &Bound<'_, PyAny>) -> Option<[f64; N]> {
     Some(out)
 }
 
-/// The full state of a plant model, as `Plant.step` takes and returns it: position [m],
-/// velocity [m/s] (earth frame, z up), Euler angles `(phi, theta, psi)` [rad], and for the
-/// paper model the Euler-angle rates [rad/s], for the rigid body the body rates `(p, q, r)`
-/// [rad/s] and the rotor speeds [rad/s]. Make one with `Plant.initial_state`,
-/// `PlantState.paper(...)` or `PlantState.rigid(...)`.
-#[pyclass(module = "quadctl._core", frozen, eq, from_py_object)]
-#[derive(Clone, PartialEq)]
-pub(crate) struct PlantState {
-    pub(crate) inner: CoreState,
+frozen_struct! {
+    /// The full state of a plant model, as `Plant.step` takes and returns it: position [m],
+    /// velocity [m/s] (earth frame, z up), Euler angles `(phi, theta, psi)` [rad], and for the
+    /// paper model the Euler-angle rates [rad/s], for the rigid body the body rates `(p, q, r)`
+    /// [rad/s] and the rotor speeds [rad/s]. Make one with `Plant.initial_state`,
+    /// `PlantState.paper(...)` or `PlantState.rigid(...)`.
+    PlantState(CoreState)
 }
 
 impl PlantState {
-    /// A field both models have.
-    fn shared(
-        &self,
-        paper: fn(&PaperState) -> Vector3<f64>,
-        rigid: fn(&RigidState) -> Vector3<f64>,
-    ) -> Vector3<f64> {
-        match &self.inner {
-            CoreState::Paper(s) => paper(s),
-            CoreState::Rigid(s) => rigid(s),
-        }
+    /// `(field, value)`: position, velocity, attitude, then the model's own.
+    fn fields<'py>(&self, py: Python<'py>) -> PyResult<Vec<(&'static str, Bound<'py, PyAny>)>> {
+        let v = |x: &Vector3<f64>| V::<3>::show(py, x);
+        let (p, w, a, own) = match &self.inner {
+            CoreState::Paper(s) => (
+                s.position,
+                s.velocity,
+                s.attitude,
+                vec![("attitude_rate", v(&s.attitude_rate)?)],
+            ),
+            CoreState::Rigid(s) => (
+                s.position,
+                s.velocity,
+                s.attitude,
+                vec![
+                    ("body_rate", v(&s.body_rate)?),
+                    ("rotor_speed", V::<4>::show(py, &s.rotor_speed)?),
+                ],
+            ),
+        };
+        let shared = [
+            ("position", v(&p)?),
+            ("velocity", v(&w)?),
+            ("attitude", v(&a)?),
+        ];
+        Ok(shared.into_iter().chain(own).collect())
     }
 }
 
@@ -120,121 +134,72 @@ fn v3(o: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
     vector::<3>(o, name, true).map(Vector3::from)
 }
 
-#[pymethods]
-impl PlantState {
-    /// A paper-model state (all finite).
-    #[staticmethod]
-    fn paper(
-        position: &Bound<'_, PyAny>,
-        velocity: &Bound<'_, PyAny>,
-        attitude: &Bound<'_, PyAny>,
-        attitude_rate: &Bound<'_, PyAny>,
-    ) -> PyResult<Self> {
-        Ok(Self {
-            inner: CoreState::Paper(PaperState {
-                position: v3(position, "position")?,
-                velocity: v3(velocity, "velocity")?,
-                attitude: v3(attitude, "attitude")?,
-                attitude_rate: v3(attitude_rate, "attitude_rate")?,
-            }),
-        })
+variant_getters! {
+    PlantState {
+        /// Position [m].
+        position,
+        /// Velocity [m/s].
+        velocity,
+        /// Euler angles `(phi, theta, psi)` [rad].
+        attitude,
+        /// Euler-angle rates [rad/s] (paper model; None for the rigid body: see `Plant.observe`).
+        attitude_rate,
+        /// Body rates `(p, q, r)` [rad/s] (rigid body; None for the paper model).
+        body_rate,
+        /// Rotor speeds `Omega_i` [rad/s] (rigid body; None for the paper model).
+        rotor_speed,
     }
-    /// A rigid-body state (all finite; rotor speeds in [0, max_rotor_speed] are the plant's
-    /// range).
-    #[staticmethod]
-    fn rigid(
-        position: &Bound<'_, PyAny>,
-        velocity: &Bound<'_, PyAny>,
-        attitude: &Bound<'_, PyAny>,
-        body_rate: &Bound<'_, PyAny>,
-        rotor_speed: &Bound<'_, PyAny>,
-    ) -> PyResult<Self> {
-        Ok(Self {
-            inner: CoreState::Rigid(RigidState {
-                position: v3(position, "position")?,
-                velocity: v3(velocity, "velocity")?,
-                attitude: v3(attitude, "attitude")?,
-                body_rate: v3(body_rate, "body_rate")?,
-                rotor_speed: Vector4::from(vector::<4>(rotor_speed, "rotor_speed", true)?),
-            }),
-        })
-    }
-    /// `"paper"` or `"rigid"`.
-    #[getter]
-    fn model(&self) -> &'static str {
-        self.inner.model().name()
-    }
-    /// Position [m].
-    #[getter]
-    fn position<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        V::<3>::show(py, &self.shared(|s| s.position, |s| s.position))
-    }
-    /// Velocity [m/s].
-    #[getter]
-    fn velocity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        V::<3>::show(py, &self.shared(|s| s.velocity, |s| s.velocity))
-    }
-    /// Euler angles `(phi, theta, psi)` [rad].
-    #[getter]
-    fn attitude<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        V::<3>::show(py, &self.shared(|s| s.attitude, |s| s.attitude))
-    }
-    /// Euler-angle rates [rad/s] (paper model; None for the rigid body: see `Plant.observe`).
-    #[getter]
-    fn attitude_rate<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        match &self.inner {
-            CoreState::Paper(s) => V::<3>::show(py, &s.attitude_rate).map(Some),
-            CoreState::Rigid(_) => Ok(None),
+    extra {
+        /// A paper-model state (all finite).
+        #[staticmethod]
+        fn paper(
+            position: &Bound<'_, PyAny>,
+            velocity: &Bound<'_, PyAny>,
+            attitude: &Bound<'_, PyAny>,
+            attitude_rate: &Bound<'_, PyAny>,
+        ) -> PyResult<Self> {
+            Ok(Self {
+                inner: CoreState::Paper(PaperState {
+                    position: v3(position, "position")?,
+                    velocity: v3(velocity, "velocity")?,
+                    attitude: v3(attitude, "attitude")?,
+                    attitude_rate: v3(attitude_rate, "attitude_rate")?,
+                }),
+            })
         }
-    }
-    /// Body rates `(p, q, r)` [rad/s] (rigid body; None for the paper model).
-    #[getter]
-    fn body_rate<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        match &self.inner {
-            CoreState::Rigid(s) => V::<3>::show(py, &s.body_rate).map(Some),
-            CoreState::Paper(_) => Ok(None),
+        /// A rigid-body state (all finite; rotor speeds in [0, max_rotor_speed] are the plant's
+        /// range).
+        #[staticmethod]
+        fn rigid(
+            position: &Bound<'_, PyAny>,
+            velocity: &Bound<'_, PyAny>,
+            attitude: &Bound<'_, PyAny>,
+            body_rate: &Bound<'_, PyAny>,
+            rotor_speed: &Bound<'_, PyAny>,
+        ) -> PyResult<Self> {
+            Ok(Self {
+                inner: CoreState::Rigid(RigidState {
+                    position: v3(position, "position")?,
+                    velocity: v3(velocity, "velocity")?,
+                    attitude: v3(attitude, "attitude")?,
+                    body_rate: v3(body_rate, "body_rate")?,
+                    rotor_speed: Vector4::from(vector::<4>(rotor_speed, "rotor_speed", true)?),
+                }),
+            })
         }
-    }
-    /// Rotor speeds `Omega_i` [rad/s] (rigid body; None for the paper model).
-    #[getter]
-    fn rotor_speed<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        match &self.inner {
-            CoreState::Rigid(s) => V::<4>::show(py, &s.rotor_speed).map(Some),
-            CoreState::Paper(_) => Ok(None),
+        /// `"paper"` or `"rigid"`.
+        #[getter]
+        fn model(&self) -> &'static str {
+            self.inner.model().name()
         }
-    }
-    /// The fields as a dict (`model` and the model's own fields).
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        d.set_item("model", self.model())?;
-        d.set_item("position", self.position(py)?)?;
-        d.set_item("velocity", self.velocity(py)?)?;
-        d.set_item("attitude", self.attitude(py)?)?;
-        match &self.inner {
-            CoreState::Paper(_) => d.set_item("attitude_rate", self.attitude_rate(py)?)?,
-            CoreState::Rigid(_) => {
-                d.set_item("body_rate", self.body_rate(py)?)?;
-                d.set_item("rotor_speed", self.rotor_speed(py)?)?;
-            }
+        /// The fields as a dict (`model` and the model's own fields).
+        fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+            let model = ("model", PyString::new(py, self.model()).into_any());
+            crate::class::dict(py, std::iter::once(model).chain(self.fields(py)?))
         }
-        Ok(d)
-    }
-    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        let d = self.to_dict(py)?;
-        let fields: Vec<(String, Bound<'_, PyAny>)> = d
-            .iter()
-            .skip(1)
-            .map(|(k, v)| Ok((k.extract::<String>()?, v)))
-            .collect::<PyResult<_>>()?;
-        let parts: PyResult<Vec<String>> = fields
-            .into_iter()
-            .map(|(k, v)| Ok(format!("{k}={}", v.repr()?)))
-            .collect();
-        Ok(format!(
-            "PlantState.{}({})",
-            self.model(),
-            parts?.join(", ")
-        ))
+        fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+            crate::class::repr(&format!("PlantState.{}", self.model()), self.fields(py)?)
+        }
     }
 }
 
