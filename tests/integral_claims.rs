@@ -30,7 +30,7 @@ fn augmented(dt: f64) -> SimConfig {
         max_accel_p: 1e3,
         ..IntegralAction::on(c.design.vehicle.gravity)
     };
-    c.design.limits.max_thrust = 100.0;
+    c.design.limits.actuator.max_thrust = 100.0;
     c.design.vehicle.airframe.max_rotor_speed = 1000.0;
     c
 }

@@ -261,6 +261,7 @@ class Limits(_Frozen):
         max_velocity: _Real | None = None,
         max_angle: _Real | None = None,
         max_rate: _Real | None = None,
+        max_acceleration: _Real | None = None,
     ) -> Self: ...
     @staticmethod
     def paper() -> Limits: ...
@@ -286,6 +287,8 @@ class Limits(_Frozen):
     def max_angle(self) -> float: ...
     @property
     def max_rate(self) -> float: ...
+    @property
+    def max_acceleration(self) -> float: ...
 
 @final
 class IntegralAction(_Frozen):

@@ -18,6 +18,7 @@
 //! 4 at `+x`, rotors 1 and 3 clockwise, so that `u2 = l b (W1 - W3)`, `u3 = l b (W2 - W4)` and
 //! `u4 = d (W1 + W3 - W2 - W4)`.
 
+use crate::bound::{Bound, Bounds};
 use crate::error::DesignError;
 use crate::real::Real;
 use nalgebra::{Matrix4, Vector2};
@@ -210,7 +211,26 @@ impl<T: Real> Airframe<T> {
         T::c(4.0) * self.drag_factor * (h - wmin).min(wmax - h).max(T::zero())
     }
 
-    /// Checks every field. The layout must be one the closed-form allocator handles exactly:
+    /// The valid ranges of the coefficients and speeds, in the order checked.
+    pub const BOUNDS: Bounds<4> = [
+        (crate::bound!("airframe.thrust_factor", > 0, "N s^2"), None),
+        (crate::bound!("airframe.drag_factor", > 0, "N m s^2"), None),
+        (
+            crate::bound!("airframe.max_rotor_speed", > 0, "rad/s"),
+            None,
+        ),
+        (
+            crate::bound!(
+                "airframe.min_rotor_speed",
+                0.."airframe.max_rotor_speed",
+                "rad/s"
+            ),
+            Some(2),
+        ),
+    ];
+
+    /// Checks every field: the ranges of [`Self::BOUNDS`], then the layout, which must be one the
+    /// closed-form allocator handles exactly:
     ///
     /// ```text
     /// sum x_i = sum y_i = 0              centroid at the centre of mass
@@ -221,29 +241,13 @@ impl<T: Real> Airframe<T> {
     /// (`W_i = u1 / (4 b)` and `W_i = s_i u4 / (4 d)`), and `E` must be invertible (roll and
     /// pitch reachable). The error names the field and the condition.
     pub fn validate(&self) -> Result<(), DesignError> {
-        DesignError::positive(
-            "airframe.thrust_factor",
-            self.thrust_factor.to_f64(),
-            "finite and > 0 [N s^2]",
-        )?;
-        DesignError::positive(
-            "airframe.drag_factor",
-            self.drag_factor.to_f64(),
-            "finite and > 0 [N m s^2]",
-        )?;
-        DesignError::positive(
-            "airframe.max_rotor_speed",
-            self.max_rotor_speed.to_f64(),
-            "finite and > 0 [rad/s]",
-        )?;
-        let max = self.max_rotor_speed.to_f64();
-        if !(self.min_rotor_speed.to_f64() >= 0.0 && self.min_rotor_speed.to_f64() < max) {
-            return Err(DesignError::InvalidParameter {
-                name: "airframe.min_rotor_speed",
-                value: self.min_rotor_speed.to_f64(),
-                valid: "finite, in [0, airframe.max_rotor_speed) [rad/s]",
-            });
-        }
+        let values = [
+            self.thrust_factor,
+            self.drag_factor,
+            self.max_rotor_speed,
+            self.min_rotor_speed,
+        ];
+        Bound::check_all(&Self::BOUNDS, values.map(Real::to_f64))?;
         let mut span = 0.0f64;
         let (mut sx, mut sy, mut ssx, mut ssy, mut ss) = (0.0, 0.0, 0.0, 0.0, 0.0);
         for rotor in &self.rotors {

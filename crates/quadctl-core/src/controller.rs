@@ -57,13 +57,13 @@ impl<T: Real> Controller<T, PositionController<T>> {
     /// ```
     /// use quadctl_core::{Controller, PositionLaw, Vehicle};
     /// let ctl = Controller::<f32>::for_vehicle(&Vehicle::hummingbird()).unwrap();
-    /// assert!(ctl.law().limits().max_thrust < 0.81 * Vehicle::<f32>::hummingbird().airframe.max_thrust());
+    /// assert!(ctl.law().limits().actuator.max_thrust < 0.81 * Vehicle::<f32>::hummingbird().airframe.max_thrust());
     /// ```
     pub fn for_vehicle(vehicle: &crate::Vehicle<T>) -> Result<Self, DesignError> {
         let design = Design::for_vehicle(vehicle)?;
         let attitude = AttitudePidConfig::for_vehicle(
             vehicle,
-            design.limits.max_thrust,
+            design.limits.actuator.max_thrust,
             &AttitudeSpec::default(),
         )?;
         Self::with_law(LawKind::InverseOptimal, &design, attitude)
@@ -161,8 +161,8 @@ impl<T: Real, L: PositionLaw<T>> Controller<T, L> {
         if integral_held {
             flags.insert(Flags::POSITION_INTEGRAL_HELD);
         }
-        let roll_ref = clamp_tilt(out.roll_ref, limits.max_tilt, &mut flags);
-        let pitch_ref = clamp_tilt(out.pitch_ref, limits.max_tilt, &mut flags);
+        let roll_ref = clamp_tilt(out.roll_ref, limits.actuator.max_tilt, &mut flags);
+        let pitch_ref = clamp_tilt(out.pitch_ref, limits.actuator.max_tilt, &mut flags);
         let attitude_ref = Vector3::new(roll_ref, pitch_ref, reference.yaw);
         let pid = self.pid.update(
             &attitude_ref,
@@ -215,8 +215,8 @@ impl<T: Real, L: PositionLaw<T>> Controller<T, L> {
         let vehicle = self.law.vehicle();
         let thrust = vehicle
             .hover_thrust()
-            .max(limits.min_thrust)
-            .min(limits.max_thrust);
+            .max(limits.actuator.min_thrust)
+            .min(limits.actuator.max_thrust);
         let position = PositionOutput {
             thrust,
             roll_ref: T::zero(),
@@ -456,7 +456,7 @@ mod tests {
     #[test]
     fn tilt_limit_holds() {
         let mut design = Design::<f64>::paper();
-        design.limits.max_tilt = 0.2;
+        design.limits.actuator.max_tilt = 0.2;
         let mut ctl =
             Controller::with_law(LawKind::InverseOptimal, &design, AttitudePidConfig::paper())
                 .unwrap();

@@ -1,6 +1,7 @@
 //! The offline design step: validate the parameters, solve the paper's two Riccati equations
 //! (20) once, and return immutable gains for the per-tick laws.
 
+use crate::bound::{Bound, Bounds};
 use crate::error::DesignError;
 use crate::limits::Limits;
 
@@ -14,7 +15,7 @@ pub const MIN_DERIVED_TILT: f64 = 0.2617993877991494;
 use crate::real::Real;
 use crate::riccati::solve_care;
 use crate::vehicle::Vehicle;
-use nalgebra::{Matrix2, Matrix3, Matrix4, RowVector3, SMatrix, Vector2, Vector3};
+use nalgebra::{Matrix2, Matrix3, Matrix4, RowVector3, SMatrix, Vector3};
 
 /// 6x6 matrix over the augmented horizontal state `[int e_x, int e_y, e_x, e_y, de_x, de_y]`.
 pub type Matrix6<T> = SMatrix<T, 6, 6>;
@@ -74,19 +75,19 @@ impl<T: Real> IntegralAction<T> {
         }
     }
 
-    fn validate(&self) -> Result<(), DesignError> {
-        DesignError::positive("integral.q_z", self.q_z.to_f64(), "finite and > 0")?;
-        DesignError::positive("integral.q_p", self.q_p.to_f64(), "finite and > 0")?;
-        DesignError::positive(
-            "integral.max_accel_z",
-            self.max_accel_z.to_f64(),
-            "finite and > 0 [m/s^2]",
-        )?;
-        DesignError::positive(
-            "integral.max_accel_p",
-            self.max_accel_p.to_f64(),
-            "finite and > 0 [m/s^2]",
-        )
+    /// The valid ranges, in field order.
+    pub const BOUNDS: Bounds<4> = [
+        (crate::bound!("integral.q_z", > 0), None),
+        (crate::bound!("integral.q_p", > 0), None),
+        (crate::bound!("integral.max_accel_z", > 0, "m/s^2"), None),
+        (crate::bound!("integral.max_accel_p", > 0, "m/s^2"), None),
+    ];
+
+    /// Checks every field against [`Self::BOUNDS`], enabled or not (a design checks them only
+    /// when the integrals are enabled); the error names the field and its range.
+    pub fn validate(&self) -> Result<(), DesignError> {
+        let values = [self.q_z, self.q_p, self.max_accel_z, self.max_accel_p];
+        Bound::check_all(&Self::BOUNDS, values.map(Real::to_f64))
     }
 }
 
@@ -120,6 +121,12 @@ pub struct Design<T> {
 }
 
 impl<T: Real> Design<T> {
+    /// The valid ranges of the scalar weights (the matrices have their own check).
+    pub const BOUNDS: Bounds<2> = [
+        (crate::bound!("gamma_z", > 0), None),
+        (crate::bound!("gamma_p", > 0), None),
+    ];
+
     /// The paper's configuration: Table 1 gains, Section 4.1 vehicle, `Q_z = I`, `Q_p = I`.
     pub fn paper() -> Self {
         Self {
@@ -161,20 +168,20 @@ impl<T: Real> Design<T> {
         vehicle.validate()?;
         let limits = Limits::for_vehicle(vehicle);
         // Written so that a NaN fails the check.
-        let hovers = vehicle.hover_thrust() < limits.max_thrust;
+        let hovers = vehicle.hover_thrust() < limits.actuator.max_thrust;
         if !hovers {
             return Err(DesignError::Infeasible {
                 quantity: "hover thrust m g [N] (against 0.8 of the rotors' full thrust)",
                 value: vehicle.hover_thrust().to_f64(),
-                bound: limits.max_thrust.to_f64(),
+                bound: limits.actuator.max_thrust.to_f64(),
                 relation: "<",
             });
         }
-        let tilts = limits.max_tilt >= T::c(MIN_DERIVED_TILT);
+        let tilts = limits.actuator.max_tilt >= T::c(MIN_DERIVED_TILT);
         if !tilts {
             return Err(DesignError::Infeasible {
                 quantity: "tilt that holds altitude at the thrust limit, acos(m g / max_thrust) [rad]",
-                value: limits.max_tilt.to_f64(),
+                value: limits.actuator.max_tilt.to_f64(),
                 bound: MIN_DERIVED_TILT,
                 relation: ">=",
             });
@@ -204,8 +211,10 @@ impl<T: Real> Design<T> {
     pub fn build(&self) -> Result<Gains<T>, DesignError> {
         self.vehicle.validate()?;
         self.limits.validate()?;
-        DesignError::positive("gamma_z", self.gamma_z.to_f64(), "finite and > 0")?;
-        DesignError::positive("gamma_p", self.gamma_p.to_f64(), "finite and > 0")?;
+        Bound::check_all(
+            &Self::BOUNDS,
+            [self.gamma_z, self.gamma_p].map(Real::to_f64),
+        )?;
         check_weight("q_z", &self.q_z)?;
         check_weight("q_p", &self.q_p)?;
 
@@ -264,33 +273,9 @@ impl<T: Real> Design<T> {
     }
 
     /// The paper's two CAREs: (20) for `P_z` (2x2) and the one after (41) for `P_p` (4x4).
-    #[allow(non_snake_case)]
     fn paper_cares(&self) -> Result<(Matrix2<T>, Matrix4<T>), DesignError> {
-        #[rustfmt::skip]
-        let A_z = Matrix2::new(
-            T::zero(), T::one(),
-            T::zero(), T::zero(),
-        );
-        let B_z0 = Vector2::new(T::zero(), T::one());
-        let R_z = SMatrix::<T, 1, 1>::new(self.gamma_z);
-        let p_z =
-            solve_care(&A_z, &B_z0, &self.q_z, &R_z).map_err(|error| DesignError::Riccati {
-                equation: "P_z (20)",
-                error,
-            })?;
-
-        let mut A_p = Matrix4::zeros();
-        A_p[(0, 2)] = T::one();
-        A_p[(1, 3)] = T::one();
-        let mut B_p0 = SMatrix::<T, 4, 2>::zeros();
-        B_p0[(2, 0)] = T::one();
-        B_p0[(3, 1)] = T::one();
-        let R_p = Matrix2::identity() * self.gamma_p;
-        let p_p =
-            solve_care(&A_p, &B_p0, &self.q_p, &R_p).map_err(|error| DesignError::Riccati {
-                equation: "P_p (after 41)",
-                error,
-            })?;
+        let p_z = integrator_chain_care::<T, 2, 1>(&self.q_z, self.gamma_z, "P_z (20)")?;
+        let p_p = integrator_chain_care::<T, 4, 2>(&self.q_p, self.gamma_p, "P_p (after 41)")?;
         Ok((p_z, p_p))
     }
 
@@ -301,18 +286,10 @@ impl<T: Real> Design<T> {
     /// ```
     #[allow(non_snake_case)]
     fn altitude_care_with_integral(&self) -> Result<(Matrix3<T>, Matrix3<T>), DesignError> {
-        let mut A = Matrix3::zeros();
-        A[(0, 1)] = T::one();
-        A[(1, 2)] = T::one();
-        let B = Vector3::new(T::zero(), T::zero(), T::one());
         let mut Q = Matrix3::zeros();
         Q[(0, 0)] = self.integral.q_z;
         Q.fixed_view_mut::<2, 2>(1, 1).copy_from(&self.q_z);
-        let R = SMatrix::<T, 1, 1>::new(self.gamma_z);
-        let P = solve_care(&A, &B, &Q, &R).map_err(|error| DesignError::Riccati {
-            equation: "P_z (20) with integral",
-            error,
-        })?;
+        let P = integrator_chain_care::<T, 3, 1>(&Q, self.gamma_z, "P_z (20) with integral")?;
         Ok((P, Q))
     }
 
@@ -323,24 +300,39 @@ impl<T: Real> Design<T> {
     /// ```
     #[allow(non_snake_case)]
     fn position_care_with_integral(&self) -> Result<(Matrix6<T>, Matrix6<T>), DesignError> {
-        let mut A = Matrix6::zeros();
-        let mut B = SMatrix::<T, 6, 2>::zeros();
-        for i in 0..2 {
-            A[(i, i + 2)] = T::one();
-            A[(i + 2, i + 4)] = T::one();
-            B[(i + 4, i)] = T::one();
-        }
         let mut Q = Matrix6::zeros();
         Q[(0, 0)] = self.integral.q_p;
         Q[(1, 1)] = self.integral.q_p;
         Q.fixed_view_mut::<4, 4>(2, 2).copy_from(&self.q_p);
-        let R = Matrix2::identity() * self.gamma_p;
-        let P = solve_care(&A, &B, &Q, &R).map_err(|error| DesignError::Riccati {
-            equation: "P_p (after 41) with integral",
-            error,
-        })?;
+        let P = integrator_chain_care::<T, 6, 2>(&Q, self.gamma_p, "P_p (after 41) with integral")?;
         Ok((P, Q))
     }
+}
+
+/// The CARE of `M` parallel chains of `N / M` integrators, the form of every design equation:
+/// (20) (`N = 2, M = 1`), the one after (41) (`4, 2`) and both augmented with the integrals
+/// (`3, 1` and `6, 2`).
+///
+/// ```text
+/// A = [0 I 0 ..; 0 0 I ..; ..; 0 .. 0],  B = [0; ..; 0; I],  R = gamma I      (blocks M x M)
+/// A^T P + P A - (1/gamma) P B B^T P + Q = 0
+/// ```
+#[allow(non_snake_case)]
+fn integrator_chain_care<T: Real, const N: usize, const M: usize>(
+    Q: &SMatrix<T, N, N>,
+    gamma: T,
+    equation: &'static str,
+) -> Result<SMatrix<T, N, N>, DesignError> {
+    let mut A = SMatrix::<T, N, N>::zeros();
+    for i in 0..N - M {
+        A[(i, i + M)] = T::one();
+    }
+    let mut B = SMatrix::<T, N, M>::zeros();
+    for j in 0..M {
+        B[(N - M + j, j)] = T::one();
+    }
+    let R = SMatrix::<T, M, M>::identity() * gamma;
+    solve_care(&A, &B, Q, &R).map_err(|error| DesignError::Riccati { equation, error })
 }
 
 impl<T: Real> Default for Design<T> {
@@ -545,11 +537,11 @@ mod tests {
             Err(DesignError::InvalidWeight { name: "q_p", .. })
         ));
         let mut d = Design::<f64>::paper();
-        d.limits.max_tilt = 2.0;
+        d.limits.actuator.max_tilt = 2.0;
         assert!(matches!(
             d.build(),
             Err(DesignError::InvalidParameter {
-                name: "limits.max_tilt",
+                name: "limits.actuator.max_tilt",
                 ..
             })
         ));

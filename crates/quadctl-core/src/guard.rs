@@ -10,7 +10,7 @@ use crate::state::{Reference, State};
 
 /// Screens one tick's inputs. Returns the flags that make the tick fall back to the safe
 /// command: [`Flags::NON_FINITE_INPUT`] for any NaN/Inf in the state, the reference or `dt`,
-/// [`Flags::INPUT_OUT_OF_BOUNDS`] for any magnitude beyond [`Limits`] (`max_position`,
+/// [`Flags::INPUT_OUT_OF_BOUNDS`] for any magnitude beyond [`Limits::input`] (`max_position`,
 /// `max_velocity`, `max_acceleration` (the reference acceleration), `max_angle`, `max_rate`),
 /// [`Flags::BAD_DT`] for `dt` not in `(0, max_dt]`. A NaN or infinite `dt` raises both
 /// `NON_FINITE_INPUT` and `BAD_DT`: it is a non-finite input and a `dt` outside the range.
@@ -22,27 +22,27 @@ pub fn screen<T: Real>(
     limits: &Limits<T>,
 ) -> Flags {
     let groups = [
-        (&state.position, limits.max_position),
-        (&reference.position, limits.max_position),
-        (&state.velocity, limits.max_velocity),
-        (&reference.velocity, limits.max_velocity),
-        (&reference.acceleration, limits.max_acceleration),
-        (&state.attitude, limits.max_angle),
-        (&state.attitude_rate, limits.max_rate),
+        (&state.position, limits.input.max_position),
+        (&reference.position, limits.input.max_position),
+        (&state.velocity, limits.input.max_velocity),
+        (&reference.velocity, limits.input.max_velocity),
+        (&reference.acceleration, limits.input.max_acceleration),
+        (&state.attitude, limits.input.max_angle),
+        (&state.attitude_rate, limits.input.max_rate),
     ];
     // Fast path: every magnitude within its bound, all bounds finite (a NaN fails the
     // comparison, and a finite bound rejects Inf; the bounds' sum is finite only if each is).
     // Only a tick that fails it pays for telling NaN/Inf from out-of-bounds.
-    let bounds = limits.max_position
-        + limits.max_velocity
-        + limits.max_acceleration
-        + limits.max_angle
-        + limits.max_rate;
-    let mut within = bounds.is_finite() & (reference.yaw.abs() <= limits.max_angle);
+    let bounds = limits.input.max_position
+        + limits.input.max_velocity
+        + limits.input.max_acceleration
+        + limits.input.max_angle
+        + limits.input.max_rate;
+    let mut within = bounds.is_finite() & (reference.yaw.abs() <= limits.input.max_angle);
     for (v, bound) in groups {
         within &= (v.x.abs() <= bound) & (v.y.abs() <= bound) & (v.z.abs() <= bound);
     }
-    let dt_ok = dt > T::zero() && dt <= limits.max_dt;
+    let dt_ok = dt > T::zero() && dt <= limits.input.max_dt;
     if within && dt_ok {
         return Flags::NONE;
     }
@@ -59,7 +59,7 @@ pub fn screen<T: Real>(
             check(x, bound);
         }
     }
-    check(reference.yaw, limits.max_angle);
+    check(reference.yaw, limits.input.max_angle);
     if !dt.is_finite() {
         flags.insert(Flags::NON_FINITE_INPUT);
     }
@@ -77,9 +77,9 @@ pub fn guarded_tilt_cosine<T: Real>(
     flags: &mut Flags,
 ) -> (T, T) {
     let c = trig.tilt_cosine;
-    if c < limits.min_tilt_cosine {
+    if c < limits.guards.min_tilt_cosine {
         flags.insert(Flags::TILT_GUARD);
-        (c, limits.min_tilt_cosine)
+        (c, limits.guards.min_tilt_cosine)
     } else {
         (c, c)
     }
@@ -102,12 +102,12 @@ pub fn clamp_tilt<T: Real>(angle: T, max: T, flags: &mut Flags) -> T {
 /// Clamps the thrust to `[min_thrust, max_thrust]`, flagging when it acted.
 #[inline]
 pub fn clamp_thrust<T: Real>(u1: T, limits: &Limits<T>, flags: &mut Flags) -> T {
-    if u1 > limits.max_thrust {
+    if u1 > limits.actuator.max_thrust {
         flags.insert(Flags::THRUST_LIMIT);
-        limits.max_thrust
-    } else if u1 < limits.min_thrust {
+        limits.actuator.max_thrust
+    } else if u1 < limits.actuator.min_thrust {
         flags.insert(Flags::THRUST_LIMIT);
-        limits.min_thrust
+        limits.actuator.min_thrust
     } else {
         u1
     }
@@ -146,14 +146,14 @@ mod tests {
         for dt in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
             assert_eq!(screen(&state, &reference, dt, &limits), both, "dt = {dt}");
         }
-        for dt in [0.0, -1e-3, 2.0 * limits.max_dt, f32::MAX] {
+        for dt in [0.0, -1e-3, 2.0 * limits.input.max_dt, f32::MAX] {
             assert_eq!(
                 screen(&state, &reference, dt, &limits),
                 Flags::BAD_DT,
                 "dt = {dt}"
             );
         }
-        for dt in [1e-3, limits.max_dt, f32::MIN_POSITIVE] {
+        for dt in [1e-3, limits.input.max_dt, f32::MIN_POSITIVE] {
             assert_eq!(screen(&state, &reference, dt, &limits), Flags::NONE);
         }
     }
@@ -184,17 +184,17 @@ mod tests {
     fn every_input_is_screened_against_its_own_bound() {
         let l = Limits::<f64>::default();
         let bounds = [
-            [l.max_position; 3],
-            [l.max_position; 3],
-            [l.max_velocity; 3],
-            [l.max_velocity; 3],
-            [l.max_acceleration; 3],
-            [l.max_angle; 3],
-            [l.max_rate; 3],
+            [l.input.max_position; 3],
+            [l.input.max_position; 3],
+            [l.input.max_velocity; 3],
+            [l.input.max_velocity; 3],
+            [l.input.max_acceleration; 3],
+            [l.input.max_angle; 3],
+            [l.input.max_rate; 3],
         ];
         for slot in 0..22 {
             let bound = if slot == 21 {
-                l.max_angle
+                l.input.max_angle
             } else {
                 bounds[slot / 3][slot % 3]
             };
@@ -226,7 +226,7 @@ mod tests {
                 let mut pairs = [(0.0, 0.0); 22];
                 for (i, p) in pairs.iter_mut().enumerate() {
                     let b = if i == 21 {
-                        l.max_angle
+                        l.input.max_angle
                     } else {
                         bounds[i / 3][i % 3]
                     };
@@ -234,14 +234,14 @@ mod tests {
                 }
                 assert_eq!(
                     screen(&state, &reference, 1e-3, &l),
-                    oracle(&pairs, 1e-3, l.max_dt),
+                    oracle(&pairs, 1e-3, l.input.max_dt),
                     "slot {slot} = {x}"
                 );
             }
         }
         // A non-finite bound (unvalidated limits) still flags a non-finite input.
         let mut open = l;
-        open.max_position = f64::INFINITY;
+        open.input.max_position = f64::INFINITY;
         let mut state = State::at_rest(Vector3::zeros());
         state.position.x = f64::INFINITY;
         let reference = Reference::setpoint(Vector3::zeros());

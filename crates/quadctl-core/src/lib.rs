@@ -14,7 +14,9 @@
 //! | [`riccati`] | the CAREs (20) and after (41), solved offline |
 //! | [`design`] | validated design, `P_z`, `P_p`, Table 1 defaults |
 //! | [`position`] | the position laws: [`position::ioc`] altitude (11)-(21), position (30)-(41), reference angles (43)-(44); the LQR and PD baselines of Figures 11-15 |
+//! | [`limits`] | actuator limits, invertibility guards, input bounds |
 //! | [`guard`] | input screening, thrust and tilt clamps, the Assumption 2 guard |
+//! | [`bound`] | the valid range of each design parameter, and its error message |
 //! | [`attitude`] | the rotation (2) and rates (3): Euler angles and the tick's trigonometry |
 //! | [`pid`] | attitude PID, Section 4.1, Table 1 |
 //! | [`airframe`] | rotor geometry, the allocation matrix; (52) is the `+` frame |
@@ -27,6 +29,7 @@
 
 pub mod airframe;
 pub mod attitude;
+pub mod bound;
 pub mod chi;
 pub mod command;
 pub mod controller;
@@ -61,7 +64,7 @@ pub use design::{Design, Gains, IntegralAction};
 pub use error::{DesignError, RiccatiError};
 pub use hover_reference::Hover;
 pub use lemniscate::Lemniscate;
-pub use limits::Limits;
+pub use limits::{ActuatorLimits, Guards, InputBounds, Limits};
 pub use position::ioc::InverseOptimal;
 pub use position::lqr::LqrPosition;
 pub use position::pd::{PdGains, PdPosition};

@@ -866,7 +866,7 @@ mod tests {
     #[test]
     fn vehicle_derived_gains_of_the_papers_vehicle_are_table_1() {
         let v = Vehicle::<f64>::paper();
-        let max_thrust = crate::Limits::for_vehicle(&v).max_thrust;
+        let max_thrust = crate::Limits::for_vehicle(&v).actuator.max_thrust;
         let c = AttitudePidConfig::for_vehicle(&v, max_thrust, &AttitudeSpec::default()).unwrap();
         let g = &c.gains;
         for axis in 0..2 {

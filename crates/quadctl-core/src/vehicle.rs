@@ -2,6 +2,7 @@
 //! leaves out.
 
 use crate::airframe::Airframe;
+use crate::bound::{Bound, Bounds};
 use crate::error::DesignError;
 use crate::real::Real;
 use nalgebra::Vector3;
@@ -143,29 +144,32 @@ impl<T: Real> Vehicle<T> {
         self.mass * self.gravity
     }
 
-    /// Checks every field's range; the error names the field and its range.
+    /// The valid ranges of the scalar fields, in order (`mass`, `gravity`, `inertia[0..3]`,
+    /// `rotor_inertia`).
+    pub const BOUNDS: Bounds<6> = [
+        (crate::bound!("vehicle.mass", > 0, "kg"), None),
+        (crate::bound!("vehicle.gravity", > 0, "m/s^2"), None),
+        (
+            crate::bound!("vehicle.inertia[0] (Ixx)", > 0, "kg m^2"),
+            None,
+        ),
+        (
+            crate::bound!("vehicle.inertia[1] (Iyy)", > 0, "kg m^2"),
+            None,
+        ),
+        (
+            crate::bound!("vehicle.inertia[2] (Izz)", > 0, "kg m^2"),
+            None,
+        ),
+        (crate::bound!("vehicle.rotor_inertia", >= 0, "kg m^2"), None),
+    ];
+
+    /// Checks every field against [`Self::BOUNDS`], then the airframe; the error names the field
+    /// and its range.
     pub fn validate(&self) -> Result<(), DesignError> {
-        DesignError::positive("vehicle.mass", self.mass.to_f64(), "finite and > 0 [kg]")?;
-        DesignError::positive(
-            "vehicle.gravity",
-            self.gravity.to_f64(),
-            "finite and > 0 [m/s^2]",
-        )?;
-        let names = [
-            "vehicle.inertia[0] (Ixx)",
-            "vehicle.inertia[1] (Iyy)",
-            "vehicle.inertia[2] (Izz)",
-        ];
-        for (i, name) in names.into_iter().enumerate() {
-            DesignError::positive(name, self.inertia[i].to_f64(), "finite and > 0 [kg m^2]")?;
-        }
-        DesignError::within(
-            "vehicle.rotor_inertia",
-            self.rotor_inertia.to_f64(),
-            0.0,
-            f64::MAX,
-            "finite and >= 0 [kg m^2]",
-        )?;
+        let [ixx, iyy, izz] = self.inertia.into();
+        let values = [self.mass, self.gravity, ixx, iyy, izz, self.rotor_inertia];
+        Bound::check_all(&Self::BOUNDS, values.map(Real::to_f64))?;
         self.airframe.validate()
     }
 }

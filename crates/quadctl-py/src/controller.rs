@@ -422,8 +422,9 @@ impl Controller {
         // The parts, for the getters (a test checks that a controller built from them steps
         // identically).
         let d = CoreDesign::for_vehicle(&v).map_err(design)?;
-        let a = CoreAttitude::for_vehicle(&v, d.limits.max_thrust, &AttitudeSpec::default())
-            .map_err(design)?;
+        let a =
+            CoreAttitude::for_vehicle(&v, d.limits.actuator.max_thrust, &AttitudeSpec::default())
+                .map_err(design)?;
         let parts = Parts {
             law: LawKind::InverseOptimal,
             design: d,

@@ -19,30 +19,34 @@ fn vehicle_arg(v: &Bound<'_, PyAny>) -> PyResult<quadctl_core::Vehicle<f64>> {
 }
 
 frozen_class! {
-    /// Limits and guards the cascade enforces each tick. `None` means the default.
+    /// Limits and guards the cascade enforces each tick, flat: each field maps onto the Rust
+    /// `Limits.actuator`, `.guards` or `.input` (errors name that path). `None` means the default.
     Limits(CoreLimits<f64>) = CoreLimits::paper(); prefix "limits.";
     check |l: &CoreLimits<f64>| l.validate().map_err(design);
     fields {
-        /// Largest reference roll/pitch [rad], in (0, pi/2).
-        max_tilt: Real => max_tilt,
-        /// Smallest cos(phi) cos(theta) the laws divide by, in (0, 1).
-        min_tilt_cosine: Real => min_tilt_cosine,
-        /// Smallest thrust u1 [N], >= 0.
-        min_thrust: Real => min_thrust,
-        /// Largest thrust u1 [N], > min_thrust.
-        max_thrust: Real => max_thrust,
-        /// Floor on the vertical specific force u1~ (30) [m/s^2], > 0.
-        min_vertical_accel: Real => min_vertical_accel,
-        /// Largest dt a tick accepts [s], > 0.
-        max_dt: Real => max_dt,
-        /// Largest |position| component [m], > 0.
-        max_position: Real => max_position,
-        /// Largest |velocity| [m/s] or reference acceleration [m/s^2] component, > 0.
-        max_velocity: Real => max_velocity,
-        /// Largest |angle| [rad], > 0.
-        max_angle: Real => max_angle,
-        /// Largest |angle rate| [rad/s], > 0.
-        max_rate: Real => max_rate,
+        /// Largest reference roll/pitch [rad], in (0, pi/2) (actuator).
+        max_tilt: Real => actuator.max_tilt,
+        /// Smallest cos(phi) cos(theta) the laws divide by, in (0, 1) (guard).
+        min_tilt_cosine: Real => guards.min_tilt_cosine,
+        /// Smallest thrust u1 [N], >= 0 (actuator).
+        min_thrust: Real => actuator.min_thrust,
+        /// Largest thrust u1 [N], > min_thrust (actuator).
+        max_thrust: Real => actuator.max_thrust,
+        /// Floor on the vertical specific force u1~ (30) [m/s^2], > 0 (guard).
+        min_vertical_accel: Real => guards.min_vertical_accel,
+        /// Largest dt a tick accepts [s], > 0 (input bound).
+        max_dt: Real => input.max_dt,
+        /// Largest |position| component [m], > 0 (input bound).
+        max_position: Real => input.max_position,
+        /// Largest |velocity| component [m/s], > 0 (input bound).
+        max_velocity: Real => input.max_velocity,
+        /// Largest |angle| [rad], > 0 (input bound).
+        max_angle: Real => input.max_angle,
+        /// Largest |angle rate| [rad/s], > 0 (input bound).
+        max_rate: Real => input.max_rate,
+        /// Largest |reference acceleration| component [m/s^2], > 0 (input bound;
+        /// last, so that positional arguments keep their places).
+        max_acceleration: Real => input.max_acceleration,
     }
     extra {
         /// The defaults (they do not bind on the paper's scenarios).
@@ -53,8 +57,8 @@ frozen_class! {
         /// Limits derived from `vehicle`: `max_thrust = 0.8 * 4 b Omega_max^2` (headroom for the
         /// attitude loop), `min_thrust = 4 b Omega_min^2`, `max_tilt = min(acos(m g /
         /// max_thrust), 60 deg)`, `min_vertical_accel = 0.1 g`, the rest as `Limits.paper()`.
-        /// Raises `InvalidParameterError` (`limits.max_tilt`) for a vehicle that cannot hover
-        /// with that thrust (`Design.for_vehicle` reports it as `InfeasibleError`).
+        /// Raises `InvalidParameterError` (`limits.actuator.max_tilt`) for a vehicle that cannot
+        /// hover with that thrust (`Design.for_vehicle` reports it as `InfeasibleError`).
         #[staticmethod]
         fn for_vehicle(vehicle: &Bound<'_, PyAny>) -> PyResult<Self> {
             let inner = CoreLimits::for_vehicle(&vehicle_arg(vehicle)?);
@@ -311,7 +315,7 @@ frozen_class! {
             let v = vehicle_arg(vehicle)?;
             let max_thrust = match max_thrust {
                 Some(t) => real(t, "max_thrust")?,
-                None => CoreLimits::for_vehicle(&v).max_thrust,
+                None => CoreLimits::for_vehicle(&v).actuator.max_thrust,
             };
             DesignError::positive("max_thrust", max_thrust, "finite and > 0 [N]").map_err(design)?;
             let spec = match spec {

@@ -89,7 +89,7 @@ fn main() -> Result<(), SimError> {
             control_period: dt,
             ..SimConfig::paper(Scenario::Step, LawKind::InverseOptimal)
         };
-        c.design.limits.max_thrust = 100.0;
+        c.design.limits.actuator.max_thrust = 100.0;
         c.design.vehicle.airframe.max_rotor_speed = 1000.0;
         let m = simulate(&c, &mut NullSink)?.metrics;
         println!(

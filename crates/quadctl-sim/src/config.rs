@@ -216,7 +216,7 @@ impl SimConfig {
         let design = Design::for_vehicle(vehicle)?;
         let attitude_pid = AttitudePidConfig::for_vehicle(
             vehicle,
-            design.limits.max_thrust,
+            design.limits.actuator.max_thrust,
             &quadctl_core::pid::AttitudeSpec::default(),
         )?;
         Ok(Self {

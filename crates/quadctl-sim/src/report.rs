@@ -134,7 +134,7 @@ mod tests {
             ideal_attitude: true,
             ..SimConfig::paper(scenario, law)
         };
-        c.design.limits.max_thrust = 100.0;
+        c.design.limits.actuator.max_thrust = 100.0;
         c.design.vehicle.airframe.max_rotor_speed = 1000.0;
         c
     }
@@ -187,8 +187,8 @@ mod tests {
         // not, so Theorem 1 still applies once the tilt limit (80 deg, hit by the first ticks,
         // which must reach 2.8 m/s from rest) is out of the way.
         let mut circle = unconstrained(Scenario::Circle, LawKind::InverseOptimal);
-        circle.design.limits.max_tilt = 1.55;
-        circle.design.limits.min_tilt_cosine = 0.001;
+        circle.design.limits.actuator.max_tilt = 1.55;
+        circle.design.limits.guards.min_tilt_cosine = 0.001;
         let (z, p) = cells(&circle);
         assert_eq!(p, "n/a: a_d != 0");
         let z: f64 = z.parse().unwrap();

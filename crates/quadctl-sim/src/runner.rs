@@ -774,7 +774,7 @@ mod tests {
             ideal_attitude: true,
             ..short(Scenario::Step)
         };
-        config.design.limits.max_thrust = 100.0;
+        config.design.limits.actuator.max_thrust = 100.0;
         config.design.vehicle.airframe.max_rotor_speed = 1000.0;
         let run = simulate(&config, &mut NullSink).unwrap();
         let tr = &run.trace;

@@ -48,7 +48,7 @@ pub(crate) fn hover_output<T: Real>(
     if tilt_compensation {
         let (raw, c) = guarded_tilt_cosine(trig, &design.limits, &mut flags);
         thrust = if raw <= T::zero() {
-            design.limits.min_thrust
+            design.limits.actuator.min_thrust
         } else {
             thrust / c
         };
@@ -57,7 +57,7 @@ pub(crate) fn hover_output<T: Real>(
     // u_p of (42) at the angles the cascade will command: within the tilt limit (the clamp
     // here only evaluates the diagnostic; its flag is the cascade's), |angle| <= max_tilt <
     // pi/2, so tan and sec are finite.
-    let max = design.limits.max_tilt;
+    let max = design.limits.actuator.max_tilt;
     let mut evaluated_only = Flags::NONE;
     let pitch = clamp_tilt(pitch_ref, max, &mut evaluated_only);
     let roll = clamp_tilt(roll_ref, max, &mut evaluated_only);

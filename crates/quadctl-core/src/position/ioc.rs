@@ -116,9 +116,9 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
     /// `m zddot_d / (cos(phi) cos(theta))` is added to `u1` and the reference horizontal
     /// acceleration to the commanded one before the `T2` inverse.
     ///
-    /// Guards: `cos(phi) cos(theta)` is kept >= `limits.min_tilt_cosine` (Assumption 2, `T1`
+    /// Guards: `cos(phi) cos(theta)` is kept >= `limits.guards.min_tilt_cosine` (Assumption 2, `T1`
     /// invertible); past 90 deg of tilt the thrust is cut to `min_thrust`; `u1` is clamped to the
-    /// thrust range; `u1~` is kept >= `limits.min_vertical_accel` (`T2` invertible).
+    /// thrust range; `u1~` is kept >= `limits.guards.min_vertical_accel` (`T2` invertible).
     fn evaluate(
         &self,
         state: &State<T>,
@@ -157,7 +157,7 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
         }
         let u1_law = v1 + gravity * vehicle.mass / c;
         let u1 = if raw_c <= T::zero() {
-            d.limits.min_thrust
+            d.limits.actuator.min_thrust
         } else {
             clamp_thrust(u1_law, &d.limits, &mut flags)
         };
@@ -169,14 +169,14 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
             accel.y += a.y;
         }
         let mut u1_tilde = t1 * u1;
-        if u1_law > d.limits.max_thrust && raw_c > T::zero() {
+        if u1_law > d.limits.actuator.max_thrust && raw_c > T::zero() {
             // Thrust limit (not in the paper): altitude first. Keep the vertical specific force
             // the altitude law asked for, up to what the limit allows, and shorten the
             // horizontal acceleration to the rest of the thrust vector, so that the reference
             // tilt is one the limited thrust can hold: m |(a_h, u1~)| <= max_thrust. Using
             // `T1 u1` of the clamped thrust instead would tilt the vehicle further the harder
             // the limit binds, and it would sink.
-            let total = d.limits.max_thrust / vehicle.mass;
+            let total = d.limits.actuator.max_thrust / vehicle.mass;
             let vertical = (t1 * u1_law).min(total);
             let room = (total * total - vertical * vertical).max(T::zero()).sqrt();
             let norm = accel.norm();
@@ -185,9 +185,9 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
             }
             u1_tilde = vertical;
         }
-        if u1_tilde < d.limits.min_vertical_accel {
+        if u1_tilde < d.limits.guards.min_vertical_accel {
             flags.insert(Flags::THRUST_GUARD);
-            u1_tilde = d.limits.min_vertical_accel;
+            u1_tilde = d.limits.guards.min_vertical_accel;
         }
         let u_p = t2_inverse_apply(u1_tilde, trig.sin_yaw, trig.cos_yaw, &accel);
         let (roll_ref, pitch_ref) = reference_angles(&u_p);
