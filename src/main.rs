@@ -146,9 +146,21 @@ struct RunArgs {
     /// Standard deviation of the wind gusts [m/s].
     #[arg(long, default_value_t = 0.0)]
     gust_std: f64,
-    /// Position sensor noise standard deviation [m] (velocity: 10x, attitude: 1x rad, rates: 10x).
+    /// Standard deviation of the position measurement noise [m], in [0, 10].
     #[arg(long, default_value_t = 0.0)]
-    noise: f64,
+    position_noise_std: f64,
+    /// Standard deviation of the velocity measurement noise [m/s], in [0, 10].
+    #[arg(long, default_value_t = 0.0)]
+    velocity_noise_std: f64,
+    /// Standard deviation of the attitude (roll, pitch, yaw) measurement noise [rad], in [0, 0.5].
+    #[arg(long, default_value_t = 0.0)]
+    attitude_noise_std: f64,
+    /// Standard deviation of the angle rate measurement noise [rad/s], in [0, 10].
+    #[arg(long, default_value_t = 0.0)]
+    rate_noise_std: f64,
+    /// Removed: it set four noises from one number with hidden factors. Kept only to say so.
+    #[arg(long, hide = true, value_name = "S")]
+    noise: Option<f64>,
     /// Plant mass / model mass.
     #[arg(long, default_value_t = 1.0)]
     mass_scale: f64,
@@ -282,6 +294,17 @@ fn parse_wind_step(s: &str) -> Result<Event, String> {
     Ok(Event::wind_step(t, parse_vec3(mean)?))
 }
 
+/// The error for the removed `--noise S`: what it meant, and the flags that say it.
+fn removed_noise_flag(s: f64) -> String {
+    let fast = 10.0 * s;
+    format!(
+        "--noise was removed: it set the position noise to S [m] and, unsaid, the velocity noise \
+         to 10 S [m/s], the attitude noise to S [rad] and the rate noise to 10 S [rad/s]. \
+         Give each its own flag; --noise {s} was --position-noise-std {s} \
+         --velocity-noise-std {fast} --attitude-noise-std {s} --rate-noise-std {fast}"
+    )
+}
+
 impl RunArgs {
     /// The configuration; an error if the vehicle cannot fly the design, if there are more than
     /// 8 events or one is invalid (named by its option; the other fields are checked by
@@ -335,10 +358,13 @@ impl RunArgs {
             c.options.wind.mean = w;
         }
         c.options.wind.gust_std = self.gust_std;
-        c.options.noise.position_std = self.noise;
-        c.options.noise.velocity_std = 10.0 * self.noise;
-        c.options.noise.attitude_std = self.noise;
-        c.options.noise.rate_std = 10.0 * self.noise;
+        if let Some(s) = self.noise {
+            return Err(removed_noise_flag(s).into());
+        }
+        c.options.noise.position_std = self.position_noise_std;
+        c.options.noise.velocity_std = self.velocity_noise_std;
+        c.options.noise.attitude_std = self.attitude_noise_std;
+        c.options.noise.rate_std = self.rate_noise_std;
         c.options.mismatch.mass_scale = self.mass_scale;
         c.seed = self.seed;
         let options = [

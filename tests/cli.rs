@@ -232,6 +232,111 @@ fn bad_arguments_give_clear_errors() {
     assert!(String::from_utf8_lossy(&run.stderr).contains("lost_control_distance"));
 }
 
+/// The CSV trace of a 0.5 s `simulate` run with `args` added.
+fn trace_of(name: &str, args: &[&str]) -> String {
+    let csv = scratch(name).join("trace.csv");
+    let base = [
+        "simulate",
+        "--duration",
+        "0.5",
+        "--trace",
+        csv.to_str().unwrap(),
+    ];
+    let run = quadctl(&[&base[..], args].concat());
+    assert!(
+        run.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    std::fs::read_to_string(&csv).unwrap()
+}
+
+/// Each measurement noise has its own flag in its own unit and reaches its own field of
+/// `options.noise` with the value given: beyond its range it is rejected under that field's name
+/// with that value, and within it changes the flight. No flag sets another signal's noise (a
+/// position noise of 2 m would otherwise have made a velocity noise beyond its 10 m/s).
+#[test]
+fn each_sensor_noise_has_its_own_flag() {
+    let quiet = trace_of("noise-none", &[]);
+    for (flag, field, fine, too_big) in [
+        (
+            "--position-noise-std",
+            "options.noise.position_std",
+            "0.01",
+            "11",
+        ),
+        (
+            "--velocity-noise-std",
+            "options.noise.velocity_std",
+            "0.1",
+            "11",
+        ),
+        (
+            "--attitude-noise-std",
+            "options.noise.attitude_std",
+            "0.01",
+            "0.6",
+        ),
+        ("--rate-noise-std", "options.noise.rate_std", "0.1", "11"),
+    ] {
+        let run = quadctl(&["simulate", flag, too_big]);
+        assert!(!run.status.success(), "{flag} {too_big}");
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert!(
+            err.contains(&format!("{field} = {too_big}: must be")),
+            "{err}"
+        );
+        let noisy = trace_of(&flag[2..], &[flag, fine]);
+        assert_ne!(noisy, quiet, "{flag} {fine} changes the flight");
+        assert_eq!(
+            noisy,
+            trace_of(&flag[2..], &[flag, fine]),
+            "same seed, same run"
+        );
+    }
+    trace_of(
+        "noise-wide",
+        &["--position-noise-std", "2", "--attitude-noise-std", "0.5"],
+    );
+    let help = String::from_utf8_lossy(&quadctl(&["simulate", "--help"]).stdout).into_owned();
+    for (flag, unit) in [
+        ("--position-noise-std", "[m]"),
+        ("--velocity-noise-std", "[m/s]"),
+        ("--attitude-noise-std", "[rad]"),
+        ("--rate-noise-std", "[rad/s]"),
+    ] {
+        let line = help.lines().position(|l| l.contains(flag)).expect(flag);
+        assert!(
+            help.lines().nth(line + 1).unwrap().contains(unit),
+            "{flag}: {help}"
+        );
+    }
+    assert!(
+        !help.contains("--noise "),
+        "the removed flag is not offered"
+    );
+}
+
+/// The removed `--noise S` fails before any run, saying what it meant (S for position and
+/// attitude, 10 S for velocity and rates) and which flags say that now.
+#[test]
+fn the_removed_noise_flag_names_its_replacement() {
+    for command in ["simulate", "montecarlo"] {
+        let run = quadctl(&[command, "--noise", "0.005"]);
+        assert!(!run.status.success(), "{command}");
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert!(err.contains("--noise was removed"), "{err}");
+        assert!(
+            err.contains(
+                "--noise 0.005 was --position-noise-std 0.005 --velocity-noise-std 0.05 \
+                 --attitude-noise-std 0.005 --rate-noise-std 0.05"
+            ),
+            "{err}"
+        );
+        assert!(run.stdout.is_empty(), "no run");
+    }
+}
+
 /// A battery that collapses to 20 % of its thrust factor at t = 1 s: the vehicle cannot hover
 /// (0.2 x 39.3 N < m g) and every run loses control; none diverges (see the monte_carlo unit test).
 #[test]
