@@ -119,7 +119,10 @@ def test_integral_action_presets() -> None:
         (lambda: quadctl.AttitudeSpec(bandwidth=[36.0, 0.0, 24.0]), "attitude_spec.bandwidth[1] (pitch)", "> 0 [rad/s]"),
         (lambda: quadctl.AttitudeSpec(integral_rate=-0.1), "attitude_spec.integral_rate", ">= 0 [1/s]"),
         (lambda: quadctl.AttitudePidConfig.for_vehicle(quadctl.Vehicle.paper(), max_thrust=0.0), "max_thrust", "> 0 [N]"),
-        (lambda: quadctl.Limits(max_tilt=2.0), "limits.max_tilt", "(0, pi/2)"),
+        (lambda: quadctl.Limits(max_tilt=2.0), "limits.actuator.max_tilt", "(0, pi/2) [rad]"),
+        (lambda: quadctl.Limits(min_tilt_cosine=1.0), "limits.guards.min_tilt_cosine", "in (0, 1)"),
+        (lambda: quadctl.Limits(max_thrust=0.0), "limits.actuator.max_thrust", "> limits.actuator.min_thrust [N]"),
+        (lambda: quadctl.Limits(max_acceleration=0.0), "limits.input.max_acceleration", "> 0 [m/s^2]"),
         (lambda: quadctl.Design(gamma_z=0.0), "gamma_z", "> 0"),
         (lambda: quadctl.Design(gamma_p=-1e-3), "gamma_p", "> 0"),
         (lambda: quadctl.PidGains(kp=-1.0), "attitude_pid.gains.kp[0] (roll)", ">= 0"),
@@ -135,6 +138,25 @@ def test_invalid_parameter_names_field_and_range(make, field: str, valid: str) -
     assert e.name == field
     assert valid in e.valid
     assert field in str(e) and valid in str(e)
+
+
+LIMITS_FIELDS = [
+    "max_tilt", "min_tilt_cosine", "min_thrust", "max_thrust", "min_vertical_accel", "max_dt",
+    "max_position", "max_velocity", "max_angle", "max_rate", "max_acceleration",
+]
+
+
+def test_limits_fields_map_onto_distinct_parts() -> None:
+    paper = quadctl.Limits.paper()
+    for i, name in enumerate(LIMITS_FIELDS):
+        value = 0.5 + 0.01 * i
+        limits = quadctl.Limits(**{name: value})
+        assert getattr(limits, name) == value
+        assert all(getattr(limits, other) == getattr(paper, other) for other in LIMITS_FIELDS if other != name), name
+    # Positional arguments keep their places: the new max_acceleration is last.
+    values = [getattr(paper, name) for name in LIMITS_FIELDS]
+    assert quadctl.Limits(*values) == paper
+    assert paper.max_acceleration == 1e3
 
 
 @pytest.mark.parametrize("q_z", [np.array([[1.0, 0.5], [0.0, 1.0]]), -np.eye(2), np.array([[1.0, np.nan], [np.nan, 1.0]])])
@@ -253,7 +275,7 @@ def test_design_for_an_overweight_vehicle_is_infeasible() -> None:
     assert info.value.bound == pytest.approx(np.radians(15.0))
     assert info.value.value == pytest.approx(np.arccos(3.15 * 9.806 / (0.8 * 4 * 3.13e-5 * 560.0**2)))
     # Limits.for_vehicle of a vehicle that cannot hover: no tilt left.
-    with pytest.raises(quadctl.InvalidParameterError, match="limits.max_tilt"):
+    with pytest.raises(quadctl.InvalidParameterError, match=r"limits\.actuator\.max_tilt"):
         quadctl.Limits.for_vehicle(heavy)
 
 

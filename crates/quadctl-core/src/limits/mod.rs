@@ -23,11 +23,14 @@ use crate::vehicle::Vehicle;
 /// table). [`Limits::for_vehicle`] derives them from a vehicle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Limits<T> {
-    /// Thrust range and tilt limit.
+    /// What the vehicle can do: the thrust range of the position laws and the reference tilt
+    /// limit ([`crate::Flags::THRUST_LIMIT`], [`crate::Flags::TILT_LIMIT`] when they act).
     pub actuator: ActuatorLimits<T>,
-    /// The tilt-cosine and `u1~` floors.
+    /// The floors on `cos(phi) cos(theta)` and `u1~` that keep `T1` (13) and `T2` (34)
+    /// invertible ([`crate::Flags::TILT_GUARD`], [`crate::Flags::THRUST_GUARD`]).
     pub guards: Guards<T>,
-    /// The input screen's magnitude bounds.
+    /// The input screen's magnitude bounds, beyond which a tick returns the safe command
+    /// ([`crate::Flags::INPUT_OUT_OF_BOUNDS`], [`crate::Flags::BAD_DT`]).
     pub input: InputBounds<T>,
 }
 
@@ -100,58 +103,44 @@ mod tests {
     /// Every field of every kind is checked, under its own name and with its own range words.
     #[test]
     fn each_field_is_rejected_under_its_name() {
-        let mut buf = [0u8; 128];
-        let cases: [(fn(&mut Limits<f64>), &str); 11] = [
-            (
-                |l| l.actuator.max_tilt = 2.0,
-                "limits.actuator.max_tilt = 2: must be in (0, pi/2) [rad]",
-            ),
-            (
-                |l| l.actuator.min_thrust = -1.0,
-                "limits.actuator.min_thrust = -1: must be finite and >= 0 [N]",
-            ),
-            (
-                |l| l.actuator.max_thrust = 0.0,
-                "limits.actuator.max_thrust = 0: must be finite and > limits.actuator.min_thrust [N]",
-            ),
-            (
-                |l| l.guards.min_tilt_cosine = 1.0,
-                "limits.guards.min_tilt_cosine = 1: must be in (0, 1)",
-            ),
-            (
-                |l| l.guards.min_vertical_accel = f64::NAN,
-                "limits.guards.min_vertical_accel = NaN: must be finite and > 0 [m/s^2]",
-            ),
-            (
-                |l| l.input.max_dt = 0.0,
-                "limits.input.max_dt = 0: must be finite and > 0 [s]",
-            ),
-            (
-                |l| l.input.max_position = -1.0,
-                "limits.input.max_position = -1: must be finite and > 0 [m]",
-            ),
-            (
-                |l| l.input.max_velocity = 0.0,
-                "limits.input.max_velocity = 0: must be finite and > 0 [m/s]",
-            ),
-            (
-                |l| l.input.max_acceleration = f64::INFINITY,
-                "limits.input.max_acceleration = inf: must be finite and > 0 [m/s^2]",
-            ),
-            (
-                |l| l.input.max_angle = 0.0,
-                "limits.input.max_angle = 0: must be finite and > 0 [rad]",
-            ),
-            (
-                |l| l.input.max_rate = 0.0,
-                "limits.input.max_rate = 0: must be finite and > 0 [rad/s]",
-            ),
+        fn fields(l: &mut Limits<f64>) -> [&mut f64; 11] {
+            let (a, g, i) = (&mut l.actuator, &mut l.guards, &mut l.input);
+            [
+                &mut a.max_tilt,
+                &mut a.min_thrust,
+                &mut a.max_thrust,
+                &mut g.min_tilt_cosine,
+                &mut g.min_vertical_accel,
+                &mut i.max_dt,
+                &mut i.max_position,
+                &mut i.max_velocity,
+                &mut i.max_acceleration,
+                &mut i.max_angle,
+                &mut i.max_rate,
+            ]
+        }
+        // In the order of `fields`: a bad value and the whole message.
+        #[rustfmt::skip]
+        let cases = [
+            (2.0, "actuator.max_tilt = 2: must be in (0, pi/2) [rad]"),
+            (-1.0, "actuator.min_thrust = -1: must be finite and >= 0 [N]"),
+            (0.0, "actuator.max_thrust = 0: must be finite and > limits.actuator.min_thrust [N]"),
+            (1.0, "guards.min_tilt_cosine = 1: must be in (0, 1)"),
+            (f64::NAN, "guards.min_vertical_accel = NaN: must be finite and > 0 [m/s^2]"),
+            (0.0, "input.max_dt = 0: must be finite and > 0 [s]"),
+            (-1.0, "input.max_position = -1: must be finite and > 0 [m]"),
+            (0.0, "input.max_velocity = 0: must be finite and > 0 [m/s]"),
+            (f64::INFINITY, "input.max_acceleration = inf: must be finite and > 0 [m/s^2]"),
+            (0.0, "input.max_angle = 0: must be finite and > 0 [rad]"),
+            (0.0, "input.max_rate = 0: must be finite and > 0 [rad/s]"),
         ];
-        for (spoil, want) in cases {
+        let mut buf = [0u8; 128];
+        for (i, (bad, want)) in cases.into_iter().enumerate() {
             let mut l = Limits::<f64>::paper();
-            spoil(&mut l);
+            *fields(&mut l)[i] = bad;
             let err = l.validate().unwrap_err();
-            assert_eq!(crate::test_util::fmt(&mut buf, &err), want);
+            let msg = crate::test_util::fmt(&mut buf, &err);
+            assert_eq!(msg.strip_prefix("limits."), Some(want), "{msg}");
         }
     }
 }
