@@ -12,6 +12,15 @@ fn quadctl(args: &[&str]) -> Output {
         .expect("the binary runs")
 }
 
+/// Asserts that `out` exited successfully, showing its stderr if not.
+fn assert_ok(out: &Output) {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("quadctl-cli-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -23,11 +32,7 @@ fn scratch(name: &str) -> PathBuf {
 fn reproduce_writes_one_mcap_per_run_and_the_metrics_table() {
     let out = scratch("reproduce");
     let run = quadctl(&["reproduce", "--out", out.to_str().unwrap()]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert_ok(&run);
     for name in [
         "step-ioc",
         "circle-ioc",
@@ -94,11 +99,7 @@ fn simulate_writes_a_csv_trace_with_exact_floats() {
         "--trace",
         csv.to_str().unwrap(),
     ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert_ok(&run);
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
     let header = quadctl::trace_csv::header();
@@ -142,11 +143,7 @@ fn simulate_applies_timed_events() {
         "--mcap",
         mcap.to_str().unwrap(),
     ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert_ok(&run);
     let text = std::fs::read_to_string(&csv).unwrap();
     let last: Vec<f64> = text
         .lines()
@@ -242,12 +239,7 @@ fn trace_of(name: &str, args: &[&str]) -> String {
         "--trace",
         csv.to_str().unwrap(),
     ];
-    let run = quadctl(&[&base[..], args].concat());
-    assert!(
-        run.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert_ok(&quadctl(&[&base[..], args].concat()));
     std::fs::read_to_string(&csv).unwrap()
 }
 
@@ -350,11 +342,7 @@ fn montecarlo_reports_lost_control_apart_from_divergence() {
         "--thrust-factor-step",
         "1:0.2",
     ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert_ok(&run);
     let out = String::from_utf8_lossy(&run.stdout);
     assert!(
         out.contains(
@@ -379,11 +367,7 @@ fn montecarlo_prints_its_summary() {
         "--threads",
         "2",
     ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert_ok(&run);
     let out = String::from_utf8_lossy(&run.stdout);
     assert!(out.contains("runs: 8"), "{out}");
     assert!(
@@ -600,11 +584,7 @@ fn sigint_finishes_the_mcap_file_and_exits_130() {
                 .arg(&file)
                 .output()
                 .unwrap();
-            assert!(
-                out.status.success(),
-                "{}",
-                String::from_utf8_lossy(&out.stderr)
-            );
+            assert_ok(&out);
             let text = String::from_utf8_lossy(&out.stdout);
             let counts: Vec<u64> = text
                 .split_whitespace()
@@ -654,11 +634,7 @@ fn a_killed_run_stays_readable_with_a_stream_reader() {
                 .arg(&recovered)
                 .output()
                 .unwrap();
-            assert!(
-                out.status.success(),
-                "{}",
-                String::from_utf8_lossy(&out.stderr)
-            );
+            assert_ok(&out);
             let fixed = std::fs::read(&recovered).unwrap();
             let stats = mcap::Summary::read(&fixed).unwrap().unwrap().stats.unwrap();
             assert_eq!(

@@ -79,22 +79,8 @@ impl<T: Real> Airframe<T> {
     /// 3 at `(0, -l)`, 4 at `(l, 0)`; 1 and 3 clockwise.
     pub fn plus(arm: T, thrust_factor: T, drag_factor: T, min_speed: T, max_speed: T) -> Self {
         let z = T::zero();
-        let r = |x: T, y: T, spin| Rotor {
-            position: Vector2::new(x, y),
-            spin,
-        };
-        Self {
-            rotors: [
-                r(z, arm, Spin::Clockwise),
-                r(-arm, z, Spin::CounterClockwise),
-                r(z, -arm, Spin::Clockwise),
-                r(arm, z, Spin::CounterClockwise),
-            ],
-            thrust_factor,
-            drag_factor,
-            min_rotor_speed: min_speed,
-            max_rotor_speed: max_speed,
-        }
+        let positions = [(z, arm), (-arm, z), (z, -arm), (arm, z)];
+        Self::alternating(positions, thrust_factor, drag_factor, min_speed, max_speed)
     }
 
     /// The `x` frame with arm length `arm` [m] (centre to rotor axis): the `+` frame turned by
@@ -103,21 +89,30 @@ impl<T: Real> Airframe<T> {
     /// counter-clockwise seen from above, as in (52).
     pub fn x(arm: T, thrust_factor: T, drag_factor: T, min_speed: T, max_speed: T) -> Self {
         let a = arm * T::c(core::f64::consts::FRAC_1_SQRT_2);
-        let r = |x: T, y: T, spin| Rotor {
-            position: Vector2::new(x, y),
-            spin,
+        let positions = [(a, a), (-a, a), (-a, -a), (a, -a)];
+        Self::alternating(positions, thrust_factor, drag_factor, min_speed, max_speed)
+    }
+
+    /// Four rotors at `positions` `(x_i, y_i)`, spinning clockwise, counter-clockwise,
+    /// clockwise, counter-clockwise (the pattern of (52)).
+    fn alternating(
+        positions: [(T, T); 4],
+        thrust_factor: T,
+        drag_factor: T,
+        min_rotor_speed: T,
+        max_rotor_speed: T,
+    ) -> Self {
+        let spins = [Spin::Clockwise, Spin::CounterClockwise];
+        let rotor = |i: usize| Rotor {
+            position: Vector2::new(positions[i].0, positions[i].1),
+            spin: spins[i % 2],
         };
         Self {
-            rotors: [
-                r(a, a, Spin::Clockwise),
-                r(-a, a, Spin::CounterClockwise),
-                r(-a, -a, Spin::Clockwise),
-                r(a, -a, Spin::CounterClockwise),
-            ],
+            rotors: core::array::from_fn(rotor),
             thrust_factor,
             drag_factor,
-            min_rotor_speed: min_speed,
-            max_rotor_speed: max_speed,
+            min_rotor_speed,
+            max_rotor_speed,
         }
     }
 

@@ -122,6 +122,23 @@ macro_rules! bound {
     };
 }
 
+/// The three [`Bound`]s of a per-axis field (a `Vector3` ordered roll, pitch, yaw), named
+/// `name[0] (roll)`, `name[1] (pitch)`, `name[2] (yaw)`, with the range and unit of [`bound!`].
+///
+/// ```text
+/// bound_axes!("attitude_pid.gains.kp", >= 0, "N m/rad")
+/// ```
+#[macro_export]
+macro_rules! bound_axes {
+    ($name:literal, $($range:tt)+) => {
+        [
+            ($crate::bound!(concat!($name, "[0] (roll)"), $($range)+), None),
+            ($crate::bound!(concat!($name, "[1] (pitch)"), $($range)+), None),
+            ($crate::bound!(concat!($name, "[2] (yaw)"), $($range)+), None),
+        ]
+    };
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -149,6 +166,12 @@ mod tests {
         let below = bound!("e", 0.."d", "rad/s");
         assert_eq!(below.valid, "finite, in [0, d) [rad/s]");
         assert_eq!(below.range, Range::NonNegativeBelow);
+        let axes: Bounds<3> = bound_axes!("k", >= 0, "N m");
+        assert_eq!(
+            axes.map(|(b, _)| b.name),
+            ["k[0] (roll)", "k[1] (pitch)", "k[2] (yaw)"]
+        );
+        assert!(axes.iter().all(|(b, _)| b.valid == "finite and >= 0 [N m]"));
     }
 
     #[test]

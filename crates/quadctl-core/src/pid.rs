@@ -13,6 +13,7 @@
 //! Section 2's names are used throughout: `phi` = roll (x), `theta` = pitch (y), `psi` = yaw (z);
 //! every `Vector3` here is ordered `(roll, pitch, yaw)`.
 
+use crate::bound::{Bound, Bounds};
 use crate::error::DesignError;
 use crate::guard::finite_or_zero;
 use crate::real::Real;
@@ -96,29 +97,21 @@ impl<T: Real> Default for AttitudeSpec<T> {
 }
 
 impl<T: Real> AttitudeSpec<T> {
-    /// Checks every field; the error names it.
+    /// The valid ranges: `bandwidth`, `damping` (per axis), `integral_rate`.
+    pub const BOUNDS: (Bounds<3>, Bounds<3>, Bound) = (
+        crate::bound_axes!("attitude_spec.bandwidth", > 0, "rad/s"),
+        crate::bound_axes!("attitude_spec.damping", > 0),
+        crate::bound!("attitude_spec.integral_rate", >= 0, "1/s"),
+    );
+
+    /// Checks every field against [`Self::BOUNDS`]; the error names it.
     pub fn validate(&self) -> Result<(), DesignError> {
-        const BW: [&str; 3] = [
-            "attitude_spec.bandwidth[0] (roll)",
-            "attitude_spec.bandwidth[1] (pitch)",
-            "attitude_spec.bandwidth[2] (yaw)",
-        ];
-        const ZETA: [&str; 3] = [
-            "attitude_spec.damping[0] (roll)",
-            "attitude_spec.damping[1] (pitch)",
-            "attitude_spec.damping[2] (yaw)",
-        ];
+        let (bandwidth, damping, integral_rate) = &Self::BOUNDS;
         for i in 0..3 {
-            DesignError::positive(BW[i], self.bandwidth[i].to_f64(), "finite and > 0 [rad/s]")?;
-            DesignError::positive(ZETA[i], self.damping[i].to_f64(), "finite and > 0")?;
+            bandwidth[i].0.check(self.bandwidth[i].to_f64(), f64::NAN)?;
+            damping[i].0.check(self.damping[i].to_f64(), f64::NAN)?;
         }
-        DesignError::within(
-            "attitude_spec.integral_rate",
-            self.integral_rate.to_f64(),
-            0.0,
-            f64::MAX,
-            "finite and >= 0 [1/s]",
-        )
+        integral_rate.check(self.integral_rate.to_f64(), f64::NAN)
     }
 }
 
@@ -283,45 +276,26 @@ impl<T: Real> AttitudePidConfig<T> {
     /// Checks every field: gains finite and >= 0, integral limits finite and > 0. The error names
     /// the field, e.g. `"attitude_pid.gains.kp[2] (yaw)"`.
     pub fn validate(&self) -> Result<(), DesignError> {
-        const KP: [&str; 3] = [
-            "attitude_pid.gains.kp[0] (roll)",
-            "attitude_pid.gains.kp[1] (pitch)",
-            "attitude_pid.gains.kp[2] (yaw)",
-        ];
-        const KI: [&str; 3] = [
-            "attitude_pid.gains.ki[0] (roll)",
-            "attitude_pid.gains.ki[1] (pitch)",
-            "attitude_pid.gains.ki[2] (yaw)",
-        ];
-        const KD: [&str; 3] = [
-            "attitude_pid.gains.kd[0] (roll)",
-            "attitude_pid.gains.kd[1] (pitch)",
-            "attitude_pid.gains.kd[2] (yaw)",
-        ];
-        const LIMIT: [&str; 3] = [
-            "attitude_pid.integral_limit[0] (roll)",
-            "attitude_pid.integral_limit[1] (pitch)",
-            "attitude_pid.integral_limit[2] (yaw)",
-        ];
-        fn non_negative<T: Real>(
-            names: &[&'static str; 3],
-            values: &Vector3<T>,
-            valid: &'static str,
-        ) -> Result<(), DesignError> {
-            for (name, value) in names.iter().zip(values.iter()) {
-                DesignError::within(name, value.to_f64(), 0.0, f64::MAX, valid)?;
-            }
-            Ok(())
-        }
         let g = &self.gains;
-        non_negative(&KP, &g.kp, "finite and >= 0 [N m/rad]")?;
-        non_negative(&KI, &g.ki, "finite and >= 0 [N m/(rad s)]")?;
-        non_negative(&KD, &g.kd, "finite and >= 0 [N m s/rad]")?;
-        for (name, value) in LIMIT.iter().zip(self.integral_limit.iter()) {
-            DesignError::positive(name, value.to_f64(), "finite and > 0 [N m]")?;
+        let (kp, ki, kd, limit) = &Self::BOUNDS;
+        for (table, values) in [
+            (kp, g.kp),
+            (ki, g.ki),
+            (kd, g.kd),
+            (limit, self.integral_limit),
+        ] {
+            Bound::check_all(table, values.map(Real::to_f64).into())?;
         }
         Ok(())
     }
+
+    /// The valid ranges: the gains `kp`, `ki`, `kd` and `integral_limit`, per axis.
+    pub const BOUNDS: (Bounds<3>, Bounds<3>, Bounds<3>, Bounds<3>) = (
+        crate::bound_axes!("attitude_pid.gains.kp", >= 0, "N m/rad"),
+        crate::bound_axes!("attitude_pid.gains.ki", >= 0, "N m/(rad s)"),
+        crate::bound_axes!("attitude_pid.gains.kd", >= 0, "N m s/rad"),
+        crate::bound_axes!("attitude_pid.integral_limit", > 0, "N m"),
+    );
 }
 
 impl<T: Real> Default for AttitudePidConfig<T> {

@@ -59,19 +59,14 @@ impl<T: Real> Vehicle<T> {
     /// "System identification of the Crazyflie 2.0 nano quadrocopter", ETH 2015, and Bitcraze's
     /// thrust measurements). The rotor inertia is not given there; `J = 0` (no gyroscopic term).
     pub fn crazyflie() -> Self {
-        Self {
-            mass: T::c(0.03),
-            gravity: T::c(9.81),
-            inertia: Vector3::new(T::c(1.43e-5), T::c(1.43e-5), T::c(2.89e-5)),
-            rotor_inertia: T::zero(),
-            airframe: Airframe::x(
-                T::c(0.043),
-                T::c(2.3e-8),
-                T::c(7.8e-10),
-                T::zero(),
-                T::c(2500.0),
-            ),
-        }
+        Self::x_preset(
+            0.03,
+            [1.43e-5, 1.43e-5, 2.89e-5],
+            0.043,
+            2.3e-8,
+            7.8e-10,
+            2500.0,
+        )
     }
 
     /// The AscTec Hummingbird, a 0.5 kg research quadrotor, as an `x` frame: `m = 0.5 kg`,
@@ -80,19 +75,14 @@ impl<T: Real> Vehicle<T> {
     ///
     /// Source: RotorPy's `rotorpy/vehicles/hummingbird_params.py`. `J = 0` (not given).
     pub fn hummingbird() -> Self {
-        Self {
-            mass: T::c(0.5),
-            gravity: T::c(9.81),
-            inertia: Vector3::new(T::c(3.65e-3), T::c(3.68e-3), T::c(7.03e-3)),
-            rotor_inertia: T::zero(),
-            airframe: Airframe::x(
-                T::c(0.17),
-                T::c(5.57e-6),
-                T::c(1.36e-7),
-                T::zero(),
-                T::c(1500.0),
-            ),
-        }
+        Self::x_preset(
+            0.5,
+            [3.65e-3, 3.68e-3, 7.03e-3],
+            0.17,
+            5.57e-6,
+            1.36e-7,
+            1500.0,
+        )
     }
 
     /// The Holybro X500 of PX4's Gazebo simulation, a 2 kg `x` frame: `m = 2.0 kg`,
@@ -104,22 +94,35 @@ impl<T: Real> Vehicle<T> {
     /// rotor joints) and `x500/model.sdf` (`motorConstant`, `momentConstant`, `maxRotVelocity`).
     /// `J = 0` (not given).
     pub fn x500() -> Self {
-        let arm = 0.174 * core::f64::consts::SQRT_2;
+        let (arm, b) = (0.174 * core::f64::consts::SQRT_2, 8.54858e-6);
+        let inertia = [0.021_666_666_666_666_67, 0.021_666_666_666_666_67, 0.04];
+        Self::x_preset(2.0, inertia, arm, b, 0.016 * b, 1000.0)
+    }
+
+    /// The form of the `x`-frame presets: mass [kg], principal inertia [kg m^2], arm [m],
+    /// thrust factor `b` [N s^2], drag factor `d` [N m s^2] and `Omega_max` [rad/s] as their
+    /// sources give them, on `g = 9.81 m/s^2`, with rotors that may stop (`Omega_min = 0`) and
+    /// no gyroscopic term (`J = 0`: none of the sources gives it).
+    fn x_preset(
+        mass: f64,
+        inertia: [f64; 3],
+        arm: f64,
+        thrust_factor: f64,
+        drag_factor: f64,
+        max_rotor_speed: f64,
+    ) -> Self {
+        let [ixx, iyy, izz] = inertia.map(T::c);
         Self {
-            mass: T::c(2.0),
+            mass: T::c(mass),
             gravity: T::c(9.81),
-            inertia: Vector3::new(
-                T::c(0.021_666_666_666_666_67),
-                T::c(0.021_666_666_666_666_67),
-                T::c(0.04),
-            ),
+            inertia: Vector3::new(ixx, iyy, izz),
             rotor_inertia: T::zero(),
             airframe: Airframe::x(
                 T::c(arm),
-                T::c(8.54858e-6),
-                T::c(0.016 * 8.54858e-6),
+                T::c(thrust_factor),
+                T::c(drag_factor),
                 T::zero(),
-                T::c(1000.0),
+                T::c(max_rotor_speed),
             ),
         }
     }

@@ -88,7 +88,10 @@ fn check<T: Real>(cmd: &Command<T>, design: &Design<f64>) -> Result<(), TestCase
     prop_assert!(finite, "non-finite output: {:?}", cmd);
     let l = &design.limits;
     let u1 = cmd.wrench.thrust.to_f64();
-    prop_assert!(u1 >= l.actuator.min_thrust && u1 <= l.actuator.max_thrust, "thrust {u1}");
+    prop_assert!(
+        u1 >= l.actuator.min_thrust && u1 <= l.actuator.max_thrust,
+        "thrust {u1}"
+    );
     let tilt = d.attitude_ref.x.abs().max(d.attitude_ref.y.abs()).to_f64();
     prop_assert!(tilt <= l.actuator.max_tilt * (1.0 + 1e-6), "tilt {tilt}");
     let wmax = (design.vehicle.airframe.max_rotor_speed * design.vehicle.airframe.max_rotor_speed)

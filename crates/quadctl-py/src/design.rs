@@ -68,31 +68,13 @@ frozen_class! {
     }
 }
 
-/// Every field of an `IntegralAction` in range, enabled or not (the core checks the same
-/// ranges, with the same names, only when a design with the integrals enabled is built).
-fn check_integral(a: &CoreIntegral<f64>) -> PyResult<()> {
-    let check = |name, v, valid| DesignError::positive(name, v, valid).map_err(design);
-    check("integral.q_z", a.q_z, "finite and > 0")?;
-    check("integral.q_p", a.q_p, "finite and > 0")?;
-    check(
-        "integral.max_accel_z",
-        a.max_accel_z,
-        "finite and > 0 [m/s^2]",
-    )?;
-    check(
-        "integral.max_accel_p",
-        a.max_accel_p,
-        "finite and > 0 [m/s^2]",
-    )
-}
-
 frozen_class! {
     /// Integral action on the position errors (an extension of the paper; off in
     /// `Design.paper()`, on in `Design.for_vehicle`): the error states gain `int e_z` and
     /// `(int e_x, int e_y)`, and the augmented CAREs give the gains. `None` means the value of
     /// `IntegralAction.off()`.
     IntegralAction(CoreIntegral<f64>) = CoreIntegral::off(); prefix "integral.";
-    check check_integral;
+    check |a: &CoreIntegral<f64>| a.validate().map_err(design);
     fields {
         /// Whether the integrals are part of the design.
         enabled: Bool => enabled,

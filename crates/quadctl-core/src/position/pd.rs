@@ -10,6 +10,7 @@
 use super::hover::hover_output;
 use super::law::{PositionLaw, PositionOutput, feedforward};
 use crate::attitude::AttitudeTrig;
+use crate::bound::{Bound, Bounds};
 use crate::chi::ErrorState;
 use crate::design::{Design, Gains};
 use crate::error::DesignError;
@@ -46,12 +47,18 @@ impl<T: Real> PdGains<T> {
         }
     }
 
-    /// Checks every gain's range.
+    /// The valid ranges, in field order.
+    pub const BOUNDS: Bounds<4> = [
+        (crate::bound!("pd.kp_xy", > 0, "1/s^2"), None),
+        (crate::bound!("pd.kd_xy", > 0, "1/s"), None),
+        (crate::bound!("pd.kp_z", > 0, "1/s^2"), None),
+        (crate::bound!("pd.kd_z", > 0, "1/s"), None),
+    ];
+
+    /// Checks every gain against [`Self::BOUNDS`].
     pub fn validate(&self) -> Result<(), DesignError> {
-        DesignError::positive("pd.kp_xy", self.kp_xy.to_f64(), "finite and > 0 [1/s^2]")?;
-        DesignError::positive("pd.kd_xy", self.kd_xy.to_f64(), "finite and > 0 [1/s]")?;
-        DesignError::positive("pd.kp_z", self.kp_z.to_f64(), "finite and > 0 [1/s^2]")?;
-        DesignError::positive("pd.kd_z", self.kd_z.to_f64(), "finite and > 0 [1/s]")
+        let values = [self.kp_xy, self.kd_xy, self.kp_z, self.kd_z];
+        Bound::check_all(&Self::BOUNDS, values.map(Real::to_f64))
     }
 }
 
