@@ -1,6 +1,6 @@
 //! The valid range of one design parameter, described once: its name as spelled in the API, its
 //! range and its unit. The check and the words of the error message both come from that
-//! description ([`bound!`] builds the words at compile time, so the core needs no allocation).
+//! description ([`bound!`](crate::bound!) builds the words at compile time, so the core needs no allocation).
 
 use crate::error::DesignError;
 
@@ -25,7 +25,7 @@ pub enum Range {
     NonNegativeBelow,
 }
 
-/// The description of one scalar parameter's valid range. Build it with [`bound!`], which makes
+/// The description of one scalar parameter's valid range. Build it with [`bound!`](crate::bound!), which makes
 /// `valid` (the words of the range and unit in error messages) from the range and the unit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bound {
@@ -123,7 +123,7 @@ macro_rules! bound {
 }
 
 /// The three [`Bound`]s of a per-axis field (a `Vector3` ordered roll, pitch, yaw), named
-/// `name[0] (roll)`, `name[1] (pitch)`, `name[2] (yaw)`, with the range and unit of [`bound!`].
+/// `name[0] (roll)`, `name[1] (pitch)`, `name[2] (yaw)`, with the range and unit of [`bound!`](crate::bound!).
 ///
 /// ```text
 /// bound_axes!("attitude_pid.gains.kp", >= 0, "N m/rad")

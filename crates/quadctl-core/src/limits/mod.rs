@@ -40,11 +40,13 @@ impl<T: Real> Limits<T> {
     /// input bounds 1e4 m, 1e3 m/s, 1e3 m/s^2, 1e3 rad, 1e4 rad/s. The paper states no limits;
     /// these do not change its results beyond the first tenths of a second of the step, whose
     /// first ticks ask for more than the rotors have (47.6 N; see `tests/paper_claims.rs`).
+    ///
+    /// These are [`Limits::for_vehicle`] of [`Vehicle::paper`] but for the tilt limit, which is
+    /// 80 deg instead of the derived 60 deg ([`ActuatorLimits::paper`]).
     pub fn paper() -> Self {
         Self {
             actuator: ActuatorLimits::paper(),
-            guards: Guards::for_vehicle(&Vehicle::paper()),
-            input: InputBounds::paper(),
+            ..Self::for_vehicle(&Vehicle::paper())
         }
     }
 
