@@ -28,6 +28,20 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+/// The CSV trace of a 0.5 s `simulate` run with `args` added.
+fn trace_of(name: &str, args: &[&str]) -> String {
+    let csv = scratch(name).join("trace.csv");
+    let base = [
+        "simulate",
+        "--duration",
+        "0.5",
+        "--trace",
+        csv.to_str().unwrap(),
+    ];
+    assert_ok(&quadctl(&[&base[..], args].concat()));
+    std::fs::read_to_string(&csv).unwrap()
+}
+
 #[test]
 fn reproduce_writes_one_mcap_per_run_and_the_metrics_table() {
     let out = scratch("reproduce");
@@ -86,21 +100,7 @@ fn reproduce_writes_one_mcap_per_run_and_the_metrics_table() {
 
 #[test]
 fn simulate_writes_a_csv_trace_with_exact_floats() {
-    let out = scratch("trace");
-    let csv = out.join("trace.csv");
-    let run = quadctl(&[
-        "simulate",
-        "--scenario",
-        "circle",
-        "--controller",
-        "pd",
-        "--duration",
-        "0.5",
-        "--trace",
-        csv.to_str().unwrap(),
-    ]);
-    assert_ok(&run);
-    let text = std::fs::read_to_string(&csv).unwrap();
+    let text = trace_of("trace", &["--scenario", "circle", "--controller", "pd"]);
     let mut lines = text.lines();
     let header = quadctl::trace_csv::header();
     assert_eq!(lines.next(), Some(header.as_str()));
@@ -227,20 +227,6 @@ fn bad_arguments_give_clear_errors() {
     assert!(String::from_utf8_lossy(&run.stderr).contains("at most 8 events"));
     let run = quadctl(&["montecarlo", "--lost-control-distance", "0"]);
     assert!(String::from_utf8_lossy(&run.stderr).contains("lost_control_distance"));
-}
-
-/// The CSV trace of a 0.5 s `simulate` run with `args` added.
-fn trace_of(name: &str, args: &[&str]) -> String {
-    let csv = scratch(name).join("trace.csv");
-    let base = [
-        "simulate",
-        "--duration",
-        "0.5",
-        "--trace",
-        csv.to_str().unwrap(),
-    ];
-    assert_ok(&quadctl(&[&base[..], args].concat()));
-    std::fs::read_to_string(&csv).unwrap()
 }
 
 /// Each measurement noise has its own flag in its own unit and reaches its own field of
@@ -445,6 +431,21 @@ fn stderr_of(child: &mut Child) -> String {
     err
 }
 
+/// A long run logging to `run.mcap` in a fresh scratch folder `name`, sent `signal` once it is
+/// under way (past the header and the first chunks): the folder, the file, the exit status and
+/// the stderr.
+#[cfg(unix)]
+fn signalled_long_run(name: &str, signal: &str) -> (PathBuf, PathBuf, ExitStatus, String) {
+    let dir = scratch(name);
+    let file = dir.join("run.mcap");
+    let mut child = spawn_long_run(&file);
+    wait_for_size(&file, 1 << 20, &mut child);
+    send(signal, &child);
+    let status = wait(&mut child);
+    let err = stderr_of(&mut child);
+    (dir, file, status, err)
+}
+
 /// A Python interpreter with the official `mcap` package: `$QUADCTL_PYTHON`, the repository's
 /// `.venv` (made by `scripts/test-python.sh`), or `python3`; `None` if none has it.
 fn python_with_mcap() -> Option<PathBuf> {
@@ -538,14 +539,7 @@ fn a_missing_output_directory_fails_before_the_run() {
 #[cfg(unix)]
 #[test]
 fn sigint_finishes_the_mcap_file_and_exits_130() {
-    let dir = scratch("sigint");
-    let file = dir.join("run.mcap");
-    let mut child = spawn_long_run(&file);
-    // Past the header and the first chunks: the run is under way.
-    wait_for_size(&file, 1 << 20, &mut child);
-    send("INT", &child);
-    let status = wait(&mut child);
-    let err = stderr_of(&mut child);
+    let (_, file, status, err) = signalled_long_run("sigint", "INT");
     assert_eq!(status.code(), Some(130), "{err}");
     assert!(err.contains("interrupted by Ctrl-C at t = "), "{err}");
     assert!(err.contains("was finished and is readable"), "{err}");
@@ -607,12 +601,7 @@ fn sigint_finishes_the_mcap_file_and_exits_130() {
 #[cfg(unix)]
 #[test]
 fn a_killed_run_stays_readable_with_a_stream_reader() {
-    let dir = scratch("sigkill");
-    let file = dir.join("run.mcap");
-    let mut child = spawn_long_run(&file);
-    wait_for_size(&file, 1 << 20, &mut child);
-    send("KILL", &child);
-    let status = wait(&mut child);
+    let (dir, file, status, _) = signalled_long_run("sigkill", "KILL");
     assert_eq!(status.code(), None, "killed by a signal");
 
     let bytes = std::fs::read(&file).unwrap();
