@@ -12,6 +12,15 @@ fn quadctl(args: &[&str]) -> Output {
         .expect("the binary runs")
 }
 
+/// Asserts that `out` exited successfully, showing its stderr if not.
+fn assert_ok(out: &Output) {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("quadctl-cli-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -19,15 +28,25 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+/// The CSV trace of a 0.5 s `simulate` run with `args` added.
+fn trace_of(name: &str, args: &[&str]) -> String {
+    let csv = scratch(name).join("trace.csv");
+    let base = [
+        "simulate",
+        "--duration",
+        "0.5",
+        "--trace",
+        csv.to_str().unwrap(),
+    ];
+    assert_ok(&quadctl(&[&base[..], args].concat()));
+    std::fs::read_to_string(&csv).unwrap()
+}
+
 #[test]
 fn reproduce_writes_one_mcap_per_run_and_the_metrics_table() {
     let out = scratch("reproduce");
     let run = quadctl(&["reproduce", "--out", out.to_str().unwrap()]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert_ok(&run);
     for name in [
         "step-ioc",
         "circle-ioc",
@@ -81,25 +100,7 @@ fn reproduce_writes_one_mcap_per_run_and_the_metrics_table() {
 
 #[test]
 fn simulate_writes_a_csv_trace_with_exact_floats() {
-    let out = scratch("trace");
-    let csv = out.join("trace.csv");
-    let run = quadctl(&[
-        "simulate",
-        "--scenario",
-        "circle",
-        "--controller",
-        "pd",
-        "--duration",
-        "0.5",
-        "--trace",
-        csv.to_str().unwrap(),
-    ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    let text = std::fs::read_to_string(&csv).unwrap();
+    let text = trace_of("trace", &["--scenario", "circle", "--controller", "pd"]);
     let mut lines = text.lines();
     let header = quadctl::trace_csv::header();
     assert_eq!(lines.next(), Some(header.as_str()));
@@ -142,11 +143,7 @@ fn simulate_applies_timed_events() {
         "--mcap",
         mcap.to_str().unwrap(),
     ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert_ok(&run);
     let text = std::fs::read_to_string(&csv).unwrap();
     let last: Vec<f64> = text
         .lines()
@@ -232,6 +229,92 @@ fn bad_arguments_give_clear_errors() {
     assert!(String::from_utf8_lossy(&run.stderr).contains("lost_control_distance"));
 }
 
+/// Each measurement noise has its own flag in its own unit and reaches its own field of
+/// `options.noise` with the value given: beyond its range it is rejected under that field's name
+/// with that value, and within it changes the flight. No flag sets another signal's noise (a
+/// position noise of 2 m would otherwise have made a velocity noise beyond its 10 m/s).
+#[test]
+fn each_sensor_noise_has_its_own_flag() {
+    let quiet = trace_of("noise-none", &[]);
+    for (flag, field, fine, too_big) in [
+        (
+            "--position-noise-std",
+            "options.noise.position_std",
+            "0.01",
+            "11",
+        ),
+        (
+            "--velocity-noise-std",
+            "options.noise.velocity_std",
+            "0.1",
+            "11",
+        ),
+        (
+            "--attitude-noise-std",
+            "options.noise.attitude_std",
+            "0.01",
+            "0.6",
+        ),
+        ("--rate-noise-std", "options.noise.rate_std", "0.1", "11"),
+    ] {
+        let run = quadctl(&["simulate", flag, too_big]);
+        assert!(!run.status.success(), "{flag} {too_big}");
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert!(
+            err.contains(&format!("{field} = {too_big}: must be")),
+            "{err}"
+        );
+        let noisy = trace_of(&flag[2..], &[flag, fine]);
+        assert_ne!(noisy, quiet, "{flag} {fine} changes the flight");
+        assert_eq!(
+            noisy,
+            trace_of(&flag[2..], &[flag, fine]),
+            "same seed, same run"
+        );
+    }
+    trace_of(
+        "noise-wide",
+        &["--position-noise-std", "2", "--attitude-noise-std", "0.5"],
+    );
+    let help = String::from_utf8_lossy(&quadctl(&["simulate", "--help"]).stdout).into_owned();
+    for (flag, unit) in [
+        ("--position-noise-std", "[m]"),
+        ("--velocity-noise-std", "[m/s]"),
+        ("--attitude-noise-std", "[rad]"),
+        ("--rate-noise-std", "[rad/s]"),
+    ] {
+        let line = help.lines().position(|l| l.contains(flag)).expect(flag);
+        assert!(
+            help.lines().nth(line + 1).unwrap().contains(unit),
+            "{flag}: {help}"
+        );
+    }
+    assert!(
+        !help.contains("--noise "),
+        "the removed flag is not offered"
+    );
+}
+
+/// The removed `--noise S` fails before any run, saying what it meant (S for position and
+/// attitude, 10 S for velocity and rates) and which flags say that now.
+#[test]
+fn the_removed_noise_flag_names_its_replacement() {
+    for command in ["simulate", "montecarlo"] {
+        let run = quadctl(&[command, "--noise", "0.005"]);
+        assert!(!run.status.success(), "{command}");
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert!(err.contains("--noise was removed"), "{err}");
+        assert!(
+            err.contains(
+                "--noise 0.005 was --position-noise-std 0.005 --velocity-noise-std 0.05 \
+                 --attitude-noise-std 0.005 --rate-noise-std 0.05"
+            ),
+            "{err}"
+        );
+        assert!(run.stdout.is_empty(), "no run");
+    }
+}
+
 /// A battery that collapses to 20 % of its thrust factor at t = 1 s: the vehicle cannot hover
 /// (0.2 x 39.3 N < m g) and every run loses control; none diverges (see the monte_carlo unit test).
 #[test]
@@ -245,11 +328,7 @@ fn montecarlo_reports_lost_control_apart_from_divergence() {
         "--thrust-factor-step",
         "1:0.2",
     ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert_ok(&run);
     let out = String::from_utf8_lossy(&run.stdout);
     assert!(
         out.contains(
@@ -274,11 +353,7 @@ fn montecarlo_prints_its_summary() {
         "--threads",
         "2",
     ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert_ok(&run);
     let out = String::from_utf8_lossy(&run.stdout);
     assert!(out.contains("runs: 8"), "{out}");
     assert!(
@@ -354,6 +429,21 @@ fn stderr_of(child: &mut Child) -> String {
     let mut err = String::new();
     std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut err).unwrap();
     err
+}
+
+/// A long run logging to `run.mcap` in a fresh scratch folder `name`, sent `signal` once it is
+/// under way (past the header and the first chunks): the folder, the file, the exit status and
+/// the stderr.
+#[cfg(unix)]
+fn signalled_long_run(name: &str, signal: &str) -> (PathBuf, PathBuf, ExitStatus, String) {
+    let dir = scratch(name);
+    let file = dir.join("run.mcap");
+    let mut child = spawn_long_run(&file);
+    wait_for_size(&file, 1 << 20, &mut child);
+    send(signal, &child);
+    let status = wait(&mut child);
+    let err = stderr_of(&mut child);
+    (dir, file, status, err)
 }
 
 /// A Python interpreter with the official `mcap` package: `$QUADCTL_PYTHON`, the repository's
@@ -449,14 +539,7 @@ fn a_missing_output_directory_fails_before_the_run() {
 #[cfg(unix)]
 #[test]
 fn sigint_finishes_the_mcap_file_and_exits_130() {
-    let dir = scratch("sigint");
-    let file = dir.join("run.mcap");
-    let mut child = spawn_long_run(&file);
-    // Past the header and the first chunks: the run is under way.
-    wait_for_size(&file, 1 << 20, &mut child);
-    send("INT", &child);
-    let status = wait(&mut child);
-    let err = stderr_of(&mut child);
+    let (_, file, status, err) = signalled_long_run("sigint", "INT");
     assert_eq!(status.code(), Some(130), "{err}");
     assert!(err.contains("interrupted by Ctrl-C at t = "), "{err}");
     assert!(err.contains("was finished and is readable"), "{err}");
@@ -495,11 +578,7 @@ fn sigint_finishes_the_mcap_file_and_exits_130() {
                 .arg(&file)
                 .output()
                 .unwrap();
-            assert!(
-                out.status.success(),
-                "{}",
-                String::from_utf8_lossy(&out.stderr)
-            );
+            assert_ok(&out);
             let text = String::from_utf8_lossy(&out.stdout);
             let counts: Vec<u64> = text
                 .split_whitespace()
@@ -522,12 +601,7 @@ fn sigint_finishes_the_mcap_file_and_exits_130() {
 #[cfg(unix)]
 #[test]
 fn a_killed_run_stays_readable_with_a_stream_reader() {
-    let dir = scratch("sigkill");
-    let file = dir.join("run.mcap");
-    let mut child = spawn_long_run(&file);
-    wait_for_size(&file, 1 << 20, &mut child);
-    send("KILL", &child);
-    let status = wait(&mut child);
+    let (dir, file, status, _) = signalled_long_run("sigkill", "KILL");
     assert_eq!(status.code(), None, "killed by a signal");
 
     let bytes = std::fs::read(&file).unwrap();
@@ -549,11 +623,7 @@ fn a_killed_run_stays_readable_with_a_stream_reader() {
                 .arg(&recovered)
                 .output()
                 .unwrap();
-            assert!(
-                out.status.success(),
-                "{}",
-                String::from_utf8_lossy(&out.stderr)
-            );
+            assert_ok(&out);
             let fixed = std::fs::read(&recovered).unwrap();
             let stats = mcap::Summary::read(&fixed).unwrap().unwrap().stats.unwrap();
             assert_eq!(

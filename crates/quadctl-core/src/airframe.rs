@@ -18,6 +18,7 @@
 //! 4 at `+x`, rotors 1 and 3 clockwise, so that `u2 = l b (W1 - W3)`, `u3 = l b (W2 - W4)` and
 //! `u4 = d (W1 + W3 - W2 - W4)`.
 
+use crate::bound::{Bound, Bounds};
 use crate::error::DesignError;
 use crate::real::Real;
 use nalgebra::{Matrix4, Vector2};
@@ -78,22 +79,8 @@ impl<T: Real> Airframe<T> {
     /// 3 at `(0, -l)`, 4 at `(l, 0)`; 1 and 3 clockwise.
     pub fn plus(arm: T, thrust_factor: T, drag_factor: T, min_speed: T, max_speed: T) -> Self {
         let z = T::zero();
-        let r = |x: T, y: T, spin| Rotor {
-            position: Vector2::new(x, y),
-            spin,
-        };
-        Self {
-            rotors: [
-                r(z, arm, Spin::Clockwise),
-                r(-arm, z, Spin::CounterClockwise),
-                r(z, -arm, Spin::Clockwise),
-                r(arm, z, Spin::CounterClockwise),
-            ],
-            thrust_factor,
-            drag_factor,
-            min_rotor_speed: min_speed,
-            max_rotor_speed: max_speed,
-        }
+        let positions = [(z, arm), (-arm, z), (z, -arm), (arm, z)];
+        Self::alternating(positions, thrust_factor, drag_factor, min_speed, max_speed)
     }
 
     /// The `x` frame with arm length `arm` [m] (centre to rotor axis): the `+` frame turned by
@@ -102,21 +89,30 @@ impl<T: Real> Airframe<T> {
     /// counter-clockwise seen from above, as in (52).
     pub fn x(arm: T, thrust_factor: T, drag_factor: T, min_speed: T, max_speed: T) -> Self {
         let a = arm * T::c(core::f64::consts::FRAC_1_SQRT_2);
-        let r = |x: T, y: T, spin| Rotor {
-            position: Vector2::new(x, y),
-            spin,
+        let positions = [(a, a), (-a, a), (-a, -a), (a, -a)];
+        Self::alternating(positions, thrust_factor, drag_factor, min_speed, max_speed)
+    }
+
+    /// Four rotors at `positions` `(x_i, y_i)`, spinning clockwise, counter-clockwise,
+    /// clockwise, counter-clockwise (the pattern of (52)).
+    fn alternating(
+        positions: [(T, T); 4],
+        thrust_factor: T,
+        drag_factor: T,
+        min_rotor_speed: T,
+        max_rotor_speed: T,
+    ) -> Self {
+        let spins = [Spin::Clockwise, Spin::CounterClockwise];
+        let rotor = |i: usize| Rotor {
+            position: Vector2::new(positions[i].0, positions[i].1),
+            spin: spins[i % 2],
         };
         Self {
-            rotors: [
-                r(a, a, Spin::Clockwise),
-                r(-a, a, Spin::CounterClockwise),
-                r(-a, -a, Spin::Clockwise),
-                r(a, -a, Spin::CounterClockwise),
-            ],
+            rotors: core::array::from_fn(rotor),
             thrust_factor,
             drag_factor,
-            min_rotor_speed: min_speed,
-            max_rotor_speed: max_speed,
+            min_rotor_speed,
+            max_rotor_speed,
         }
     }
 
@@ -210,7 +206,26 @@ impl<T: Real> Airframe<T> {
         T::c(4.0) * self.drag_factor * (h - wmin).min(wmax - h).max(T::zero())
     }
 
-    /// Checks every field. The layout must be one the closed-form allocator handles exactly:
+    /// The valid ranges of the coefficients and speeds, in the order checked.
+    pub const BOUNDS: Bounds<4> = [
+        (crate::bound!("airframe.thrust_factor", > 0, "N s^2"), None),
+        (crate::bound!("airframe.drag_factor", > 0, "N m s^2"), None),
+        (
+            crate::bound!("airframe.max_rotor_speed", > 0, "rad/s"),
+            None,
+        ),
+        (
+            crate::bound!(
+                "airframe.min_rotor_speed",
+                0.."airframe.max_rotor_speed",
+                "rad/s"
+            ),
+            Some(2),
+        ),
+    ];
+
+    /// Checks every field: the ranges of [`Self::BOUNDS`], then the layout, which must be one the
+    /// closed-form allocator handles exactly:
     ///
     /// ```text
     /// sum x_i = sum y_i = 0              centroid at the centre of mass
@@ -221,29 +236,13 @@ impl<T: Real> Airframe<T> {
     /// (`W_i = u1 / (4 b)` and `W_i = s_i u4 / (4 d)`), and `E` must be invertible (roll and
     /// pitch reachable). The error names the field and the condition.
     pub fn validate(&self) -> Result<(), DesignError> {
-        DesignError::positive(
-            "airframe.thrust_factor",
-            self.thrust_factor.to_f64(),
-            "finite and > 0 [N s^2]",
-        )?;
-        DesignError::positive(
-            "airframe.drag_factor",
-            self.drag_factor.to_f64(),
-            "finite and > 0 [N m s^2]",
-        )?;
-        DesignError::positive(
-            "airframe.max_rotor_speed",
-            self.max_rotor_speed.to_f64(),
-            "finite and > 0 [rad/s]",
-        )?;
-        let max = self.max_rotor_speed.to_f64();
-        if !(self.min_rotor_speed.to_f64() >= 0.0 && self.min_rotor_speed.to_f64() < max) {
-            return Err(DesignError::InvalidParameter {
-                name: "airframe.min_rotor_speed",
-                value: self.min_rotor_speed.to_f64(),
-                valid: "finite, in [0, airframe.max_rotor_speed) [rad/s]",
-            });
-        }
+        let values = [
+            self.thrust_factor,
+            self.drag_factor,
+            self.max_rotor_speed,
+            self.min_rotor_speed,
+        ];
+        Bound::check_all(&Self::BOUNDS, values.map(Real::to_f64))?;
         let mut span = 0.0f64;
         let (mut sx, mut sy, mut ssx, mut ssy, mut ss) = (0.0, 0.0, 0.0, 0.0, 0.0);
         for rotor in &self.rotors {
