@@ -274,14 +274,7 @@ mod tests {
         assert_eq!(f.sample(T::c(3.0)).position, f.center);
     }
 
-    macro_rules! both {
-        ($($name:ident),* $(,)?) => {
-            mod f32_tests { $(#[test] fn $name() { super::$name::<f32>() })* }
-            mod f64_tests { $(#[test] fn $name() { super::$name::<f64>() })* }
-        };
-    }
-
-    both!(
+    crate::test_util::both!(
         known_phases,
         gerono_implicit_equation,
         validate_names_the_field

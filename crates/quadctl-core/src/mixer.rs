@@ -702,14 +702,7 @@ mod tests {
         assert!(checked > 1000, "only {checked} feasible samples");
     }
 
-    macro_rules! both {
-        ($($name:ident),* $(,)?) => {
-            mod f32_tests { $(#[test] fn $name() { super::$name::<f32>() })* }
-            mod f64_tests { $(#[test] fn $name() { super::$name::<f64>() })* }
-        };
-    }
-
-    both!(
+    crate::test_util::both!(
         round_trip,
         hover,
         yaw_dropped_before_roll_pitch,

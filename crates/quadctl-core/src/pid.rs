@@ -529,6 +529,17 @@ mod tests {
         }
     }
 
+    /// One unfrozen tick of `pid` of `dt` seconds.
+    fn tick<T: Real>(
+        pid: &mut AttitudePid<T>,
+        reference: Vector3<T>,
+        angle: Vector3<T>,
+        rate: Vector3<T>,
+        dt: f64,
+    ) -> PidOutput<T> {
+        pid.update(&reference, &angle, &rate, T::c(dt), false)
+    }
+
     fn only(kp: f64, ki: f64, kd: f64) -> AttitudePidConfig<f64> {
         AttitudePidConfig {
             gains: PidGains {
@@ -557,7 +568,7 @@ mod tests {
         let mut pid = AttitudePid::<T>::new(AttitudePidConfig::paper());
         let att = v::<T>(0.3, -0.2, 1.0);
         for _ in 0..10 {
-            let out = pid.update(&att, &att, &Vector3::zeros(), T::c(1e-3), false);
+            let out = tick(&mut pid, att, att, Vector3::zeros(), 1e-3);
             assert_eq!(out.torque, Vector3::zeros());
             assert_eq!(out.error, Vector3::zeros());
             assert!(!out.integrator_clamped);
@@ -566,12 +577,12 @@ mod tests {
 
     fn p_term<T: Real>() {
         let mut pid = AttitudePid::<T>::new(cast(only(3.0, 0.0, 0.0)));
-        let out = pid.update(
-            &v(0.1, -0.2, 0.05),
-            &Vector3::zeros(),
-            &v(0.5, 0.0, -1.0),
-            T::c(0.01),
-            false,
+        let out = tick(
+            &mut pid,
+            v(0.1, -0.2, 0.05),
+            Vector3::zeros(),
+            v(0.5, 0.0, -1.0),
+            0.01,
         );
         assert_close(&out.torque, [0.3, -0.6, 0.15], "P = Kp e");
         assert_close(&out.error, [0.1, -0.2, 0.05], "error");
@@ -581,10 +592,10 @@ mod tests {
         let mut pid = AttitudePid::<T>::new(cast(only(0.0, 0.3, 0.0)));
         let (r, a) = (v::<T>(0.1, -0.2, 0.05), Vector3::zeros());
         // Three ticks of dt = 0.01 s: I = Ki * 3 * e * dt.
-        let mut out = pid.update(&r, &a, &Vector3::zeros(), T::c(0.01), false);
+        let mut out = tick(&mut pid, r, a, Vector3::zeros(), 0.01);
         assert_close(&out.torque, [0.3e-3, -0.6e-3, 0.15e-3], "I after one tick");
         for _ in 0..2 {
-            out = pid.update(&r, &a, &Vector3::zeros(), T::c(0.01), false);
+            out = tick(&mut pid, r, a, Vector3::zeros(), 0.01);
         }
         assert_close(
             &out.torque,
@@ -601,22 +612,10 @@ mod tests {
     fn d_term_on_measurement<T: Real>() {
         let mut pid = AttitudePid::<T>::new(cast(only(0.0, 0.0, 0.2)));
         let rate = v::<T>(0.5, 0.0, -1.0);
-        let first = pid.update(
-            &Vector3::zeros(),
-            &Vector3::zeros(),
-            &rate,
-            T::c(0.01),
-            false,
-        );
+        let first = tick(&mut pid, Vector3::zeros(), Vector3::zeros(), rate, 0.01);
         assert_close(&first.torque, [-0.1, 0.0, 0.2], "D = -Kd rate");
         // A reference step gives no kick.
-        let step = pid.update(
-            &v(1.0, 1.0, 1.0),
-            &Vector3::zeros(),
-            &rate,
-            T::c(0.01),
-            false,
-        );
+        let step = tick(&mut pid, v(1.0, 1.0, 1.0), Vector3::zeros(), rate, 0.01);
         assert_close(
             &step.torque,
             [-0.1, 0.0, 0.2],
@@ -630,13 +629,7 @@ mod tests {
         let mut pid = AttitudePid::new(cfg);
         let rate = v::<T>(0.5, 0.0, -1.0);
         // First tick: reference rate 0.
-        let first = pid.update(
-            &v(0.3, 0.0, 3.1),
-            &Vector3::zeros(),
-            &rate,
-            T::c(0.01),
-            false,
-        );
+        let first = tick(&mut pid, v(0.3, 0.0, 3.1), Vector3::zeros(), rate, 0.01);
         assert_close(
             &first.torque,
             [-0.1, 0.0, 0.2],
@@ -644,13 +637,7 @@ mod tests {
         );
         // Roll ref +0.01 rad in 0.01 s -> 1 rad/s; yaw ref 3.1 -> -3.1 is +(2 pi - 6.2) rad.
         let dyaw = core::f64::consts::TAU - 6.2;
-        let second = pid.update(
-            &v(0.31, 0.0, -3.1),
-            &Vector3::zeros(),
-            &rate,
-            T::c(0.01),
-            false,
-        );
+        let second = tick(&mut pid, v(0.31, 0.0, -3.1), Vector3::zeros(), rate, 0.01);
         let want = [0.2 * (1.0 - 0.5), 0.0, 0.2 * (dyaw / 0.01 + 1.0)];
         for (g, w) in second.torque.iter().zip(want) {
             // The reference difference of two O(1) angles loses ~EPS / dt relative accuracy.
@@ -662,13 +649,7 @@ mod tests {
         }
         // Reset forgets the previous reference.
         pid.reset();
-        let after = pid.update(
-            &v(5.0, 0.0, 0.0),
-            &Vector3::zeros(),
-            &rate,
-            T::c(0.01),
-            false,
-        );
+        let after = tick(&mut pid, v(5.0, 0.0, 0.0), Vector3::zeros(), rate, 0.01);
         assert_close(
             &after.torque,
             [-0.1, 0.0, 0.2],
@@ -678,12 +659,12 @@ mod tests {
 
     fn paper_gains_combined<T: Real>() {
         let mut pid = AttitudePid::<T>::new(AttitudePidConfig::paper());
-        let out = pid.update(
-            &v(0.1, -0.2, 0.05),
-            &Vector3::zeros(),
-            &v(0.5, 0.0, -1.0),
-            T::c(0.01),
-            false,
+        let out = tick(
+            &mut pid,
+            v(0.1, -0.2, 0.05),
+            Vector3::zeros(),
+            v(0.5, 0.0, -1.0),
+            0.01,
         );
         // 3 e + 0.2 (-rate) + 0.3 e 0.01
         assert_close(&out.torque, [0.2003, -0.6006, 0.35015], "Table 1 PID");
@@ -693,12 +674,12 @@ mod tests {
         let mut pid = AttitudePid::<T>::new(AttitudePidConfig::paper());
         let small = core::f64::consts::TAU - 6.2; // 0.0832 rad
         // Reference 3.1, angle -3.1: the short way from -3.1 to 3.1 is through -pi, i.e. negative.
-        let out = pid.update(
-            &v(0.0, 0.0, 3.1),
-            &v(0.0, 0.0, -3.1),
-            &Vector3::zeros(),
-            T::c(1e-3),
-            false,
+        let out = tick(
+            &mut pid,
+            v(0.0, 0.0, 3.1),
+            v(0.0, 0.0, -3.1),
+            Vector3::zeros(),
+            1e-3,
         );
         let e = out.error.z.to_f64();
         let wrap_tol = 8.0 * T::EPS.to_f64() * 6.3;
@@ -708,12 +689,12 @@ mod tests {
         );
         // Mirror: reference -3.1, angle 3.1 gives the small positive error.
         pid.reset();
-        let out = pid.update(
-            &v(0.0, 0.0, -3.1),
-            &v(0.0, 0.0, 3.1),
-            &Vector3::zeros(),
-            T::c(1e-3),
-            false,
+        let out = tick(
+            &mut pid,
+            v(0.0, 0.0, -3.1),
+            v(0.0, 0.0, 3.1),
+            Vector3::zeros(),
+            1e-3,
         );
         let e = out.error.z.to_f64();
         assert!(
@@ -755,17 +736,17 @@ mod tests {
         // Ki e dt = 0.3 * 1 * 0.1 = 0.03 > 0.01 on roll; pitch 0.3 * -1 * 0.1 = -0.03.
         let r = v::<T>(1.0, -1.0, 0.0);
         for _ in 0..3 {
-            let out = pid.update(&r, &Vector3::zeros(), &Vector3::zeros(), T::c(0.1), false);
+            let out = tick(&mut pid, r, Vector3::zeros(), Vector3::zeros(), 0.1);
             assert!(out.integrator_clamped);
             assert_close(&out.torque, [0.01, -0.01, 0.0], "clamped integral");
         }
         // The error turns: integration away from the bound is not clamped.
-        let out = pid.update(
-            &v(-0.1, 0.1, 0.0),
-            &Vector3::zeros(),
-            &Vector3::zeros(),
-            T::c(0.1),
-            false,
+        let out = tick(
+            &mut pid,
+            v(-0.1, 0.1, 0.0),
+            Vector3::zeros(),
+            Vector3::zeros(),
+            0.1,
         );
         assert!(!out.integrator_clamped);
         assert_close(
@@ -778,7 +759,7 @@ mod tests {
     fn freeze_stops_integral<T: Real>() {
         let mut pid = AttitudePid::<T>::new(AttitudePidConfig::paper());
         let r = v::<T>(0.1, 0.1, 0.1);
-        pid.update(&r, &Vector3::zeros(), &Vector3::zeros(), T::c(0.01), false);
+        tick(&mut pid, r, Vector3::zeros(), Vector3::zeros(), 0.01);
         let held = pid.integral();
         assert!(held.x > T::zero());
         for _ in 0..100 {
@@ -788,7 +769,7 @@ mod tests {
             assert_eq!(out.torque, r * T::c(3.0) + held);
         }
         // Unfrozen, it integrates again.
-        pid.update(&r, &Vector3::zeros(), &Vector3::zeros(), T::c(0.01), false);
+        tick(&mut pid, r, Vector3::zeros(), Vector3::zeros(), 0.01);
         assert!(pid.integral().x > held.x);
     }
 
@@ -797,19 +778,19 @@ mod tests {
         cfg.derivative = DerivativePolicy::OnError;
         for dt in [1e-30, 1e-45, 5e-324, 0.0, -1.0, f64::NAN, f64::INFINITY] {
             let mut pid = AttitudePid::new(cfg);
-            pid.update(
-                &Vector3::zeros(),
-                &Vector3::zeros(),
-                &Vector3::zeros(),
-                T::c(dt),
-                false,
+            tick(
+                &mut pid,
+                Vector3::zeros(),
+                Vector3::zeros(),
+                Vector3::zeros(),
+                dt,
             );
-            let out = pid.update(
-                &v(1.0, -1.0, 3.0),
-                &v(0.0, 0.0, -3.0),
-                &v(1.0, 1.0, 1.0),
-                T::c(dt),
-                false,
+            let out = tick(
+                &mut pid,
+                v(1.0, -1.0, 3.0),
+                v(0.0, 0.0, -3.0),
+                v(1.0, 1.0, 1.0),
+                dt,
             );
             assert!(
                 out.torque.iter().all(|x| x.is_finite()),
@@ -893,14 +874,7 @@ mod tests {
         ));
     }
 
-    macro_rules! both {
-        ($($name:ident),* $(,)?) => {
-            mod f32_tests { $(#[test] fn $name() { super::$name::<f32>() })* }
-            mod f64_tests { $(#[test] fn $name() { super::$name::<f64>() })* }
-        };
-    }
-
-    both!(
+    crate::test_util::both!(
         zero_error_gives_zero_torque,
         p_term,
         i_term,

@@ -391,14 +391,7 @@ mod tests {
         ));
     }
 
-    macro_rules! both {
-        ($($name:ident),* $(,)?) => {
-            mod f32_tests { $(#[test] fn $name() { super::$name::<f32>() })* }
-            mod f64_tests { $(#[test] fn $name() { super::$name::<f64>() })* }
-        };
-    }
-
-    both!(
+    crate::test_util::both!(
         circle_starts_at_paper_start,
         circle_derivatives_match_finite_differences,
         circle_acceleration_magnitude,

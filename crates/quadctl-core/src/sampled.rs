@@ -434,14 +434,7 @@ mod tests {
         }
     }
 
-    macro_rules! both {
-        ($($name:ident),* $(,)?) => {
-            mod f32_tests { $(#[test] fn $name() { super::$name::<f32>() })* }
-            mod f64_tests { $(#[test] fn $name() { super::$name::<f64>() })* }
-        };
-    }
-
-    both!(
+    crate::test_util::both!(
         validation_names_the_argument_and_index,
         passes_through_samples_and_holds,
         reproduces_a_quintic,

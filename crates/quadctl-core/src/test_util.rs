@@ -19,3 +19,13 @@ pub fn fmt<'a>(buf: &'a mut [u8], value: &dyn core::fmt::Display) -> &'a str {
     let len = w.len;
     core::str::from_utf8(&w.buf[..len]).unwrap_or("")
 }
+
+/// Declares each named generic test function `fn name<T: Real>()` as two `#[test]`s, one in a
+/// module `f32_tests` and one in `f64_tests`, so every law is checked in both precisions.
+macro_rules! both {
+    ($($name:ident),* $(,)?) => {
+        mod f32_tests { $(#[test] fn $name() { super::$name::<f32>() })* }
+        mod f64_tests { $(#[test] fn $name() { super::$name::<f64>() })* }
+    };
+}
+pub(crate) use both;

@@ -123,44 +123,45 @@ mod tests {
 
     #[test]
     fn messages_name_the_argument_index_and_range() {
+        let cases = [
+            (
+                TrajectoryError::InvalidEntry {
+                    name: "sampled.t",
+                    index: 3,
+                    value: 1.0,
+                    valid: "finite and > the previous time [s]",
+                },
+                "sampled.t at index 3 = 1: must be finite and > the previous time [s]",
+            ),
+            (
+                TrajectoryError::TooShort {
+                    name: "waypoints",
+                    len: 0,
+                    min: 1,
+                },
+                "waypoints has 0 entries: must have at least 1",
+            ),
+            (
+                TrajectoryError::LengthMismatch {
+                    name: "sampled.yaw",
+                    len: 2,
+                    reference: "sampled.t",
+                    expected: 3,
+                },
+                "sampled.yaw has 2 entries: must have as many as sampled.t (3)",
+            ),
+            (
+                TrajectoryError::TooLong {
+                    name: "waypoints",
+                    len: 9,
+                    capacity: 8,
+                },
+                "waypoints has 9 entries: must have at most 8",
+            ),
+        ];
         let mut buf = [0u8; 160];
-        let e = TrajectoryError::InvalidEntry {
-            name: "sampled.t",
-            index: 3,
-            value: 1.0,
-            valid: "finite and > the previous time [s]",
-        };
-        assert_eq!(
-            fmt(&mut buf, &e),
-            "sampled.t at index 3 = 1: must be finite and > the previous time [s]"
-        );
-        let e = TrajectoryError::TooShort {
-            name: "waypoints",
-            len: 0,
-            min: 1,
-        };
-        assert_eq!(
-            fmt(&mut buf, &e),
-            "waypoints has 0 entries: must have at least 1"
-        );
-        let e = TrajectoryError::LengthMismatch {
-            name: "sampled.yaw",
-            len: 2,
-            reference: "sampled.t",
-            expected: 3,
-        };
-        assert_eq!(
-            fmt(&mut buf, &e),
-            "sampled.yaw has 2 entries: must have as many as sampled.t (3)"
-        );
-        let e = TrajectoryError::TooLong {
-            name: "waypoints",
-            len: 9,
-            capacity: 8,
-        };
-        assert_eq!(
-            fmt(&mut buf, &e),
-            "waypoints has 9 entries: must have at most 8"
-        );
+        for (e, want) in cases {
+            assert_eq!(fmt(&mut buf, &e), want);
+        }
     }
 }

@@ -401,14 +401,7 @@ mod tests {
         assert_eq!(entry(&bad), ("waypoints.time", 1));
     }
 
-    macro_rules! both {
-        ($($name:ident),* $(,)?) => {
-            mod f32_tests { $(#[test] fn $name() { super::$name::<f32>() })* }
-            mod f64_tests { $(#[test] fn $name() { super::$name::<f64>() })* }
-        };
-    }
-
-    both!(
+    crate::test_util::both!(
         waypoints_are_reached_at_rest,
         holds_before_and_after,
         segment_closed_form,
