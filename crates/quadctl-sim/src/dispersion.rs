@@ -94,26 +94,19 @@ impl Distribution {
     /// `names.high`, `names.mean` or `names.std`.
     fn validate(&self, q: &Quantity) -> Result<(), SimError> {
         let [lo, hi] = q.range;
-        let (low, high) = match *self {
-            Self::Fixed => return Ok(()),
-            Self::Uniform { low, high } => (low, high),
-            Self::Normal {
-                mean,
-                std,
-                low,
-                high,
-            } => {
-                SimError::check(
-                    q.std,
-                    std,
-                    0.0,
-                    hi - lo,
-                    "finite, >= 0, at most the range's width",
-                )?;
-                SimError::check(q.mean, mean, low, high, "finite, in [low, high]")?;
-                (low, high)
-            }
+        let Some([low, high]) = self.bounds() else {
+            return Ok(());
         };
+        if let Self::Normal { mean, std, .. } = *self {
+            SimError::check(
+                q.std,
+                std,
+                0.0,
+                hi - lo,
+                "finite, >= 0, at most the range's width",
+            )?;
+            SimError::check(q.mean, mean, low, high, "finite, in [low, high]")?;
+        }
         SimError::check(q.low, low, lo, hi, q.valid)?;
         SimError::check(q.high, high, lo, hi, q.valid)?;
         if high <= low {

@@ -147,12 +147,23 @@ pub struct SensorNoise {
 
 impl SensorNoise {
     /// No noise.
-    pub const NONE: Self = Self {
-        position_std: 0.0,
-        velocity_std: 0.0,
-        attitude_std: 0.0,
-        rate_std: 0.0,
-    };
+    pub const NONE: Self = Self::new(0.0, 0.0, 0.0, 0.0);
+
+    /// The standard deviations of position [m], velocity [m/s], attitude [rad] and Euler angle
+    /// rates [rad/s] noise (unchecked: see [`SensorNoise::validate`]).
+    pub const fn new(
+        position_std: f64,
+        velocity_std: f64,
+        attitude_std: f64,
+        rate_std: f64,
+    ) -> Self {
+        Self {
+            position_std,
+            velocity_std,
+            attitude_std,
+            rate_std,
+        }
+    }
 
     /// True if any standard deviation is non-zero.
     pub fn is_active(&self) -> bool {
@@ -161,34 +172,36 @@ impl SensorNoise {
 
     /// Checks every field's range.
     pub fn validate(&self) -> Result<(), SimError> {
-        SimError::check(
-            "options.noise.position_std",
-            self.position_std,
-            0.0,
-            10.0,
-            "finite, in [0, 10] [m]",
-        )?;
-        SimError::check(
-            "options.noise.velocity_std",
-            self.velocity_std,
-            0.0,
-            10.0,
-            "finite, in [0, 10] [m/s]",
-        )?;
-        SimError::check(
-            "options.noise.attitude_std",
-            self.attitude_std,
-            0.0,
-            0.5,
-            "finite, in [0, 0.5] [rad]",
-        )?;
-        SimError::check(
-            "options.noise.rate_std",
-            self.rate_std,
-            0.0,
-            10.0,
-            "finite, in [0, 10] [rad/s]",
-        )
+        let fields = [
+            (
+                "options.noise.position_std",
+                self.position_std,
+                10.0,
+                "finite, in [0, 10] [m]",
+            ),
+            (
+                "options.noise.velocity_std",
+                self.velocity_std,
+                10.0,
+                "finite, in [0, 10] [m/s]",
+            ),
+            (
+                "options.noise.attitude_std",
+                self.attitude_std,
+                0.5,
+                "finite, in [0, 0.5] [rad]",
+            ),
+            (
+                "options.noise.rate_std",
+                self.rate_std,
+                10.0,
+                "finite, in [0, 10] [rad/s]",
+            ),
+        ];
+        for (name, value, max, valid) in fields {
+            SimError::check(name, value, 0.0, max, valid)?;
+        }
+        Ok(())
     }
 
     /// Adds one draw of the noise to `state`. With `attitude_too == false` (ideal-attitude

@@ -103,15 +103,7 @@ impl SimError {
         hi: f64,
         valid: &'static str,
     ) -> Result<(), Self> {
-        if value.is_finite() && value >= lo && value <= hi {
-            Ok(())
-        } else {
-            Err(Self::InvalidConfig {
-                field,
-                value,
-                valid,
-            })
-        }
+        Self::require(value >= lo && value <= hi, field, value, valid)
     }
 
     /// Checks that `value` is finite and in `(lo, hi]`.
@@ -122,7 +114,17 @@ impl SimError {
         hi: f64,
         valid: &'static str,
     ) -> Result<(), Self> {
-        if value.is_finite() && value > lo && value <= hi {
+        Self::require(value > lo && value <= hi, field, value, valid)
+    }
+
+    /// `Ok` if `value` is finite and `in_range`, else an [`SimError::InvalidConfig`].
+    fn require(
+        in_range: bool,
+        field: &'static str,
+        value: f64,
+        valid: &'static str,
+    ) -> Result<(), Self> {
+        if value.is_finite() && in_range {
             Ok(())
         } else {
             Err(Self::InvalidConfig {

@@ -196,36 +196,30 @@ mod tests {
     /// below 0.05 for both methods).
     const ORDER_TOL: f64 = 0.1;
 
-    #[test]
-    fn rk4_is_fourth_order() {
-        let e: Vec<f64> = [50, 100, 200, 400]
+    /// Asserts that `integ` shows `order` over the step counts `steps` (each doubling the last).
+    fn assert_order<I: Integrator<[f64; 2]> + Clone>(integ: I, order: u32, steps: &[usize]) {
+        let e: Vec<f64> = steps
             .iter()
-            .map(|&n| error_at(Rk4::new(), n, 5.0))
+            .map(|&n| error_at(integ.clone(), n, 5.0))
             .collect();
         for pair in e.windows(2) {
-            let order = (pair[0] / pair[1]).log2();
+            let observed = (pair[0] / pair[1]).log2();
             assert!(
-                (order - 4.0).abs() < ORDER_TOL,
-                "observed order {order}, errors {e:?}"
+                (observed - f64::from(order)).abs() < ORDER_TOL,
+                "observed order {observed}, errors {e:?}"
             );
         }
-        assert_eq!(Rk4::<[f64; 2]>::new().order(), 4);
+        assert_eq!(integ.order(), order);
+    }
+
+    #[test]
+    fn rk4_is_fourth_order() {
+        assert_order(Rk4::new(), 4, &[50, 100, 200, 400]);
     }
 
     #[test]
     fn euler_is_first_order() {
-        let e: Vec<f64> = [4000, 8000, 16000]
-            .iter()
-            .map(|&n| error_at(Euler::new(), n, 5.0))
-            .collect();
-        for pair in e.windows(2) {
-            let order = (pair[0] / pair[1]).log2();
-            assert!(
-                (order - 1.0).abs() < ORDER_TOL,
-                "observed order {order}, errors {e:?}"
-            );
-        }
-        assert_eq!(Euler::<[f64; 2]>::new().order(), 1);
+        assert_order(Euler::new(), 1, &[4000, 8000, 16000]);
     }
 
     /// RK4 on a purely time-driven `x' = cos t` is Simpson's rule: error `h^4 / 2880 |f''''|`

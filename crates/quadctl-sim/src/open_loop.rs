@@ -84,34 +84,47 @@ impl StateKind for RigidState {
     }
 }
 
-/// The eight plants a configuration can name: model x events or not x integrator, each the very
-/// type the runner drives.
-#[derive(Debug, Clone)]
-enum AnyRig {
-    PaperRk4(Rig<false, PaperModel, Rk4<PaperState>>),
-    PaperEuler(Rig<false, PaperModel, Euler<PaperState>>),
-    RigidRk4(Rig<false, RigidBody, Rk4<RigidState>>),
-    RigidEuler(Rig<false, RigidBody, Euler<RigidState>>),
-    EventedPaperRk4(Rig<true, EventedPlant<PaperModel>, Rk4<PaperState>>),
-    EventedPaperEuler(Rig<true, EventedPlant<PaperModel>, Euler<PaperState>>),
-    EventedRigidRk4(Rig<true, EventedPlant<RigidBody>, Rk4<RigidState>>),
-    EventedRigidEuler(Rig<true, EventedPlant<RigidBody>, Euler<RigidState>>),
-}
+/// The eight plants a configuration can name (model x events or not x integrator, each the very
+/// type the runner drives), one row each: the enum `AnyRig`, its constructor from the
+/// configuration, and `with_rig!`, which runs `$body` with `$r` bound to the rig inside `$rig`,
+/// whatever its type.
+macro_rules! any_rig {
+    ($($variant:ident: ($model:ident, $evented:literal, $integrator:ident) => $plant:ty, $state:ty;)+) => {
+        #[derive(Debug, Clone)]
+        enum AnyRig {
+            $($variant(Rig<$evented, $plant, $integrator<$state>>),)+
+        }
 
-/// `$body` with `$r` bound to the rig inside `$rig`, whatever its type.
-macro_rules! with_rig {
-    ($rig:expr, $r:ident => $body:expr) => {
-        match $rig {
-            AnyRig::PaperRk4($r) => $body,
-            AnyRig::PaperEuler($r) => $body,
-            AnyRig::RigidRk4($r) => $body,
-            AnyRig::RigidEuler($r) => $body,
-            AnyRig::EventedPaperRk4($r) => $body,
-            AnyRig::EventedPaperEuler($r) => $body,
-            AnyRig::EventedRigidRk4($r) => $body,
-            AnyRig::EventedRigidEuler($r) => $body,
+        impl AnyRig {
+            /// The rig `config` describes (`config` validated).
+            fn new(config: &SimConfig) -> Self {
+                match (config.model, !config.events.is_empty(), config.integrator) {
+                    $((ModelKind::$model, $evented, IntegratorKind::$integrator) => {
+                        Self::$variant(Rig::new(config, $integrator::new()))
+                    })+
+                }
+            }
+        }
+
+        macro_rules! with_rig {
+            ($rig:expr, $r:ident => $body:expr) => {
+                match $rig {
+                    $(AnyRig::$variant($r) => $body,)+
+                }
+            };
         }
     };
+}
+
+any_rig! {
+    PaperRk4: (Paper, false, Rk4) => PaperModel, PaperState;
+    PaperEuler: (Paper, false, Euler) => PaperModel, PaperState;
+    RigidRk4: (Rigid, false, Rk4) => RigidBody, RigidState;
+    RigidEuler: (Rigid, false, Euler) => RigidBody, RigidState;
+    EventedPaperRk4: (Paper, true, Rk4) => EventedPlant<PaperModel>, PaperState;
+    EventedPaperEuler: (Paper, true, Euler) => EventedPlant<PaperModel>, PaperState;
+    EventedRigidRk4: (Rigid, true, Rk4) => EventedPlant<RigidBody>, RigidState;
+    EventedRigidEuler: (Rigid, true, Euler) => EventedPlant<RigidBody>, RigidState;
 }
 
 /// The simulated plant, open loop. See the [module](self) docs.
@@ -139,33 +152,7 @@ impl OpenLoopPlant {
     /// plant's is that vehicle after `options.mismatch`.
     pub fn new(config: &SimConfig) -> Result<Self, SimError> {
         config.validate()?;
-        let events = !config.events.is_empty();
-        let rig = match (config.model, events, config.integrator) {
-            (ModelKind::Paper, false, IntegratorKind::Rk4) => {
-                AnyRig::PaperRk4(Rig::new(config, Rk4::new()))
-            }
-            (ModelKind::Paper, false, IntegratorKind::Euler) => {
-                AnyRig::PaperEuler(Rig::new(config, Euler::new()))
-            }
-            (ModelKind::Rigid, false, IntegratorKind::Rk4) => {
-                AnyRig::RigidRk4(Rig::new(config, Rk4::new()))
-            }
-            (ModelKind::Rigid, false, IntegratorKind::Euler) => {
-                AnyRig::RigidEuler(Rig::new(config, Euler::new()))
-            }
-            (ModelKind::Paper, true, IntegratorKind::Rk4) => {
-                AnyRig::EventedPaperRk4(Rig::new(config, Rk4::new()))
-            }
-            (ModelKind::Paper, true, IntegratorKind::Euler) => {
-                AnyRig::EventedPaperEuler(Rig::new(config, Euler::new()))
-            }
-            (ModelKind::Rigid, true, IntegratorKind::Rk4) => {
-                AnyRig::EventedRigidRk4(Rig::new(config, Rk4::new()))
-            }
-            (ModelKind::Rigid, true, IntegratorKind::Euler) => {
-                AnyRig::EventedRigidEuler(Rig::new(config, Euler::new()))
-            }
-        };
+        let rig = AnyRig::new(config);
         Ok(Self {
             rig,
             mixer: Mixer::new(&config.design.vehicle),

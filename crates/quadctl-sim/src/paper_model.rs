@@ -5,7 +5,7 @@
 use crate::error::Quantity;
 use crate::integrator::{Dynamics, StateVector};
 use crate::plant::{
-    EulerTrig, Plant, PlantInput, PlantParams, finite_or, translational_acceleration,
+    EulerTrig, Plant, PlantInput, PlantParams, finite_motion, translational_acceleration,
 };
 use nalgebra::{Vector3, Vector4};
 use quadctl_core::State;
@@ -127,10 +127,7 @@ impl Plant for PaperModel {
 
     #[inline]
     fn check_finite(&self, x: &PaperState) -> Result<(), Quantity> {
-        finite_or(&x.position, Quantity::Position)?;
-        finite_or(&x.velocity, Quantity::Velocity)?;
-        finite_or(&x.attitude, Quantity::Attitude)?;
-        finite_or(&x.attitude_rate, Quantity::AngularRate)
+        finite_motion(&x.position, &x.velocity, &x.attitude, &x.attitude_rate)
     }
 }
 
@@ -145,11 +142,7 @@ mod tests {
     const ROUNDING: f64 = 1e-11;
 
     fn input(thrust: f64, torque: Vector3<f64>) -> PlantInput {
-        PlantInput {
-            wrench: Wrench { thrust, torque },
-            rotor_speed_cmd: Vector4::zeros(),
-            wind: Vector3::zeros(),
-        }
+        PlantInput::still_air(Wrench { thrust, torque }, Vector4::zeros())
     }
 
     #[test]

@@ -93,17 +93,22 @@ impl PlantInput {
         }
     }
 
-    /// Hover: thrust `m g`, no torque, rotors at the hover speed, no wind.
-    pub fn hover(vehicle: &Vehicle<f64>) -> Self {
-        let omega = hover_rotor_speed(vehicle);
+    /// `wrench` and the rotor speeds `rotor_speed_cmd` [rad/s] in still air.
+    pub fn still_air(wrench: Wrench<f64>, rotor_speed_cmd: Vector4<f64>) -> Self {
         Self {
-            wrench: Wrench {
-                thrust: vehicle.hover_thrust(),
-                torque: Vector3::zeros(),
-            },
-            rotor_speed_cmd: Vector4::repeat(omega),
+            wrench,
+            rotor_speed_cmd,
             wind: Vector3::zeros(),
         }
+    }
+
+    /// Hover: thrust `m g`, no torque, rotors at the hover speed, no wind.
+    pub fn hover(vehicle: &Vehicle<f64>) -> Self {
+        let wrench = Wrench {
+            thrust: vehicle.hover_thrust(),
+            torque: Vector3::zeros(),
+        };
+        Self::still_air(wrench, Vector4::repeat(hover_rotor_speed(vehicle)))
     }
 }
 
@@ -205,6 +210,21 @@ pub(crate) fn translational_acceleration(
         a -= params.drag.component_mul(&(velocity - wind)) * inv_m;
     }
     a
+}
+
+/// `Ok` if the position, velocity, attitude and angular `rate` are finite, else the first
+/// non-finite quantity: the checks every model's [`Plant::check_finite`] begins with.
+#[inline]
+pub(crate) fn finite_motion(
+    position: &Vector3<f64>,
+    velocity: &Vector3<f64>,
+    attitude: &Vector3<f64>,
+    rate: &Vector3<f64>,
+) -> Result<(), Quantity> {
+    finite_or(position, Quantity::Position)?;
+    finite_or(velocity, Quantity::Velocity)?;
+    finite_or(attitude, Quantity::Attitude)?;
+    finite_or(rate, Quantity::AngularRate)
 }
 
 /// `Ok` if every component of `v` is finite, else `Err(quantity)`.

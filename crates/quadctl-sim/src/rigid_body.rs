@@ -22,7 +22,7 @@
 use crate::error::Quantity;
 use crate::integrator::{Dynamics, StateVector};
 use crate::plant::{
-    EulerTrig, Plant, PlantInput, PlantParams, finite_or, hover_rotor_speed,
+    EulerTrig, Plant, PlantInput, PlantParams, finite_motion, finite_or, hover_rotor_speed,
     translational_acceleration,
 };
 use nalgebra::{Matrix3, Vector3, Vector4};
@@ -190,10 +190,7 @@ impl Plant for RigidBody {
 
     #[inline]
     fn check_finite(&self, x: &RigidState) -> Result<(), Quantity> {
-        finite_or(&x.position, Quantity::Position)?;
-        finite_or(&x.velocity, Quantity::Velocity)?;
-        finite_or(&x.attitude, Quantity::Attitude)?;
-        finite_or(&x.body_rate, Quantity::AngularRate)?;
+        finite_motion(&x.position, &x.velocity, &x.attitude, &x.body_rate)?;
         finite_or(&x.rotor_speed, Quantity::RotorSpeed)
     }
 }
@@ -208,11 +205,7 @@ mod tests {
     const ROUNDING: f64 = 1e-9;
 
     fn input_speeds(speeds: Vector4<f64>) -> PlantInput {
-        PlantInput {
-            wrench: Wrench::zero(),
-            rotor_speed_cmd: speeds,
-            wind: Vector3::zeros(),
-        }
+        PlantInput::still_air(Wrench::zero(), speeds)
     }
 
     fn run(model: &RigidBody, x: &mut RigidState, u: &PlantInput, dt: f64, n: usize) {
@@ -220,6 +213,18 @@ mod tests {
         for k in 0..n {
             rk4.step(model, k as f64 * dt, x, u, dt);
         }
+    }
+
+    /// The paper's vehicle with `J = 0` (no gyroscopic rotor term): a free rigid body.
+    fn without_rotor_inertia() -> (PlantParams, RigidBody) {
+        let params = PlantParams {
+            vehicle: Vehicle {
+                rotor_inertia: 0.0,
+                ..Vehicle::paper()
+            },
+            ..PlantParams::paper()
+        };
+        (params, RigidBody::new(params))
     }
 
     #[test]
@@ -240,14 +245,7 @@ mod tests {
         // Central difference over 2h = 2e-5 s: O(h^2 |Theta'''|) ~ 1e-10 * 1e3 plus rounding
         // eps / h ~ 1e-11.
         const FD_TOL: f64 = 1e-6;
-        let params = PlantParams {
-            vehicle: Vehicle {
-                rotor_inertia: 0.0,
-                ..Vehicle::paper()
-            },
-            ..PlantParams::paper()
-        };
-        let model = RigidBody::new(params);
+        let (_, model) = without_rotor_inertia();
         let mut x = RigidState {
             attitude: Vector3::new(0.2, -0.3, 0.5),
             body_rate: Vector3::new(1.0, -2.0, 0.5),
@@ -272,14 +270,7 @@ mod tests {
     #[test]
     fn torque_free_body_conserves_energy_and_momentum() {
         const DRIFT: f64 = 1e-9;
-        let params = PlantParams {
-            vehicle: Vehicle {
-                rotor_inertia: 0.0,
-                ..Vehicle::paper()
-            },
-            ..PlantParams::paper()
-        };
-        let model = RigidBody::new(params);
+        let (params, model) = without_rotor_inertia();
         let i = params.vehicle.inertia;
         let mut x = RigidState {
             body_rate: Vector3::new(3.0, 0.1, 2.0),

@@ -150,43 +150,30 @@ impl Sink for NullSink {
     }
 }
 
-impl<S: Sink + ?Sized> Sink for &mut S {
-    #[inline]
-    fn begin(&mut self, info: &RunInfo<'_>) -> Result<(), LogError> {
-        (**self).begin(info)
-    }
-    #[inline]
-    fn record(&mut self, rec: &TickRecord<'_>) -> Result<(), LogError> {
-        (**self).record(rec)
-    }
-    #[inline]
-    fn event(&mut self, event: &AppliedEvent) -> Result<(), LogError> {
-        (**self).event(event)
-    }
-    #[inline]
-    fn finish(&mut self) -> Result<(), LogError> {
-        (**self).finish()
-    }
+/// `Sink` for a pointer to a sink (`&mut S`, `Box<S>`): every call goes to the pointee.
+macro_rules! forward_sink {
+    ($($ptr:ty),+) => {$(
+        impl<S: Sink + ?Sized> Sink for $ptr {
+            #[inline]
+            fn begin(&mut self, info: &RunInfo<'_>) -> Result<(), LogError> {
+                (**self).begin(info)
+            }
+            #[inline]
+            fn record(&mut self, rec: &TickRecord<'_>) -> Result<(), LogError> {
+                (**self).record(rec)
+            }
+            #[inline]
+            fn event(&mut self, event: &AppliedEvent) -> Result<(), LogError> {
+                (**self).event(event)
+            }
+            #[inline]
+            fn finish(&mut self) -> Result<(), LogError> {
+                (**self).finish()
+            }
+        }
+    )+};
 }
-
-impl<S: Sink + ?Sized> Sink for Box<S> {
-    #[inline]
-    fn begin(&mut self, info: &RunInfo<'_>) -> Result<(), LogError> {
-        (**self).begin(info)
-    }
-    #[inline]
-    fn record(&mut self, rec: &TickRecord<'_>) -> Result<(), LogError> {
-        (**self).record(rec)
-    }
-    #[inline]
-    fn event(&mut self, event: &AppliedEvent) -> Result<(), LogError> {
-        (**self).event(event)
-    }
-    #[inline]
-    fn finish(&mut self) -> Result<(), LogError> {
-        (**self).finish()
-    }
-}
+forward_sink!(&mut S, Box<S>);
 
 /// Feeds every call to two sinks, first `.0` then `.1` (e.g. an in-memory trace and an MCAP file).
 ///
