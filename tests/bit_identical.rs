@@ -12,10 +12,12 @@
 //! table with `QUADCTL_PRINT_HASHES=1 cargo test --release --test bit_identical -- --nocapture`
 //! and paste it below.
 
+mod common;
+
 use quadctl_core::{LawKind, Vehicle};
-use quadctl_sim::events::{Event, Events};
 use quadctl_sim::{
-    McConfig, ModelKind, NullSink, Scenario, SimConfig, SimResult, monte_carlo, simulate,
+    McConfig, ModelKind, NullSink, Scenario, SensorNoise, SimConfig, SimResult, monte_carlo,
+    simulate,
 };
 
 /// FNV-1a, 64 bit.
@@ -112,22 +114,13 @@ fn cases() -> Vec<(String, SimConfig)> {
     c.options.drag = [0.3, 0.3, 0.1];
     c.options.wind.mean = [1.0, -0.5, 0.0];
     c.options.wind.gust_std = 0.5;
-    c.options.noise.position_std = 0.01;
-    c.options.noise.velocity_std = 0.05;
-    c.options.noise.attitude_std = 0.002;
-    c.options.noise.rate_std = 0.01;
+    c.options.noise = SensorNoise::new(0.01, 0.05, 0.002, 0.01);
     c.options.mismatch.mass_scale = 1.08;
     out.push(("disturbed/circle".into(), c));
     let vehicle = Vehicle::preset("x500").unwrap();
     let mut c = SimConfig::for_vehicle(Scenario::Step, LawKind::InverseOptimal, &vehicle).unwrap();
     c.options.drag = [0.2; 3];
-    c.events = Events::new(&[
-        Event::mass_step(3.0, 1.2),
-        Event::thrust_factor_step(5.0, 0.9),
-        Event::external_force(6.0, [0.5, 0.0, -1.0]),
-        Event::wind_step(7.0, [2.0, 0.0, 0.0]),
-    ])
-    .unwrap();
+    c.events = common::one_of_each([3.0, 5.0, 6.0, 7.0], [2.0, 0.0, 0.0]);
     out.push(("events/x500/step".into(), c));
     out
 }

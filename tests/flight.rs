@@ -7,8 +7,8 @@ use quadctl_core::reference::Trajectory;
 use quadctl_core::{Controller, LawKind, Vehicle};
 use quadctl_sim::integrator::Integrator;
 use quadctl_sim::{
-    ModelKind, NullSink, Plant, PlantInput, PlantParams, RigidBody, Rk4, Scenario, SimConfig,
-    SimResult, simulate,
+    ModelKind, NullSink, Plant, PlantInput, PlantParams, RigidBody, Rk4, Scenario, SensorNoise,
+    SimConfig, SimResult, simulate,
 };
 
 /// The step must end within this of (1, 1, 1) [m] (issue acceptance: 1 cm).
@@ -241,10 +241,7 @@ fn monte_carlo_of_the_vehicle_derived_design() {
             SimConfig::for_vehicle(scenario, LawKind::InverseOptimal, &Vehicle::paper()).unwrap();
         base.options.drag = [0.25; 3];
         base.options.wind.gust_std = 1.0;
-        base.options.noise.position_std = 0.005;
-        base.options.noise.velocity_std = 0.05;
-        base.options.noise.attitude_std = 0.005;
-        base.options.noise.rate_std = 0.05;
+        base.options.noise = SensorNoise::new(0.005, 0.05, 0.005, 0.05);
         let mut mc = McConfig::new(base);
         mc.runs = 500;
         mc.seed = 1;

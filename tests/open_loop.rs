@@ -3,11 +3,13 @@
 //! (`simulate_external`) that answers what the built-in controller answers reproduces the
 //! built-in run bit for bit.
 
+mod common;
+
 use quadctl_core::{Command, Controller, LawKind, Reference, State};
 use quadctl_sim::{
-    Event, Events, ExternalController, IntegratorKind, LogError, ModelKind, NullSink,
-    OpenLoopPlant, PlantCommand, PlantState, RunInfo, Scenario, SimConfig, Sink, TickRecord,
-    simulate, simulate_external,
+    ExternalController, IntegratorKind, LogError, ModelKind, NullSink, OpenLoopPlant, PlantCommand,
+    PlantState, RunInfo, Scenario, SensorNoise, SimConfig, Sink, TickRecord, simulate,
+    simulate_external,
 };
 
 /// Keeps every tick's command and measured state.
@@ -31,14 +33,6 @@ impl Sink for Recorder {
     }
 }
 
-/// Every component of a state as bits (so that -0.0 and 0.0 differ).
-fn bits(s: &State<f64>) -> Vec<u64> {
-    [s.position, s.velocity, s.attitude, s.attitude_rate]
-        .iter()
-        .flat_map(|v| v.iter().map(|x| x.to_bits()))
-        .collect()
-}
-
 /// A run with everything that makes the plant change over time: gusts, drag, noise, mismatch,
 /// three events, substeps (dt = T_c / 4), the circle from a perturbed initial state.
 fn busy(model: ModelKind, integrator: IntegratorKind, events: bool) -> SimConfig {
@@ -57,22 +51,12 @@ fn busy(model: ModelKind, integrator: IntegratorKind, events: bool) -> SimConfig
         attitude_rate: nalgebra::Vector3::new(0.1, 0.0, -0.1),
         ..State::at_rest(nalgebra::Vector3::new(0.1, 0.9, 0.0))
     });
-    c.options.drag = [0.1, 0.1, 0.2];
-    c.options.wind.mean = [1.0, -0.5, 0.0];
-    c.options.wind.gust_std = 0.8;
-    c.options.wind.gust_time_constant = 0.5;
-    c.options.noise.position_std = 0.005;
-    c.options.noise.attitude_std = 0.002;
+    common::gusty(&mut c);
+    c.options.noise = SensorNoise::new(0.005, 0.0, 0.002, 0.0);
     c.options.mismatch.mass_scale = 1.1;
     c.options.mismatch.thrust_factor_scale = 0.95;
     if events {
-        c.events = Events::new(&[
-            Event::mass_step(0.3, 1.2),
-            Event::thrust_factor_step(0.7, 0.9),
-            Event::external_force(1.0, [0.5, 0.0, -1.0]),
-            Event::wind_step(1.2, [0.0, 2.0, 0.0]),
-        ])
-        .unwrap();
+        c.events = common::one_of_each([0.3, 0.7, 1.0, 1.2], [0.0, 2.0, 0.0]);
     }
     c
 }
@@ -105,10 +89,18 @@ fn open_loop_replay_matches_the_closed_loop_bit_for_bit() {
                         attitude: tr.attitude[k].into(),
                         attitude_rate: tr.attitude_rate[k].into(),
                     };
-                    assert_eq!(bits(&truth), bits(&want), "{what}: tick {k}");
+                    assert_eq!(
+                        common::state_bits(&truth),
+                        common::state_bits(&want),
+                        "{what}: tick {k}"
+                    );
                     // The same noise draw as the run's measurement.
                     let measured = plant.measure(&x).unwrap();
-                    assert_eq!(bits(&measured), bits(&rec.measured[k]), "{what}: tick {k}");
+                    assert_eq!(
+                        common::state_bits(&measured),
+                        common::state_bits(&rec.measured[k]),
+                        "{what}: tick {k}"
+                    );
                     if let PlantState::Rigid(r) = x {
                         let rotors: [f64; 4] = r.rotor_speed.into();
                         assert_eq!(

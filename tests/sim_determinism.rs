@@ -1,49 +1,13 @@
 //! Determinism: a seed fixes a run bit for bit, and a Monte Carlo batch does not depend on the
 //! number of threads.
 
+mod common;
+
 use quadctl_core::LawKind;
 use quadctl_sim::{
-    Event, EventKind, Events, McConfig, McSummary, ModelKind, NullSink, Scenario, SimConfig, Trace,
-    monte_carlo, simulate,
+    Event, EventKind, Events, McConfig, McSummary, ModelKind, NullSink, Scenario, SensorNoise,
+    SimConfig, monte_carlo, simulate,
 };
-
-/// Every number of a trace as its bit pattern (so that `-0.0 != 0.0` and any last-bit change
-/// counts).
-fn bits(tr: &Trace) -> Vec<u64> {
-    fn push<const N: usize>(out: &mut Vec<u64>, v: &[[f64; N]]) {
-        out.extend(v.iter().flatten().map(|x| x.to_bits()));
-    }
-    let mut out: Vec<u64> = Vec::new();
-    for v in [
-        &tr.t,
-        &tr.thrust,
-        &tr.lyapunov_z,
-        &tr.lyapunov_p,
-        &tr.v1,
-        &tr.gamma_alt,
-        &tr.gamma_pos,
-    ] {
-        out.extend(v.iter().map(|x| x.to_bits()));
-    }
-    for v in [
-        &tr.position,
-        &tr.velocity,
-        &tr.attitude,
-        &tr.attitude_rate,
-        &tr.position_ref,
-        &tr.velocity_ref,
-        &tr.attitude_ref,
-        &tr.torque,
-    ] {
-        push(&mut out, v);
-    }
-    push(&mut out, &tr.rotor_speed);
-    push(&mut out, &tr.chi_z);
-    push(&mut out, &tr.chi_p);
-    push(&mut out, &tr.u_p);
-    out.extend(tr.flags.iter().map(|&f| u64::from(f)));
-    out
-}
 
 /// A run with every random option on: wind gusts, sensor noise, drag, mismatch.
 fn noisy(model: ModelKind, seed: u64) -> SimConfig {
@@ -53,14 +17,8 @@ fn noisy(model: ModelKind, seed: u64) -> SimConfig {
         seed,
         ..SimConfig::paper(Scenario::Circle, LawKind::InverseOptimal)
     };
-    c.options.drag = [0.1, 0.1, 0.2];
-    c.options.wind.mean = [1.0, -0.5, 0.0];
-    c.options.wind.gust_std = 0.8;
-    c.options.wind.gust_time_constant = 0.5;
-    c.options.noise.position_std = 0.005;
-    c.options.noise.velocity_std = 0.02;
-    c.options.noise.attitude_std = 0.003;
-    c.options.noise.rate_std = 0.02;
+    common::gusty(&mut c);
+    c.options.noise = SensorNoise::new(0.005, 0.02, 0.003, 0.02);
     c.options.mismatch.mass_scale = 1.05;
     c.options.mismatch.inertia_scale = [0.9, 1.1, 1.0];
     c
@@ -90,11 +48,19 @@ fn same_seed_gives_bit_identical_traces() {
     for model in [ModelKind::Paper, ModelKind::Rigid] {
         let a = simulate(&noisy(model, 7), &mut NullSink).unwrap();
         let b = simulate(&noisy(model, 7), &mut NullSink).unwrap();
-        assert_eq!(bits(&a.trace), bits(&b.trace), "{model:?}");
+        assert_eq!(
+            common::trace_bits(&a.trace),
+            common::trace_bits(&b.trace),
+            "{model:?}"
+        );
         assert_eq!(a.metrics, b.metrics);
         // The seed matters: another one gives another noise realisation.
         let c = simulate(&noisy(model, 8), &mut NullSink).unwrap();
-        assert_ne!(bits(&a.trace), bits(&c.trace), "{model:?}");
+        assert_ne!(
+            common::trace_bits(&a.trace),
+            common::trace_bits(&c.trace),
+            "{model:?}"
+        );
     }
 }
 
@@ -103,7 +69,11 @@ fn same_seed_and_events_give_bit_identical_traces() {
     for model in [ModelKind::Paper, ModelKind::Rigid] {
         let a = simulate(&eventful(model, 7), &mut NullSink).unwrap();
         let b = simulate(&eventful(model, 7), &mut NullSink).unwrap();
-        assert_eq!(bits(&a.trace), bits(&b.trace), "{model:?}");
+        assert_eq!(
+            common::trace_bits(&a.trace),
+            common::trace_bits(&b.trace),
+            "{model:?}"
+        );
         assert_eq!((a.metrics, &a.events), (b.metrics, &b.events));
         assert_eq!(a.events.len(), 4);
         // The events change the run, and only from the first one's tick (0.8 s) on.
@@ -125,8 +95,7 @@ fn batch() -> McConfig {
     };
     base.options.drag = [0.1; 3];
     base.options.wind.gust_std = 0.5;
-    base.options.noise.position_std = 0.002;
-    base.options.noise.attitude_std = 0.002;
+    base.options.noise = SensorNoise::new(0.002, 0.0, 0.002, 0.0);
     McConfig {
         runs: 12,
         seed: 2024,

@@ -8,7 +8,8 @@
 
 use quadctl_core::LawKind;
 use quadctl_sim::{
-    McConfig, ModelKind, NullSink, Scenario, SimConfig, SimError, monte_carlo, simulate,
+    McConfig, ModelKind, NullSink, Scenario, SensorNoise, SimConfig, SimError, monte_carlo,
+    simulate,
 };
 
 fn opt(x: Option<f64>) -> String {
@@ -109,10 +110,7 @@ fn main() -> Result<(), SimError> {
     let mut base = SimConfig::paper(Scenario::Step, LawKind::InverseOptimal);
     base.options.drag = [0.1; 3];
     base.options.wind.gust_std = 0.5;
-    base.options.noise.position_std = 0.002;
-    base.options.noise.velocity_std = 0.01;
-    base.options.noise.attitude_std = 0.002;
-    base.options.noise.rate_std = 0.01;
+    base.options.noise = SensorNoise::new(0.002, 0.01, 0.002, 0.01);
     let s = monte_carlo(&McConfig::new(base))?;
     println!(
         "runs {} converged {} ({:.0} %) diverged {}",
