@@ -76,4 +76,6 @@ pub use vehicle::Vehicle;
 pub use waypoints::{Waypoint, Waypoints};
 
 #[cfg(test)]
+mod test_rng;
+#[cfg(test)]
 mod test_util;

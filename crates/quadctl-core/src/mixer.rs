@@ -348,6 +348,7 @@ impl<T: Real> Mixer<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_rng::Lcg;
 
     /// Absolute tolerance on `Wi` [rad^2/s^2] after a round trip: the inverse adds three terms of
     /// size up to `Wmax`, each carrying a few roundings, so `8 EPS Wmax` bounds it (measured:
@@ -365,18 +366,6 @@ mod tests {
     fn paper<T: Real>() -> (Vehicle<T>, Mixer<T>) {
         let v = Vehicle::<T>::paper();
         (v, Mixer::new(&v))
-    }
-
-    /// Deterministic uniform numbers in [0, 1) (64-bit LCG, Knuth's constants).
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (self.0 >> 11) as f64 / (1u64 << 53) as f64
-        }
     }
 
     fn assert_valid<T: Real>(m: &Mixer<T>, cmd: &Wrench<T>, out: &MixOutput<T>) {

@@ -540,6 +540,18 @@ mod tests {
         pid.update(&reference, &angle, &rate, T::c(dt), false)
     }
 
+    /// The probe the P and combined tests share: attitude error `(0.1, -0.2, 0.05)` rad at the
+    /// rate `(0.5, 0, -1)` rad/s, one tick of 0.01 s.
+    fn probe<T: Real>(pid: &mut AttitudePid<T>) -> PidOutput<T> {
+        tick(
+            pid,
+            v(0.1, -0.2, 0.05),
+            Vector3::zeros(),
+            v(0.5, 0.0, -1.0),
+            0.01,
+        )
+    }
+
     fn only(kp: f64, ki: f64, kd: f64) -> AttitudePidConfig<f64> {
         AttitudePidConfig {
             gains: PidGains {
@@ -577,13 +589,7 @@ mod tests {
 
     fn p_term<T: Real>() {
         let mut pid = AttitudePid::<T>::new(cast(only(3.0, 0.0, 0.0)));
-        let out = tick(
-            &mut pid,
-            v(0.1, -0.2, 0.05),
-            Vector3::zeros(),
-            v(0.5, 0.0, -1.0),
-            0.01,
-        );
+        let out = probe(&mut pid);
         assert_close(&out.torque, [0.3, -0.6, 0.15], "P = Kp e");
         assert_close(&out.error, [0.1, -0.2, 0.05], "error");
     }
@@ -659,13 +665,7 @@ mod tests {
 
     fn paper_gains_combined<T: Real>() {
         let mut pid = AttitudePid::<T>::new(AttitudePidConfig::paper());
-        let out = tick(
-            &mut pid,
-            v(0.1, -0.2, 0.05),
-            Vector3::zeros(),
-            v(0.5, 0.0, -1.0),
-            0.01,
-        );
+        let out = probe(&mut pid);
         // 3 e + 0.2 (-rate) + 0.3 e 0.01
         assert_close(&out.torque, [0.2003, -0.6006, 0.35015], "Table 1 PID");
     }

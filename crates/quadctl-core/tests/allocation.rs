@@ -11,17 +11,9 @@ use nalgebra::{Vector3, Vector4};
 use quadctl_core::mixer::Mixer;
 use quadctl_core::{Vehicle, Wrench};
 
-/// Deterministic uniform numbers in [0, 1) (64-bit LCG, Knuth's constants).
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+#[path = "../src/test_rng.rs"]
+mod test_rng;
+use test_rng::Lcg;
 
 struct Brute {
     inverse: nalgebra::Matrix4<f64>,

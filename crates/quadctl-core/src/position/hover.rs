@@ -79,3 +79,48 @@ pub(crate) fn hover_output<T: Real>(
         flags,
     }
 }
+
+/// The [`PositionLaw`](super::PositionLaw) of a baseline on the hover linearisation: `$law<T>`
+/// has the fields `design: Design<T>` and `gains: Gains<T>` and the inherent methods
+/// `feedback(&self, err: &ErrorState<T>) -> Vector3<T>` (the commanded acceleration before
+/// feed-forward) and `is_tilt_compensated(&self) -> bool`. The error state, the feed-forward and
+/// [`hover_output`] are the same for every such law, so they are written once, here.
+macro_rules! impl_hover_law {
+    ($law:ident) => {
+        impl<T: $crate::real::Real> $crate::position::PositionLaw<T> for $law<T> {
+            /// The baselines have no integral action (as in the paper's comparison): `_integral`
+            /// is ignored.
+            fn evaluate(
+                &self,
+                state: &$crate::state::State<T>,
+                trig: &$crate::attitude::AttitudeTrig<T>,
+                reference: &$crate::state::Reference<T>,
+                _integral: &nalgebra::Vector3<T>,
+            ) -> $crate::position::PositionOutput<T> {
+                let err =
+                    $crate::chi::ErrorState::new(state, reference, &nalgebra::Vector3::zeros());
+                let accel = self.feedback(&err)
+                    + $crate::position::law::feedforward(
+                        self.design.acceleration_feedforward,
+                        reference,
+                    )
+                    .unwrap_or_else(nalgebra::Vector3::zeros);
+                $crate::position::hover::hover_output(
+                    &self.design,
+                    &self.gains,
+                    &err,
+                    trig,
+                    accel,
+                    self.is_tilt_compensated(),
+                )
+            }
+            fn vehicle(&self) -> &$crate::vehicle::Vehicle<T> {
+                &self.design.vehicle
+            }
+            fn limits(&self) -> &$crate::limits::Limits<T> {
+                &self.design.limits
+            }
+        }
+    };
+}
+pub(crate) use impl_hover_law;

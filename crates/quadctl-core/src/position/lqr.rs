@@ -14,17 +14,12 @@
 //! acceleration becomes thrust and attitude: LQR uses the small-angle map of `position::hover`,
 //! the inverse optimal law the exact inversion. The 6x3 CARE is solved by the same solver.
 
-use super::hover::hover_output;
-use super::law::{PositionLaw, PositionOutput, feedforward};
-use crate::attitude::AttitudeTrig;
+use super::hover::impl_hover_law;
 use crate::chi::ErrorState;
 use crate::design::{Design, Gains};
 use crate::error::DesignError;
-use crate::limits::Limits;
 use crate::real::Real;
 use crate::riccati::lqr;
-use crate::state::{Reference, State};
-use crate::vehicle::Vehicle;
 use nalgebra::{Matrix3, SMatrix, Vector3, Vector6};
 
 /// Index of `chi_p`'s entries `[e_x, e_y, ev_x, ev_y]` and `chi_z`'s `[e_z, ev_z]` in the LQR
@@ -120,19 +115,10 @@ impl<T: Real> LqrPosition<T> {
     pub fn gain(&self) -> &SMatrix<T, 3, 6> {
         &self.k
     }
-}
 
-impl<T: Real> PositionLaw<T> for LqrPosition<T> {
-    /// The baselines have no integral action (as in the paper's comparison): `_integral` is
-    /// ignored.
-    fn evaluate(
-        &self,
-        state: &State<T>,
-        trig: &AttitudeTrig<T>,
-        reference: &Reference<T>,
-        _integral: &Vector3<T>,
-    ) -> PositionOutput<T> {
-        let err = ErrorState::new(state, reference, &Vector3::zeros());
+    /// The commanded acceleration `a = -K x` (before feed-forward) with the LQR state
+    /// `x = [e_x, e_y, e_z, ev_x, ev_y, ev_z]`.
+    fn feedback(&self, err: &ErrorState<T>) -> Vector3<T> {
         let x = Vector6::new(
             err.chi_p[0],
             err.chi_p[1],
@@ -141,22 +127,8 @@ impl<T: Real> PositionLaw<T> for LqrPosition<T> {
             err.chi_p[3],
             err.chi_z[1],
         );
-        let accel = -(self.k * x)
-            + feedforward(self.design.acceleration_feedforward, reference)
-                .unwrap_or_else(Vector3::zeros);
-        hover_output(
-            &self.design,
-            &self.gains,
-            &err,
-            trig,
-            accel,
-            self.tilt_compensation,
-        )
-    }
-    fn vehicle(&self) -> &Vehicle<T> {
-        &self.design.vehicle
-    }
-    fn limits(&self) -> &Limits<T> {
-        &self.design.limits
+        -(self.k * x)
     }
 }
+
+impl_hover_law!(LqrPosition);

@@ -7,16 +7,11 @@
 //! `a = -(k_p e + k_d ev)` per axis becomes thrust and attitude with the small-angle map of
 //! `position::hover`, as for the LQR baseline.
 
-use super::hover::hover_output;
-use super::law::{PositionLaw, PositionOutput, feedforward};
-use crate::attitude::AttitudeTrig;
+use super::hover::impl_hover_law;
 use crate::chi::ErrorState;
 use crate::design::{Design, Gains};
 use crate::error::DesignError;
-use crate::limits::Limits;
 use crate::real::Real;
-use crate::state::{Reference, State};
-use crate::vehicle::Vehicle;
 use nalgebra::Vector3;
 
 /// PD gains of the position baseline.
@@ -90,33 +85,22 @@ impl<T: Real> PdPosition<T> {
     pub fn pd_gains(&self) -> &PdGains<T> {
         &self.pd
     }
-}
 
-impl<T: Real> PositionLaw<T> for PdPosition<T> {
-    /// The baselines have no integral action (as in the paper's comparison): `_integral` is
-    /// ignored.
-    fn evaluate(
-        &self,
-        state: &State<T>,
-        trig: &AttitudeTrig<T>,
-        reference: &Reference<T>,
-        _integral: &Vector3<T>,
-    ) -> PositionOutput<T> {
-        let err = ErrorState::new(state, reference, &Vector3::zeros());
+    /// The commanded acceleration `a = -(k_p e + k_d ev)` per axis (before feed-forward).
+    fn feedback(&self, err: &ErrorState<T>) -> Vector3<T> {
         let (p, z) = (&err.chi_p, &err.chi_z);
         let pd = &self.pd;
-        let accel = Vector3::new(
+        Vector3::new(
             -(pd.kp_xy * p[0] + pd.kd_xy * p[2]),
             -(pd.kp_xy * p[1] + pd.kd_xy * p[3]),
             -(pd.kp_z * z[0] + pd.kd_z * z[1]),
-        ) + feedforward(self.design.acceleration_feedforward, reference)
-            .unwrap_or_else(Vector3::zeros);
-        hover_output(&self.design, &self.gains, &err, trig, accel, false)
+        )
     }
-    fn vehicle(&self) -> &Vehicle<T> {
-        &self.design.vehicle
-    }
-    fn limits(&self) -> &Limits<T> {
-        &self.design.limits
+
+    /// The PD baseline's thrust is the hover linearisation's, never tilt-compensated.
+    fn is_tilt_compensated(&self) -> bool {
+        false
     }
 }
+
+impl_hover_law!(PdPosition);
