@@ -191,29 +191,31 @@ fn a_foreign_controller_runs_the_same_loop() {
     }
 }
 
+/// A foreign controller that answers its `n`-th call (from 1) with `answer(n)`, whatever the
+/// state.
+struct Scripted<F>(usize, F);
+
+impl<F: FnMut(usize) -> Result<PlantCommand, String>> ExternalController for Scripted<F> {
+    type Error = String;
+    fn step(&mut self, _: &State<f64>, _: &Reference<f64>, _: f64) -> Result<PlantCommand, String> {
+        self.0 += 1;
+        (self.1)(self.0)
+    }
+}
+
 /// A controller that fails at its 100th call: the run stops there with the tick's time, and the
 /// error is the controller's own.
 #[test]
 fn a_foreign_controller_error_stops_the_run() {
-    struct Fails(usize);
-    impl ExternalController for Fails {
-        type Error = String;
-        fn step(
-            &mut self,
-            _: &State<f64>,
-            _: &Reference<f64>,
-            _: f64,
-        ) -> Result<PlantCommand, String> {
-            self.0 += 1;
-            if self.0 > 100 {
-                Err("ZeroDivisionError".into())
-            } else {
-                Ok(PlantCommand::wrench(9.806, [0.0; 3]))
-            }
+    let mut fails = Scripted(0, |n| {
+        if n > 100 {
+            Err("ZeroDivisionError".into())
+        } else {
+            Ok(PlantCommand::wrench(9.806, [0.0; 3]))
         }
-    }
+    });
     let config = SimConfig::paper(Scenario::Step, LawKind::InverseOptimal);
-    let err = simulate_external(&config, &mut Fails(0), &mut NullSink).unwrap_err();
+    let err = simulate_external(&config, &mut fails, &mut NullSink).unwrap_err();
     match &err {
         quadctl_sim::ControllerRunError::Controller { t, error } => {
             assert_eq!((*t, error.as_str()), (0.1, "ZeroDivisionError"));
@@ -225,20 +227,9 @@ fn a_foreign_controller_error_stops_the_run() {
         "controller at t = 0.1 s: ZeroDivisionError"
     );
 
-    /// Answers NaN thrust: a typed error naming the command's component.
-    struct Nan;
-    impl ExternalController for Nan {
-        type Error = String;
-        fn step(
-            &mut self,
-            _: &State<f64>,
-            _: &Reference<f64>,
-            _: f64,
-        ) -> Result<PlantCommand, String> {
-            Ok(PlantCommand::wrench(f64::NAN, [0.0; 3]))
-        }
-    }
-    let err = simulate_external(&config, &mut Nan, &mut NullSink).unwrap_err();
+    // Answers NaN thrust: a typed error naming the command's component.
+    let nan = || Scripted(0, |_| Ok(PlantCommand::wrench(f64::NAN, [0.0; 3])));
+    let err = simulate_external(&config, &mut nan(), &mut NullSink).unwrap_err();
     assert!(
         err.to_string()
             .contains("command.thrust = NaN: must be finite"),
@@ -248,6 +239,6 @@ fn a_foreign_controller_error_stops_the_run() {
         ideal_attitude: true,
         ..config
     };
-    let err = simulate_external(&ideal, &mut Nan, &mut NullSink).unwrap_err();
+    let err = simulate_external(&ideal, &mut nan(), &mut NullSink).unwrap_err();
     assert!(err.to_string().contains("ideal_attitude"), "{err}");
 }

@@ -10,6 +10,22 @@ pub trait StateVector: Copy + Default {
     fn add_scaled(&self, rate: &Self, h: f64) -> Self;
 }
 
+/// Implements [`StateVector`] for a struct of vector fields, field by field:
+/// `x.f + h * rate.f` for each listed field `f` (every field must be listed).
+macro_rules! impl_state_vector {
+    ($ty:ty { $($field:ident),+ $(,)? }) => {
+        impl $crate::integrator::StateVector for $ty {
+            #[inline]
+            fn add_scaled(&self, rate: &Self, h: f64) -> Self {
+                Self {
+                    $($field: self.$field + rate.$field * h,)+
+                }
+            }
+        }
+    };
+}
+pub(crate) use impl_state_vector;
+
 /// A continuous-time model `dx/dt = f(t, x, u)` with the input `u` held over a step.
 pub trait Dynamics {
     /// The state (and derivative) type.

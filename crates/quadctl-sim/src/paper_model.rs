@@ -3,7 +3,7 @@
 //! (no gyroscopic or centrifugal terms, no rotor dynamics: `u1..u4` act as commanded).
 
 use crate::error::Quantity;
-use crate::integrator::{Dynamics, StateVector};
+use crate::integrator::{Dynamics, impl_state_vector};
 use crate::plant::{
     EulerTrig, Plant, PlantInput, PlantParams, finite_motion, translational_acceleration,
 };
@@ -24,17 +24,12 @@ pub struct PaperState {
     pub attitude_rate: Vector3<f64>,
 }
 
-impl StateVector for PaperState {
-    #[inline]
-    fn add_scaled(&self, rate: &Self, h: f64) -> Self {
-        Self {
-            position: self.position + rate.position * h,
-            velocity: self.velocity + rate.velocity * h,
-            attitude: self.attitude + rate.attitude * h,
-            attitude_rate: self.attitude_rate + rate.attitude_rate * h,
-        }
-    }
-}
+impl_state_vector!(PaperState {
+    position,
+    velocity,
+    attitude,
+    attitude_rate
+});
 
 /// The paper's model. See the module documentation.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -20,7 +20,7 @@
 //! for their opposite definition of `Omega_r`.
 
 use crate::error::Quantity;
-use crate::integrator::{Dynamics, StateVector};
+use crate::integrator::{Dynamics, impl_state_vector};
 use crate::plant::{
     EulerTrig, Plant, PlantInput, PlantParams, finite_motion, finite_or, hover_rotor_speed,
     translational_acceleration,
@@ -44,18 +44,13 @@ pub struct RigidState {
     pub rotor_speed: Vector4<f64>,
 }
 
-impl StateVector for RigidState {
-    #[inline]
-    fn add_scaled(&self, rate: &Self, h: f64) -> Self {
-        Self {
-            position: self.position + rate.position * h,
-            velocity: self.velocity + rate.velocity * h,
-            attitude: self.attitude + rate.attitude * h,
-            body_rate: self.body_rate + rate.body_rate * h,
-            rotor_speed: self.rotor_speed + rate.rotor_speed * h,
-        }
-    }
-}
+impl_state_vector!(RigidState {
+    position,
+    velocity,
+    attitude,
+    body_rate,
+    rotor_speed
+});
 
 /// The angle-rates matrix `T` of (3): `Theta' = T omega^B`.
 ///
