@@ -16,8 +16,8 @@ mod common;
 
 use quadctl_core::{LawKind, Vehicle};
 use quadctl_sim::{
-    McConfig, ModelKind, NullSink, Scenario, SensorNoise, SimConfig, SimResult, monte_carlo,
-    simulate,
+    ColumnData, McConfig, ModelKind, NullSink, Scenario, SensorNoise, SimConfig, SimResult,
+    TRACE_COLUMNS, monte_carlo, simulate,
 };
 
 /// FNV-1a, 64 bit.
@@ -45,31 +45,49 @@ impl Fnv {
     }
 }
 
+/// The trace columns hashed, in the order of the recorded hashes: pinned here, so that a new
+/// column does not change the table.
+const HASHED: [&str; 21] = [
+    "t",
+    "position",
+    "velocity",
+    "attitude",
+    "attitude_rate",
+    "position_ref",
+    "velocity_ref",
+    "attitude_ref",
+    "thrust",
+    "torque",
+    "rotor_speed",
+    "chi_z",
+    "chi_p",
+    "integral",
+    "lyapunov_z",
+    "lyapunov_p",
+    "v1",
+    "gamma_alt",
+    "u_p",
+    "gamma_pos",
+    "flags",
+];
+
 fn hash_run(r: &SimResult) -> u64 {
     let tr = &r.trace;
+    let columns = HASHED.map(|name| {
+        let column = TRACE_COLUMNS.iter().find(|c| c.name == name);
+        (column
+            .unwrap_or_else(|| panic!("no trace column {name}"))
+            .data)(tr)
+    });
     let mut h = Fnv::new();
+    // Tick after tick, each tick's columns in `HASHED` order.
     for k in 0..tr.len() {
-        h.f(tr.t[k]);
-        h.fs(&tr.position[k]);
-        h.fs(&tr.velocity[k]);
-        h.fs(&tr.attitude[k]);
-        h.fs(&tr.attitude_rate[k]);
-        h.fs(&tr.position_ref[k]);
-        h.fs(&tr.velocity_ref[k]);
-        h.fs(&tr.attitude_ref[k]);
-        h.f(tr.thrust[k]);
-        h.fs(&tr.torque[k]);
-        h.fs(&tr.rotor_speed[k]);
-        h.fs(&tr.chi_z[k]);
-        h.fs(&tr.chi_p[k]);
-        h.fs(&tr.integral[k]);
-        h.f(tr.lyapunov_z[k]);
-        h.f(tr.lyapunov_p[k]);
-        h.f(tr.v1[k]);
-        h.f(tr.gamma_alt[k]);
-        h.fs(&tr.u_p[k]);
-        h.f(tr.gamma_pos[k]);
-        h.bytes(&tr.flags[k].to_le_bytes());
+        for column in &columns {
+            match column {
+                ColumnData::Float { values, width } => h.fs(&values[k * width..(k + 1) * width]),
+                ColumnData::Flags(flags) => h.bytes(&flags[k].to_le_bytes()),
+            }
+        }
     }
     let m = &r.metrics;
     h.fs(&m.rmse);

@@ -14,24 +14,22 @@ use nalgebra::{Matrix3, SMatrix, Vector3};
 use quadctl_core::{IntegralAction, LawKind};
 use quadctl_sim::{NullSink, Scenario, SimConfig, SimResult, simulate};
 
-/// The step under ideal attitude with integral action, no limits acting (see paper_claims.rs
-/// for why the thrust and rotor limits are raised).
+/// The step under ideal attitude with integral action, no limits acting (see
+/// [`SimConfig::unconstrained`] for why the thrust and rotor limits are raised).
 fn augmented(dt: f64) -> SimConfig {
     let mut c = SimConfig {
-        ideal_attitude: true,
         dt,
         control_period: dt,
         duration: 20.0,
         ..SimConfig::paper(Scenario::Step, LawKind::InverseOptimal)
-    };
+    }
+    .unconstrained();
     // The integral bounds (anti-windup) are input limits too: raised so they never act.
     c.design.integral = IntegralAction {
         max_accel_z: 1e3,
         max_accel_p: 1e3,
         ..IntegralAction::on(c.design.vehicle.gravity)
     };
-    c.design.limits.max_thrust = 100.0;
-    c.design.vehicle.airframe.max_rotor_speed = 1000.0;
     c
 }
 

@@ -63,19 +63,15 @@ fn run(config: &SimConfig) -> SimResult {
     simulate(config, &mut NullSink).expect("the run finishes")
 }
 
-/// The theorems assume unconstrained inputs. Under ideal attitude the step tilts the vehicle by
-/// 70.8 deg at t = 0 and asks for 47.6 N, above the default thrust limit (39.3 N) and the
-/// mixer's `4 b Omega_max^2`; both are raised so that no limit acts (the runs check it).
+/// The paper's step in the theorems' closed loop ([`SimConfig::unconstrained`]) at
+/// `dt = T_c = dt` [s].
 fn unconstrained(dt: f64) -> SimConfig {
-    let mut c = SimConfig {
-        ideal_attitude: true,
+    SimConfig {
         dt,
         control_period: dt,
         ..SimConfig::paper(Scenario::Step, LawKind::InverseOptimal)
-    };
-    c.design.limits.max_thrust = 100.0;
-    c.design.vehicle.airframe.max_rotor_speed = 1000.0;
-    c
+    }
+    .unconstrained()
 }
 
 fn step_claims(model: ModelKind) {

@@ -8,12 +8,25 @@
 
 use quadctl_core::LawKind;
 use quadctl_sim::{
-    McConfig, ModelKind, NullSink, Scenario, SensorNoise, SimConfig, SimError, monte_carlo,
-    simulate,
+    McConfig, Metrics, ModelKind, NullSink, Scenario, SensorNoise, SimConfig, SimError,
+    monte_carlo, simulate,
 };
 
 fn opt(x: Option<f64>) -> String {
     x.map_or("-".into(), |v| format!("{v:.3}"))
+}
+
+/// The first columns of a row: law, model, RMSE per axis and 3-D [m].
+fn errors(law: LawKind, model: ModelKind, m: &Metrics) -> String {
+    format!(
+        "{:4} {:6} {:.4} {:.4} {:.4} {:.4}",
+        law.name(),
+        model.name(),
+        m.rmse[0],
+        m.rmse[1],
+        m.rmse[2],
+        m.rmse_3d
+    )
 }
 
 fn main() -> Result<(), SimError> {
@@ -29,13 +42,8 @@ fn main() -> Result<(), SimError> {
             };
             let m = simulate(&c, &mut NullSink)?.metrics;
             println!(
-                "{:4} {:6} {:.4} {:.4} {:.4} {:.4} | {} {} {} {} | {} {} {} | {:.2} {:.5}",
-                law.name(),
-                model.name(),
-                m.rmse[0],
-                m.rmse[1],
-                m.rmse[2],
-                m.rmse_3d,
+                "{} | {} {} {} {} | {} {} {} | {:.2} {:.5}",
+                errors(law, model, &m),
                 opt(m.settling_time_axis[0]),
                 opt(m.settling_time_axis[1]),
                 opt(m.settling_time_axis[2]),
@@ -65,13 +73,8 @@ fn main() -> Result<(), SimError> {
                 .iter()
                 .fold((f64::MAX, f64::MIN), |(a, b), &u| (a.min(u), b.max(u)));
             println!(
-                "{:4} {:6} {:.4} {:.4} {:.4} {:.4} {:.4} | {:.2} | {:.2}/{:.2} | {:.3}",
-                law.name(),
-                model.name(),
-                m.rmse[0],
-                m.rmse[1],
-                m.rmse[2],
-                m.rmse_3d,
+                "{} {:.4} | {:.2} | {:.2}/{:.2} | {:.3}",
+                errors(law, model, &m),
                 m.max_error,
                 m.max_tilt.to_degrees(),
                 lo,
@@ -84,14 +87,12 @@ fn main() -> Result<(), SimError> {
     println!("\n# Inverse optimality under ideal attitude (step, limits raised): (cost - V0) / V0");
     println!("dt        z: cost V0 rel_err          p: cost V0 rel_err");
     for dt in [1e-3, 5e-4, 2.5e-4, 1.25e-4] {
-        let mut c = SimConfig {
-            ideal_attitude: true,
+        let c = SimConfig {
             dt,
             control_period: dt,
             ..SimConfig::paper(Scenario::Step, LawKind::InverseOptimal)
-        };
-        c.design.limits.max_thrust = 100.0;
-        c.design.vehicle.airframe.max_rotor_speed = 1000.0;
+        }
+        .unconstrained();
         let m = simulate(&c, &mut NullSink)?.metrics;
         println!(
             "{dt:.2e}  {:.8} {:.8} {:+.3e}   {:.8} {:.8} {:+.3e}",

@@ -203,6 +203,21 @@ impl SimConfig {
         }
     }
 
+    /// This configuration in the closed loop of Theorems 1 and 2, which assume unconstrained
+    /// inputs: ideal attitude (Assumption 3), and the thrust limit (100 N) and the rotor speed
+    /// limit (1000 rad/s) raised so that neither acts. (Under ideal attitude the paper's step
+    /// tilts the vehicle by 70.8 deg at `t = 0` and asks for 47.6 N, above the paper's thrust
+    /// limit of 39.3 N and the mixer's `4 b Omega_max^2`.) Everything else is kept.
+    pub fn unconstrained(self) -> Self {
+        let mut c = Self {
+            ideal_attitude: true,
+            ..self
+        };
+        c.design.limits.max_thrust = 100.0;
+        c.design.vehicle.airframe.max_rotor_speed = 1000.0;
+        c
+    }
+
     /// The setting for flying `vehicle` on `scenario` with `law`: [`Design::for_vehicle`]
     /// (integral action, feed-forward and limits from the vehicle), the attitude PID of
     /// [`AttitudePidConfig::for_vehicle`], and the rigid-body model (rotor limits, lag and
@@ -276,10 +291,9 @@ impl SimConfig {
     /// Checks every field; the error names the field and its valid range. Also designs the
     /// controller once, so that a design error surfaces here.
     pub fn validate(&self) -> Result<(), SimError> {
-        SimError::check_above(
+        SimError::check_positive(
             "duration",
             self.duration,
-            0.0,
             MAX_DURATION,
             "finite, in (0, 3600] [s]",
         )?;

@@ -106,15 +106,14 @@ impl SimError {
         Self::require(value >= lo && value <= hi, field, value, valid)
     }
 
-    /// Checks that `value` is finite and in `(lo, hi]`.
-    pub(crate) fn check_above(
+    /// Checks that `value` is finite and in `(0, hi]`.
+    pub(crate) fn check_positive(
         field: &'static str,
         value: f64,
-        lo: f64,
         hi: f64,
         valid: &'static str,
     ) -> Result<(), Self> {
-        Self::require(value > lo && value <= hi, field, value, valid)
+        Self::require(value > 0.0 && value <= hi, field, value, valid)
     }
 
     /// `Ok` if `value` is finite and `in_range`, else an [`SimError::InvalidConfig`].
@@ -161,7 +160,7 @@ mod tests {
         );
         assert!(SimError::check("x", f64::NAN, 0.0, 1.0, "in [0, 1]").is_err());
         assert!(SimError::check("x", 0.0, 0.0, 1.0, "in [0, 1]").is_ok());
-        assert!(SimError::check_above("x", 0.0, 0.0, 1.0, "in (0, 1]").is_err());
-        assert!(SimError::check_above("x", 1.0, 0.0, 1.0, "in (0, 1]").is_ok());
+        assert!(SimError::check_positive("x", 0.0, 1.0, "in (0, 1]").is_err());
+        assert!(SimError::check_positive("x", 1.0, 1.0, "in (0, 1]").is_ok());
     }
 }

@@ -147,24 +147,21 @@ impl McConfig {
                 valid: "> 0 on some axis when wind_speed_max > 0 (wind acts only through drag)",
             });
         }
-        SimError::check_above(
+        SimError::check_positive(
             "converged_tolerance",
             self.converged_tolerance,
-            0.0,
             f64::MAX,
             "finite and > 0 [m]",
         )?;
-        SimError::check_above(
+        SimError::check_positive(
             "converged_window",
             self.converged_window,
-            0.0,
             self.base.duration,
             "finite, in (0, base.duration] [s]",
         )?;
-        SimError::check_above(
+        SimError::check_positive(
             "lost_control_distance",
             self.lost_control_distance,
-            0.0,
             f64::MAX,
             "finite and > 0 [m]",
         )?;

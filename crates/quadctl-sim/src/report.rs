@@ -127,16 +127,9 @@ mod tests {
     use super::*;
     use crate::{NullSink, simulate};
 
-    /// The theorems' closed loop: ideal attitude, limits out of the way (the step asks for
-    /// 47.6 N and 70.8 deg at t = 0; see `tests/paper_claims.rs`).
+    /// The theorems' closed loop ([`SimConfig::unconstrained`]).
     fn unconstrained(scenario: Scenario, law: LawKind) -> SimConfig {
-        let mut c = SimConfig {
-            ideal_attitude: true,
-            ..SimConfig::paper(scenario, law)
-        };
-        c.design.limits.max_thrust = 100.0;
-        c.design.vehicle.airframe.max_rotor_speed = 1000.0;
-        c
+        SimConfig::paper(scenario, law).unconstrained()
     }
 
     fn cells(config: &SimConfig) -> (String, String) {

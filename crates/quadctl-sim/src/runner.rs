@@ -770,12 +770,7 @@ mod tests {
     /// mixer's `4 b Omega_max^2`, so both are raised here.
     #[test]
     fn ideal_attitude_holds_the_reference_attitude() {
-        let mut config = SimConfig {
-            ideal_attitude: true,
-            ..short(Scenario::Step)
-        };
-        config.design.limits.max_thrust = 100.0;
-        config.design.vehicle.airframe.max_rotor_speed = 1000.0;
+        let config = short(Scenario::Step).unconstrained();
         let run = simulate(&config, &mut NullSink).unwrap();
         let tr = &run.trace;
         for k in 0..tr.len() {
