@@ -6,7 +6,7 @@ mod common;
 use quadctl_core::LawKind;
 use quadctl_sim::{
     Event, EventKind, Events, McConfig, McSummary, ModelKind, NullSink, Scenario, SensorNoise,
-    SimConfig, monte_carlo, simulate,
+    SimConfig, SimResult, monte_carlo, simulate,
 };
 
 /// A run with every random option on: wind gusts, sensor noise, drag, mismatch.
@@ -43,17 +43,25 @@ fn eventful(model: ModelKind, seed: u64) -> SimConfig {
     c
 }
 
+/// Runs `config` twice and checks that the two runs agree bit for bit (trace, metrics and
+/// applied events); returns the first.
+fn run_twice(config: &SimConfig) -> SimResult {
+    let a = simulate(config, &mut NullSink).unwrap();
+    let b = simulate(config, &mut NullSink).unwrap();
+    let what = format!("{:?}", config.model);
+    assert_eq!(
+        common::trace_bits(&a.trace),
+        common::trace_bits(&b.trace),
+        "{what}"
+    );
+    assert_eq!((a.metrics, &a.events), (b.metrics, &b.events), "{what}");
+    a
+}
+
 #[test]
 fn same_seed_gives_bit_identical_traces() {
     for model in [ModelKind::Paper, ModelKind::Rigid] {
-        let a = simulate(&noisy(model, 7), &mut NullSink).unwrap();
-        let b = simulate(&noisy(model, 7), &mut NullSink).unwrap();
-        assert_eq!(
-            common::trace_bits(&a.trace),
-            common::trace_bits(&b.trace),
-            "{model:?}"
-        );
-        assert_eq!(a.metrics, b.metrics);
+        let a = run_twice(&noisy(model, 7));
         // The seed matters: another one gives another noise realisation.
         let c = simulate(&noisy(model, 8), &mut NullSink).unwrap();
         assert_ne!(
@@ -67,14 +75,7 @@ fn same_seed_gives_bit_identical_traces() {
 #[test]
 fn same_seed_and_events_give_bit_identical_traces() {
     for model in [ModelKind::Paper, ModelKind::Rigid] {
-        let a = simulate(&eventful(model, 7), &mut NullSink).unwrap();
-        let b = simulate(&eventful(model, 7), &mut NullSink).unwrap();
-        assert_eq!(
-            common::trace_bits(&a.trace),
-            common::trace_bits(&b.trace),
-            "{model:?}"
-        );
-        assert_eq!((a.metrics, &a.events), (b.metrics, &b.events));
+        let a = run_twice(&eventful(model, 7));
         assert_eq!(a.events.len(), 4);
         // The events change the run, and only from the first one's tick (0.8 s) on.
         let quiet = simulate(&noisy(model, 7), &mut NullSink).unwrap();

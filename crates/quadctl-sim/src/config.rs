@@ -4,7 +4,7 @@
 //! field and its valid range.
 
 use crate::disturbance::Options;
-use crate::error::SimError;
+use crate::error::{SimError, component_names};
 use crate::events::Events;
 use crate::flight_reference::FlightReference;
 use crate::integrator::IntegratorKind;
@@ -369,26 +369,10 @@ pub const MAX_INITIAL_TILT: f64 = 1.5;
 /// `MAX_INITIAL_TILT`, yaw within `MAX_INITIAL_YAW`, rates within `MAX_INITIAL_RATE`, all finite
 /// (a zero quaternion gives NaN angles, reported here).
 pub fn check_initial_state(s: &State<f64>) -> Result<(), SimError> {
-    const P: [&str; 3] = [
-        "initial_state.position[0]",
-        "initial_state.position[1]",
-        "initial_state.position[2]",
-    ];
-    const V: [&str; 3] = [
-        "initial_state.velocity[0]",
-        "initial_state.velocity[1]",
-        "initial_state.velocity[2]",
-    ];
-    const A: [&str; 3] = [
-        "initial_state.attitude[0]",
-        "initial_state.attitude[1]",
-        "initial_state.attitude[2]",
-    ];
-    const R: [&str; 3] = [
-        "initial_state.attitude_rate[0]",
-        "initial_state.attitude_rate[1]",
-        "initial_state.attitude_rate[2]",
-    ];
+    const P: [&str; 3] = component_names!("initial_state.position");
+    const V: [&str; 3] = component_names!("initial_state.velocity");
+    const A: [&str; 3] = component_names!("initial_state.attitude");
+    const R: [&str; 3] = component_names!("initial_state.attitude_rate");
     let within = |names: &[&'static str; 3], v: &Vector3<f64>, max: [f64; 3], valid| {
         for ((name, x), m) in names.iter().zip(v.iter()).zip(max) {
             SimError::check(name, *x, -m, m, valid)?;

@@ -2,7 +2,7 @@
 //! plus Ornstein-Uhlenbeck gusts), sensor noise on the measured state, and parameter mismatch
 //! between the controller's model and the plant.
 
-use crate::error::SimError;
+use crate::error::{SimError, component_names};
 use crate::rng::Rng;
 use nalgebra::Vector3;
 use quadctl_core::{State, Vehicle};
@@ -47,11 +47,7 @@ impl Wind {
 
     /// Checks every field's range.
     pub fn validate(&self) -> Result<(), SimError> {
-        const NAMES: [&str; 3] = [
-            "options.wind.mean[0]",
-            "options.wind.mean[1]",
-            "options.wind.mean[2]",
-        ];
+        const NAMES: [&str; 3] = component_names!("options.wind.mean");
         for (name, &m) in NAMES.iter().zip(&self.mean) {
             SimError::check(name, m, -50.0, 50.0, "finite, in [-50, 50] [m/s]")?;
         }
@@ -252,11 +248,7 @@ impl Mismatch {
             10.0,
             "finite, in [0.1, 10]",
         )?;
-        const NAMES: [&str; 3] = [
-            "options.mismatch.inertia_scale[0]",
-            "options.mismatch.inertia_scale[1]",
-            "options.mismatch.inertia_scale[2]",
-        ];
+        const NAMES: [&str; 3] = component_names!("options.mismatch.inertia_scale");
         for (name, &s) in NAMES.iter().zip(&self.inertia_scale) {
             SimError::check(name, s, 0.1, 10.0, "finite, in [0.1, 10]")?;
         }
@@ -306,7 +298,7 @@ pub struct Options {
 impl Options {
     /// Checks every option's range, and that wind comes with drag.
     pub fn validate(&self) -> Result<(), SimError> {
-        const NAMES: [&str; 3] = ["options.drag[0]", "options.drag[1]", "options.drag[2]"];
+        const NAMES: [&str; 3] = component_names!("options.drag");
         for (name, &c) in NAMES.iter().zip(&self.drag) {
             SimError::check(name, c, 0.0, 100.0, "finite, in [0, 100] [N s/m]")?;
         }

@@ -94,6 +94,18 @@ pub enum SimError {
     Log(#[from] LogError),
 }
 
+/// The names of the components of the field `$field`, `["$field[0]", "$field[1]", ...]`, for
+/// the indices given (default `0, 1, 2`): what a vector field's errors name.
+macro_rules! component_names {
+    ($field:literal) => {
+        $crate::error::component_names!($field; 0, 1, 2)
+    };
+    ($field:literal; $($i:literal),+) => {
+        [$(concat!($field, "[", $i, "]")),+]
+    };
+}
+pub(crate) use component_names;
+
 impl SimError {
     /// Checks that `value` is finite and in `[lo, hi]`, else an [`SimError::InvalidConfig`].
     pub(crate) fn check(

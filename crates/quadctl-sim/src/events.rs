@@ -59,7 +59,7 @@
 //! `integral`) the errors return to zero instead.
 
 use crate::config::{MULTIPLE_TOL, SimConfig};
-use crate::error::{Quantity, SimError};
+use crate::error::{Quantity, SimError, component_names};
 use crate::integrator::Dynamics;
 use crate::paper_model::PaperState;
 use crate::plant::{Plant, PlantInput, PlantParams};
@@ -244,8 +244,8 @@ const SINGLE: Names = Names {
     t: "event.t",
     t_valid: "finite and >= 0 [s]",
     factor: "event.factor",
-    force: ["event.force[0]", "event.force[1]", "event.force[2]"],
-    mean: ["event.mean[0]", "event.mean[1]", "event.mean[2]"],
+    force: component_names!("event.force"),
+    mean: component_names!("event.mean"),
 };
 
 /// `Names` of `events[i]` for each literal index `i`.

@@ -60,29 +60,23 @@ trait StateKind: Sized + Copy {
     fn wrap(self) -> PlantState;
 }
 
-impl StateKind for PaperState {
-    fn get(x: &PlantState) -> Option<Self> {
-        match x {
-            PlantState::Paper(s) => Some(*s),
-            PlantState::Rigid(_) => None,
+/// `StateKind` for the state `$state` in the variant `PlantState::$variant`.
+macro_rules! state_kind {
+    ($($state:ty => $variant:ident),+) => {$(
+        impl StateKind for $state {
+            fn get(x: &PlantState) -> Option<Self> {
+                match x {
+                    PlantState::$variant(s) => Some(*s),
+                    _ => None,
+                }
+            }
+            fn wrap(self) -> PlantState {
+                PlantState::$variant(self)
+            }
         }
-    }
-    fn wrap(self) -> PlantState {
-        PlantState::Paper(self)
-    }
+    )+};
 }
-
-impl StateKind for RigidState {
-    fn get(x: &PlantState) -> Option<Self> {
-        match x {
-            PlantState::Rigid(s) => Some(*s),
-            PlantState::Paper(_) => None,
-        }
-    }
-    fn wrap(self) -> PlantState {
-        PlantState::Rigid(self)
-    }
-}
+state_kind!(PaperState => Paper, RigidState => Rigid);
 
 /// The eight plants a configuration can name (model x events or not x integrator, each the very
 /// type the runner drives), one row each: the enum `AnyRig`, its constructor from the

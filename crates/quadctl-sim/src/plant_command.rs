@@ -15,7 +15,7 @@
 //! The rigid body's rotors then track `sqrt(W_i)` clamped to `[Omega_min, Omega_max]`; the paper
 //! model applies the wrench as it is.
 
-use crate::error::SimError;
+use crate::error::{SimError, component_names};
 use nalgebra::{Vector2, Vector3, Vector4};
 use quadctl_core::mixer::Mixer;
 use quadctl_core::{Command, Diagnostics, Flags, PositionOutput, Wrench};
@@ -42,17 +42,8 @@ impl PlantCommand {
     /// `"command.rotor_speed_sq[i]"` (finite, >= 0), `"command.thrust"` or `"command.torque[i]"`
     /// (finite).
     pub fn validate(&self) -> Result<(), SimError> {
-        const W: [&str; 4] = [
-            "command.rotor_speed_sq[0]",
-            "command.rotor_speed_sq[1]",
-            "command.rotor_speed_sq[2]",
-            "command.rotor_speed_sq[3]",
-        ];
-        const T: [&str; 3] = [
-            "command.torque[0]",
-            "command.torque[1]",
-            "command.torque[2]",
-        ];
+        const W: [&str; 4] = component_names!("command.rotor_speed_sq"; 0, 1, 2, 3);
+        const T: [&str; 3] = component_names!("command.torque");
         let check = |name, value: f64, lo: f64, valid| {
             if value.is_finite() && value >= lo {
                 Ok(())
