@@ -277,44 +277,39 @@ fn sampled_reproduces_the_figure_eight<T: Real>() -> [f64; 3] {
     worst
 }
 
-#[test]
-fn waypoints_f32() {
-    let r = waypoints_derivatives_and_continuity::<f32>();
-    println!("waypoints f32: worst / tolerance = {r:?}");
-}
-#[test]
-fn waypoints_f64() {
-    let r = waypoints_derivatives_and_continuity::<f64>();
-    println!("waypoints f64: worst / tolerance = {r:?}");
-}
-#[test]
-fn lemniscate_f32() {
-    let r = lemniscate_derivatives::<f32>();
-    println!("lemniscate f32: worst / tolerance = {r:?}");
-}
-#[test]
-fn lemniscate_f64() {
-    let r = lemniscate_derivatives::<f64>();
-    println!("lemniscate f64: worst / tolerance = {r:?}");
-}
-#[test]
-fn sampled_f32() {
-    let r = sampled_derivatives_and_continuity::<f32>();
-    println!("sampled f32: worst / tolerance = {r:?}");
+/// The sampled trajectory's checks, and how far it stays from the analytic figure-8 it samples.
+fn sampled_checks<T: Real>() -> (f64, f64) {
+    let r = sampled_derivatives_and_continuity::<T>();
     println!(
-        "sampled f32 vs figure-8: {:?}",
-        sampled_reproduces_the_figure_eight::<f32>()
+        "sampled vs figure-8: {:?}",
+        sampled_reproduces_the_figure_eight::<T>()
+    );
+    r
+}
+
+/// Each `name: check` is a test in `mod f32_tests` and one in `mod f64_tests` running `check::<T>()` and
+/// printing its worst error over the tolerance.
+macro_rules! in_both_precisions {
+    ($($name:ident: $check:ident),+ $(,)?) => {
+        mod f32_tests { $(#[test] fn $name() { super::report::<f32>(stringify!($name), super::$check::<f32>) })+ }
+        mod f64_tests { $(#[test] fn $name() { super::report::<f64>(stringify!($name), super::$check::<f64>) })+ }
+    };
+}
+
+/// Runs `check` and prints its worst error over the tolerance.
+fn report<T: Real>(what: &str, check: fn() -> (f64, f64)) {
+    let r = check();
+    println!(
+        "{what} {}: worst / tolerance = {r:?}",
+        core::any::type_name::<T>()
     );
 }
-#[test]
-fn sampled_f64() {
-    let r = sampled_derivatives_and_continuity::<f64>();
-    println!("sampled f64: worst / tolerance = {r:?}");
-    println!(
-        "sampled f64 vs figure-8: {:?}",
-        sampled_reproduces_the_figure_eight::<f64>()
-    );
-}
+
+in_both_precisions!(
+    waypoints: waypoints_derivatives_and_continuity,
+    lemniscate: lemniscate_derivatives,
+    sampled: sampled_checks,
+);
 
 /// Sampling allocates nothing (the data are built before measuring).
 #[test]

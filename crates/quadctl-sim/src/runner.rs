@@ -309,15 +309,19 @@ trait LoopController {
         reference: &Reference<f64>,
         dt: f64,
     ) -> Result<Command<f64>, TickError<Self::Error>>;
-    /// The ideal-attitude tick (see the [module](self) docs).
+    /// The ideal-attitude tick (see the [module](self) docs). By default the plain tick: a
+    /// controller that cannot be rewound never gets here ([`simulate_external`] rejects
+    /// ideal-attitude mode).
     fn ideal_tick<P: Plant>(
         &mut self,
-        plant: &P,
-        x: &mut P::State,
+        _plant: &P,
+        _x: &mut P::State,
         measured: &mut State<f64>,
         reference: &Reference<f64>,
         dt: f64,
-    ) -> Result<Command<f64>, TickError<Self::Error>>;
+    ) -> Result<Command<f64>, TickError<Self::Error>> {
+        self.tick(measured, reference, dt)
+    }
 }
 
 /// Why one tick failed.
@@ -371,17 +375,6 @@ impl<C: ExternalController + ?Sized> LoopController for External<'_, C> {
             .map_err(TickError::Controller)?;
         command.validate().map_err(TickError::Sim)?;
         Ok(command.to_command(&self.mixer))
-    }
-    /// Never called ([`simulate_external`] rejects ideal-attitude mode): the plain tick.
-    fn ideal_tick<P: Plant>(
-        &mut self,
-        _plant: &P,
-        _x: &mut P::State,
-        measured: &mut State<f64>,
-        reference: &Reference<f64>,
-        dt: f64,
-    ) -> Result<Command<f64>, TickError<C::Error>> {
-        self.tick(measured, reference, dt)
     }
 }
 
