@@ -615,18 +615,17 @@ mod tests {
         );
     }
 
+    /// `-Kd rate` for `Kd = 0.2` and the rate `(0.5, 0, -1)` rad/s of the D-term tests [N m].
+    const D_OF_RATE: [f64; 3] = [-0.1, 0.0, 0.2];
+
     fn d_term_on_measurement<T: Real>() {
         let mut pid = AttitudePid::<T>::new(cast(only(0.0, 0.0, 0.2)));
         let rate = v::<T>(0.5, 0.0, -1.0);
         let first = tick(&mut pid, Vector3::zeros(), Vector3::zeros(), rate, 0.01);
-        assert_close(&first.torque, [-0.1, 0.0, 0.2], "D = -Kd rate");
+        assert_close(&first.torque, D_OF_RATE, "D = -Kd rate");
         // A reference step gives no kick.
         let step = tick(&mut pid, v(1.0, 1.0, 1.0), Vector3::zeros(), rate, 0.01);
-        assert_close(
-            &step.torque,
-            [-0.1, 0.0, 0.2],
-            "no kick on a reference step",
-        );
+        assert_close(&step.torque, D_OF_RATE, "no kick on a reference step");
     }
 
     fn d_term_on_error<T: Real>() {
@@ -636,11 +635,7 @@ mod tests {
         let rate = v::<T>(0.5, 0.0, -1.0);
         // First tick: reference rate 0.
         let first = tick(&mut pid, v(0.3, 0.0, 3.1), Vector3::zeros(), rate, 0.01);
-        assert_close(
-            &first.torque,
-            [-0.1, 0.0, 0.2],
-            "first tick: reference rate 0",
-        );
+        assert_close(&first.torque, D_OF_RATE, "first tick: reference rate 0");
         // Roll ref +0.01 rad in 0.01 s -> 1 rad/s; yaw ref 3.1 -> -3.1 is +(2 pi - 6.2) rad.
         let dyaw = core::f64::consts::TAU - 6.2;
         let second = tick(&mut pid, v(0.31, 0.0, -3.1), Vector3::zeros(), rate, 0.01);
@@ -656,11 +651,7 @@ mod tests {
         // Reset forgets the previous reference.
         pid.reset();
         let after = tick(&mut pid, v(5.0, 0.0, 0.0), Vector3::zeros(), rate, 0.01);
-        assert_close(
-            &after.torque,
-            [-0.1, 0.0, 0.2],
-            "after reset: reference rate 0",
-        );
+        assert_close(&after.torque, D_OF_RATE, "after reset: reference rate 0");
     }
 
     fn paper_gains_combined<T: Real>() {

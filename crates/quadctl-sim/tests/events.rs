@@ -58,6 +58,11 @@ fn run(c: &SimConfig) -> SimResult {
     simulate(c, &mut NullSink).unwrap()
 }
 
+/// [`base`] of `model` with `events`, run.
+fn run_with(model: ModelKind, events: &[Event]) -> SimResult {
+    run(&with_events(base(model), events))
+}
+
 /// The final tracking error `(e_x, e_y, e_z)` [m].
 fn final_error(tr: &Trace) -> [f64; 3] {
     tr.error(tr.len() - 1).unwrap()
@@ -105,7 +110,7 @@ fn mass_step_sags_the_altitude_by_the_formula() {
     let (kz, _) = gains();
     for model in [ModelKind::Paper, ModelKind::Rigid] {
         let plain = run(&base(model));
-        let stepped = run(&with_events(base(model), &[Event::mass_step(T_EVENT, 1.2)]));
+        let stepped = run_with(model, &[Event::mass_step(T_EVENT, 1.2)]);
         let e = final_error(&stepped.trace);
         let want = -9.806 * 0.2 / kz;
         assert_near(e[2], want, STEADY_Z, &format!("{model:?} e_z"));
@@ -139,11 +144,8 @@ fn mass_step_with_inertia_slows_the_attitude_but_not_the_sag() {
         },
     };
     let plain = run(&base(ModelKind::Paper));
-    let point = run(&with_events(
-        base(ModelKind::Paper),
-        &[Event::mass_step(0.1, 1.2)],
-    ));
-    let scaled = run(&with_events(base(ModelKind::Paper), &[spread(0.1)]));
+    let point = run_with(ModelKind::Paper, &[Event::mass_step(0.1, 1.2)]);
+    let scaled = run_with(ModelKind::Paper, &[spread(0.1)]);
     let k = 100;
     let change = |r: &SimResult| {
         let a = &r.trace.attitude_rate;
@@ -159,7 +161,7 @@ fn mass_step_with_inertia_slows_the_attitude_but_not_the_sag() {
         assert_near(d1[i], d0[i], RATIO_TOL * d0[i].abs(), "point payload");
         assert_near(d0[i] / d2[i], 1.2, RATIO_TOL, "distributed payload");
     }
-    let late = run(&with_events(base(ModelKind::Paper), &[spread(T_EVENT)]));
+    let late = run_with(ModelKind::Paper, &[spread(T_EVENT)]);
     assert_near(
         final_error(&late.trace)[2],
         -9.806 * 0.2 / kz,
@@ -175,10 +177,7 @@ fn mass_step_with_inertia_slows_the_attitude_but_not_the_sag() {
 fn thrust_factor_step_sags_the_altitude_by_the_formula() {
     let (kz, _) = gains();
     for model in [ModelKind::Paper, ModelKind::Rigid] {
-        let r = run(&with_events(
-            base(model),
-            &[Event::thrust_factor_step(T_EVENT, 0.8)],
-        ));
+        let r = run_with(model, &[Event::thrust_factor_step(T_EVENT, 0.8)]);
         let e = final_error(&r.trace);
         assert_near(
             e[2],
@@ -197,10 +196,7 @@ fn thrust_factor_step_sags_the_altitude_by_the_formula() {
 fn external_force_displaces_by_the_formula() {
     let (kz, kp) = gains();
     for model in [ModelKind::Paper, ModelKind::Rigid] {
-        let r = run(&with_events(
-            base(model),
-            &[Event::external_force(T_EVENT, [0.5, 0.0, -2.0])],
-        ));
+        let r = run_with(model, &[Event::external_force(T_EVENT, [0.5, 0.0, -2.0])]);
         let e = final_error(&r.trace);
         assert_near(e[0], 0.5 / kp, STEADY_XY, &format!("{model:?} e_x"));
         assert!(e[1].abs() < STEADY_XY, "{model:?} {e:?}");
@@ -233,13 +229,13 @@ fn wind_step_acts_at_the_next_tick_and_displaces_by_the_formula() {
 /// mass, and the altitude error with it.
 #[test]
 fn opposite_mass_steps_cancel() {
-    let r = run(&with_events(
-        base(ModelKind::Paper),
+    let r = run_with(
+        ModelKind::Paper,
         &[
             Event::mass_step(5.0, 1.2),
             Event::mass_step(12.0, 1.0 / 1.2),
         ],
-    ));
+    );
     let e = final_error(&r.trace);
     assert!(e[0].abs() < STEADY_XY && e[1].abs() < STEADY_XY, "{e:?}");
     assert!(e[2].abs() < STEADY_Z, "{e:?}");
