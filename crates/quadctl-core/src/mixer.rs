@@ -34,6 +34,21 @@ fn clip<T: Real>(x: T, lo: T, hi: T) -> T {
     }
 }
 
+/// `x` limited to `[lo, hi]` (the upper bound checked first), setting `saturated` when it was
+/// limited: how the allocation's steps 2 and 3 bound the thrust and yaw shares.
+#[inline]
+fn limit_noted<T: Real>(x: T, lo: T, hi: T, saturated: &mut bool) -> T {
+    if x > hi {
+        *saturated = true;
+        hi
+    } else if x < lo {
+        *saturated = true;
+        lo
+    } else {
+        x
+    }
+}
+
 /// What [`Mixer::mix`] returns: rotor speeds within limits and what they actually produce.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MixOutput<T> {
@@ -299,29 +314,13 @@ impl<T: Real> Mixer<T> {
         // 2. Thrust share h, within what the tilt torque leaves.
         let h_lo = (lo_p + lo_m) * half;
         let h_hi = (hi_p + hi_m) * half;
-        let h = if h_cmd > h_hi {
-            saturated = true;
-            h_hi
-        } else if h_cmd < h_lo {
-            saturated = true;
-            h_lo
-        } else {
-            h_cmd
-        };
+        let h = limit_noted(h_cmd, h_lo, h_hi, &mut saturated);
 
         // 3. Yaw share c = u4 / (4 d), within what thrust and tilt leave.
         let c_cmd = u4 * self.inv_drag_factor * quarter;
         let c_lo = (lo_p - h).max(h - hi_m);
         let c_hi = (hi_p - h).min(h - lo_m);
-        let c = if c_cmd > c_hi {
-            saturated = true;
-            c_hi
-        } else if c_cmd < c_lo {
-            saturated = true;
-            c_lo
-        } else {
-            c_cmd
-        };
+        let c = limit_noted(c_cmd, c_lo, c_hi, &mut saturated);
 
         // 4. W_i = h + s_i c + r_i, clipped against rounding.
         let mut rotor_speed_sq = Vector4::zeros();

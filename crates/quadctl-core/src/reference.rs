@@ -360,23 +360,27 @@ mod tests {
             Err(DesignError::InvalidParameter { name, .. }) => name,
             other => panic!("{other:?}"),
         };
-        let mut c = AscendingCircle::<T>::paper();
-        c.radius = T::c(-1.0);
-        assert_eq!(name_of(c), "circle.radius");
-        c.radius = T::c(f64::NAN);
-        assert_eq!(name_of(c), "circle.radius");
-        let mut c = AscendingCircle::<T>::paper();
-        c.angular_rate = T::c(f64::INFINITY);
-        assert_eq!(name_of(c), "circle.angular_rate");
-        let mut c = AscendingCircle::<T>::paper();
-        c.center.y = T::c(f64::NAN);
-        assert_eq!(name_of(c), "circle.center[1] (y)");
-        let mut c = AscendingCircle::<T>::paper();
-        c.climb_rate = T::c(f64::NEG_INFINITY);
-        assert_eq!(name_of(c), "circle.climb_rate");
-        let mut c = AscendingCircle::<T>::paper();
-        c.yaw = T::c(f64::NAN);
-        assert_eq!(name_of(c), "circle.yaw");
+        // One bad field at a time, on the paper's circle.
+        type Spoil<U> = fn(&mut AscendingCircle<U>);
+        let bad: [(Spoil<T>, &str); 6] = [
+            (|c| c.radius = T::c(-1.0), "circle.radius"),
+            (|c| c.radius = T::c(f64::NAN), "circle.radius"),
+            (
+                |c| c.angular_rate = T::c(f64::INFINITY),
+                "circle.angular_rate",
+            ),
+            (|c| c.center.y = T::c(f64::NAN), "circle.center[1] (y)"),
+            (
+                |c| c.climb_rate = T::c(f64::NEG_INFINITY),
+                "circle.climb_rate",
+            ),
+            (|c| c.yaw = T::c(f64::NAN), "circle.yaw"),
+        ];
+        for (spoil, name) in bad {
+            let mut c = AscendingCircle::<T>::paper();
+            spoil(&mut c);
+            assert_eq!(name_of(c), name);
+        }
         let mut c = AscendingCircle::<T>::paper();
         c.radius = T::zero();
         assert_eq!(c.validate(), Ok(()));
