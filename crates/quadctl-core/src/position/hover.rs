@@ -38,7 +38,6 @@ pub(crate) fn hover_output<T: Real>(
 ) -> PositionOutput<T> {
     let vehicle = &design.vehicle;
     let mut flags = Flags::NONE;
-    let (lyapunov_z, lyapunov_p) = err.lyapunov(gains);
     let (sin_psi, cos_psi) = (trig.sin_yaw, trig.cos_yaw);
     let inv_g = T::one() / vehicle.gravity;
     // The angles the law asks for; the cascade applies the tilt limit to them.
@@ -67,16 +66,12 @@ pub(crate) fn hover_output<T: Real>(
         thrust,
         roll_ref,
         pitch_ref,
-        chi_z: err.chi_z,
-        chi_p: err.chi_p,
-        lyapunov_z,
-        lyapunov_p,
         v1: thrust - vehicle.hover_thrust(),
         u_p,
         gamma_alt: c * c * gains.gamma_z,
         gamma_pos: gains.gamma_p * vehicle.gravity * vehicle.gravity,
-        integral: Vector3::zeros(),
         flags,
+        ..PositionOutput::with_errors(err, gains)
     }
 }
 

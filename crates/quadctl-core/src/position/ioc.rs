@@ -131,7 +131,6 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
         let vehicle = &d.vehicle;
         let mut flags = Flags::NONE;
         let err = ErrorState::new(state, reference, integral);
-        let (lyapunov_z, lyapunov_p) = err.lyapunov(g);
 
         // Altitude (11)-(21).
         let (raw_c, c) = guarded_tilt_cosine(trig, &d.limits, &mut flags);
@@ -196,16 +195,13 @@ impl<T: Real> PositionLaw<T> for InverseOptimal<T> {
             thrust: u1,
             roll_ref,
             pitch_ref,
-            chi_z: err.chi_z,
-            chi_p: err.chi_p,
-            lyapunov_z,
-            lyapunov_p,
             v1,
             u_p,
             gamma_alt: t1 * t1 * g.gamma_z,
             gamma_pos: g.gamma_p * u1_tilde * u1_tilde,
             integral: err.integral,
             flags,
+            ..PositionOutput::with_errors(&err, g)
         }
     }
 

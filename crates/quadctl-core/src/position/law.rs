@@ -2,6 +2,8 @@
 //! where the reference acceleration is fed forward.
 
 use crate::attitude::AttitudeTrig;
+use crate::chi::ErrorState;
+use crate::design::Gains;
 use crate::flags::Flags;
 use crate::limits::Limits;
 use crate::real::Real;
@@ -81,6 +83,30 @@ pub struct PositionOutput<T> {
     pub integral: Vector3<T>,
     /// Guards that acted in the law.
     pub flags: Flags,
+}
+
+impl<T: Real> PositionOutput<T> {
+    /// What every law reports the same way: the error states of `err` and their Lyapunov values
+    /// under `gains` (Theorems 1 and 2, so that the laws' `V` are comparable); the rest zero, no
+    /// flags, for the law to fill in.
+    pub(crate) fn with_errors(err: &ErrorState<T>, gains: &Gains<T>) -> Self {
+        let (lyapunov_z, lyapunov_p) = err.lyapunov(gains);
+        Self {
+            thrust: T::zero(),
+            roll_ref: T::zero(),
+            pitch_ref: T::zero(),
+            chi_z: err.chi_z,
+            chi_p: err.chi_p,
+            lyapunov_z,
+            lyapunov_p,
+            v1: T::zero(),
+            u_p: Vector2::zeros(),
+            gamma_alt: T::zero(),
+            gamma_pos: T::zero(),
+            integral: Vector3::zeros(),
+            flags: Flags::NONE,
+        }
+    }
 }
 
 /// The reference acceleration to feed forward (extension; the design's
