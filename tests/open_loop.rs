@@ -3,11 +3,13 @@
 //! (`simulate_external`) that answers what the built-in controller answers reproduces the
 //! built-in run bit for bit.
 
+mod common;
+
 use quadctl_core::{Command, Controller, LawKind, Reference, State};
 use quadctl_sim::{
-    Event, Events, ExternalController, IntegratorKind, LogError, ModelKind, NullSink,
-    OpenLoopPlant, PlantCommand, PlantState, RunInfo, Scenario, SimConfig, Sink, TickRecord,
-    simulate, simulate_external,
+    ExternalController, IntegratorKind, LogError, ModelKind, NullSink, OpenLoopPlant, PlantCommand,
+    PlantState, RunInfo, Scenario, SensorNoise, SimConfig, Sink, TickRecord, simulate,
+    simulate_external,
 };
 
 /// Keeps every tick's command and measured state.
@@ -31,14 +33,6 @@ impl Sink for Recorder {
     }
 }
 
-/// Every component of a state as bits (so that -0.0 and 0.0 differ).
-fn bits(s: &State<f64>) -> Vec<u64> {
-    [s.position, s.velocity, s.attitude, s.attitude_rate]
-        .iter()
-        .flat_map(|v| v.iter().map(|x| x.to_bits()))
-        .collect()
-}
-
 /// A run with everything that makes the plant change over time: gusts, drag, noise, mismatch,
 /// three events, substeps (dt = T_c / 4), the circle from a perturbed initial state.
 fn busy(model: ModelKind, integrator: IntegratorKind, events: bool) -> SimConfig {
@@ -57,22 +51,12 @@ fn busy(model: ModelKind, integrator: IntegratorKind, events: bool) -> SimConfig
         attitude_rate: nalgebra::Vector3::new(0.1, 0.0, -0.1),
         ..State::at_rest(nalgebra::Vector3::new(0.1, 0.9, 0.0))
     });
-    c.options.drag = [0.1, 0.1, 0.2];
-    c.options.wind.mean = [1.0, -0.5, 0.0];
-    c.options.wind.gust_std = 0.8;
-    c.options.wind.gust_time_constant = 0.5;
-    c.options.noise.position_std = 0.005;
-    c.options.noise.attitude_std = 0.002;
+    common::gusty(&mut c);
+    c.options.noise = SensorNoise::new(0.005, 0.0, 0.002, 0.0);
     c.options.mismatch.mass_scale = 1.1;
     c.options.mismatch.thrust_factor_scale = 0.95;
     if events {
-        c.events = Events::new(&[
-            Event::mass_step(0.3, 1.2),
-            Event::thrust_factor_step(0.7, 0.9),
-            Event::external_force(1.0, [0.5, 0.0, -1.0]),
-            Event::wind_step(1.2, [0.0, 2.0, 0.0]),
-        ])
-        .unwrap();
+        c.events = common::one_of_each([0.3, 0.7, 1.0, 1.2], [0.0, 2.0, 0.0]);
     }
     c
 }
@@ -105,10 +89,18 @@ fn open_loop_replay_matches_the_closed_loop_bit_for_bit() {
                         attitude: tr.attitude[k].into(),
                         attitude_rate: tr.attitude_rate[k].into(),
                     };
-                    assert_eq!(bits(&truth), bits(&want), "{what}: tick {k}");
+                    assert_eq!(
+                        common::state_bits(&truth),
+                        common::state_bits(&want),
+                        "{what}: tick {k}"
+                    );
                     // The same noise draw as the run's measurement.
                     let measured = plant.measure(&x).unwrap();
-                    assert_eq!(bits(&measured), bits(&rec.measured[k]), "{what}: tick {k}");
+                    assert_eq!(
+                        common::state_bits(&measured),
+                        common::state_bits(&rec.measured[k]),
+                        "{what}: tick {k}"
+                    );
                     if let PlantState::Rigid(r) = x {
                         let rotors: [f64; 4] = r.rotor_speed.into();
                         assert_eq!(
@@ -199,29 +191,31 @@ fn a_foreign_controller_runs_the_same_loop() {
     }
 }
 
+/// A foreign controller that answers its `n`-th call (from 1) with `answer(n)`, whatever the
+/// state.
+struct Scripted<F>(usize, F);
+
+impl<F: FnMut(usize) -> Result<PlantCommand, String>> ExternalController for Scripted<F> {
+    type Error = String;
+    fn step(&mut self, _: &State<f64>, _: &Reference<f64>, _: f64) -> Result<PlantCommand, String> {
+        self.0 += 1;
+        (self.1)(self.0)
+    }
+}
+
 /// A controller that fails at its 100th call: the run stops there with the tick's time, and the
 /// error is the controller's own.
 #[test]
 fn a_foreign_controller_error_stops_the_run() {
-    struct Fails(usize);
-    impl ExternalController for Fails {
-        type Error = String;
-        fn step(
-            &mut self,
-            _: &State<f64>,
-            _: &Reference<f64>,
-            _: f64,
-        ) -> Result<PlantCommand, String> {
-            self.0 += 1;
-            if self.0 > 100 {
-                Err("ZeroDivisionError".into())
-            } else {
-                Ok(PlantCommand::wrench(9.806, [0.0; 3]))
-            }
+    let mut fails = Scripted(0, |n| {
+        if n > 100 {
+            Err("ZeroDivisionError".into())
+        } else {
+            Ok(PlantCommand::wrench(9.806, [0.0; 3]))
         }
-    }
+    });
     let config = SimConfig::paper(Scenario::Step, LawKind::InverseOptimal);
-    let err = simulate_external(&config, &mut Fails(0), &mut NullSink).unwrap_err();
+    let err = simulate_external(&config, &mut fails, &mut NullSink).unwrap_err();
     match &err {
         quadctl_sim::ControllerRunError::Controller { t, error } => {
             assert_eq!((*t, error.as_str()), (0.1, "ZeroDivisionError"));
@@ -233,20 +227,9 @@ fn a_foreign_controller_error_stops_the_run() {
         "controller at t = 0.1 s: ZeroDivisionError"
     );
 
-    /// Answers NaN thrust: a typed error naming the command's component.
-    struct Nan;
-    impl ExternalController for Nan {
-        type Error = String;
-        fn step(
-            &mut self,
-            _: &State<f64>,
-            _: &Reference<f64>,
-            _: f64,
-        ) -> Result<PlantCommand, String> {
-            Ok(PlantCommand::wrench(f64::NAN, [0.0; 3]))
-        }
-    }
-    let err = simulate_external(&config, &mut Nan, &mut NullSink).unwrap_err();
+    // Answers NaN thrust: a typed error naming the command's component.
+    let nan = || Scripted(0, |_| Ok(PlantCommand::wrench(f64::NAN, [0.0; 3])));
+    let err = simulate_external(&config, &mut nan(), &mut NullSink).unwrap_err();
     assert!(
         err.to_string()
             .contains("command.thrust = NaN: must be finite"),
@@ -256,6 +239,6 @@ fn a_foreign_controller_error_stops_the_run() {
         ideal_attitude: true,
         ..config
     };
-    let err = simulate_external(&ideal, &mut Nan, &mut NullSink).unwrap_err();
+    let err = simulate_external(&ideal, &mut nan(), &mut NullSink).unwrap_err();
     assert!(err.to_string().contains("ideal_attitude"), "{err}");
 }

@@ -34,6 +34,21 @@ fn clip<T: Real>(x: T, lo: T, hi: T) -> T {
     }
 }
 
+/// `x` limited to `[lo, hi]` (the upper bound checked first), setting `saturated` when it was
+/// limited: how the allocation's steps 2 and 3 bound the thrust and yaw shares.
+#[inline]
+fn limit_noted<T: Real>(x: T, lo: T, hi: T, saturated: &mut bool) -> T {
+    if x > hi {
+        *saturated = true;
+        hi
+    } else if x < lo {
+        *saturated = true;
+        lo
+    } else {
+        x
+    }
+}
+
 /// What [`Mixer::mix`] returns: rotor speeds within limits and what they actually produce.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MixOutput<T> {
@@ -299,29 +314,13 @@ impl<T: Real> Mixer<T> {
         // 2. Thrust share h, within what the tilt torque leaves.
         let h_lo = (lo_p + lo_m) * half;
         let h_hi = (hi_p + hi_m) * half;
-        let h = if h_cmd > h_hi {
-            saturated = true;
-            h_hi
-        } else if h_cmd < h_lo {
-            saturated = true;
-            h_lo
-        } else {
-            h_cmd
-        };
+        let h = limit_noted(h_cmd, h_lo, h_hi, &mut saturated);
 
         // 3. Yaw share c = u4 / (4 d), within what thrust and tilt leave.
         let c_cmd = u4 * self.inv_drag_factor * quarter;
         let c_lo = (lo_p - h).max(h - hi_m);
         let c_hi = (hi_p - h).min(h - lo_m);
-        let c = if c_cmd > c_hi {
-            saturated = true;
-            c_hi
-        } else if c_cmd < c_lo {
-            saturated = true;
-            c_lo
-        } else {
-            c_cmd
-        };
+        let c = limit_noted(c_cmd, c_lo, c_hi, &mut saturated);
 
         // 4. W_i = h + s_i c + r_i, clipped against rounding.
         let mut rotor_speed_sq = Vector4::zeros();
@@ -348,6 +347,7 @@ impl<T: Real> Mixer<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_rng::Lcg;
 
     /// Absolute tolerance on `Wi` [rad^2/s^2] after a round trip: the inverse adds three terms of
     /// size up to `Wmax`, each carrying a few roundings, so `8 EPS Wmax` bounds it (measured:
@@ -365,18 +365,6 @@ mod tests {
     fn paper<T: Real>() -> (Vehicle<T>, Mixer<T>) {
         let v = Vehicle::<T>::paper();
         (v, Mixer::new(&v))
-    }
-
-    /// Deterministic uniform numbers in [0, 1) (64-bit LCG, Knuth's constants).
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (self.0 >> 11) as f64 / (1u64 << 53) as f64
-        }
     }
 
     fn assert_valid<T: Real>(m: &Mixer<T>, cmd: &Wrench<T>, out: &MixOutput<T>) {
@@ -702,14 +690,7 @@ mod tests {
         assert!(checked > 1000, "only {checked} feasible samples");
     }
 
-    macro_rules! both {
-        ($($name:ident),* $(,)?) => {
-            mod f32_tests { $(#[test] fn $name() { super::$name::<f32>() })* }
-            mod f64_tests { $(#[test] fn $name() { super::$name::<f64>() })* }
-        };
-    }
-
-    both!(
+    crate::test_util::both!(
         round_trip,
         hover,
         yaw_dropped_before_roll_pitch,

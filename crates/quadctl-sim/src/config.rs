@@ -4,7 +4,7 @@
 //! field and its valid range.
 
 use crate::disturbance::Options;
-use crate::error::SimError;
+use crate::error::{SimError, component_names};
 use crate::events::Events;
 use crate::flight_reference::FlightReference;
 use crate::integrator::IntegratorKind;
@@ -203,6 +203,21 @@ impl SimConfig {
         }
     }
 
+    /// This configuration in the closed loop of Theorems 1 and 2, which assume unconstrained
+    /// inputs: ideal attitude (Assumption 3), and the thrust limit (100 N) and the rotor speed
+    /// limit (1000 rad/s) raised so that neither acts. (Under ideal attitude the paper's step
+    /// tilts the vehicle by 70.8 deg at `t = 0` and asks for 47.6 N, above the paper's thrust
+    /// limit of 39.3 N and the mixer's `4 b Omega_max^2`.) Everything else is kept.
+    pub fn unconstrained(self) -> Self {
+        let mut c = Self {
+            ideal_attitude: true,
+            ..self
+        };
+        c.design.limits.actuator.max_thrust = 100.0;
+        c.design.vehicle.airframe.max_rotor_speed = 1000.0;
+        c
+    }
+
     /// The setting for flying `vehicle` on `scenario` with `law`: [`Design::for_vehicle`]
     /// (integral action, feed-forward and limits from the vehicle), the attitude PID of
     /// [`AttitudePidConfig::for_vehicle`], and the rigid-body model (rotor limits, lag and
@@ -276,10 +291,9 @@ impl SimConfig {
     /// Checks every field; the error names the field and its valid range. Also designs the
     /// controller once, so that a design error surfaces here.
     pub fn validate(&self) -> Result<(), SimError> {
-        SimError::check_above(
+        SimError::check_positive(
             "duration",
             self.duration,
-            0.0,
             MAX_DURATION,
             "finite, in (0, 3600] [s]",
         )?;
@@ -355,26 +369,10 @@ pub const MAX_INITIAL_TILT: f64 = 1.5;
 /// `MAX_INITIAL_TILT`, yaw within `MAX_INITIAL_YAW`, rates within `MAX_INITIAL_RATE`, all finite
 /// (a zero quaternion gives NaN angles, reported here).
 pub fn check_initial_state(s: &State<f64>) -> Result<(), SimError> {
-    const P: [&str; 3] = [
-        "initial_state.position[0]",
-        "initial_state.position[1]",
-        "initial_state.position[2]",
-    ];
-    const V: [&str; 3] = [
-        "initial_state.velocity[0]",
-        "initial_state.velocity[1]",
-        "initial_state.velocity[2]",
-    ];
-    const A: [&str; 3] = [
-        "initial_state.attitude[0]",
-        "initial_state.attitude[1]",
-        "initial_state.attitude[2]",
-    ];
-    const R: [&str; 3] = [
-        "initial_state.attitude_rate[0]",
-        "initial_state.attitude_rate[1]",
-        "initial_state.attitude_rate[2]",
-    ];
+    const P: [&str; 3] = component_names!("initial_state.position");
+    const V: [&str; 3] = component_names!("initial_state.velocity");
+    const A: [&str; 3] = component_names!("initial_state.attitude");
+    const R: [&str; 3] = component_names!("initial_state.attitude_rate");
     let within = |names: &[&'static str; 3], v: &Vector3<f64>, max: [f64; 3], valid| {
         for ((name, x), m) in names.iter().zip(v.iter()).zip(max) {
             SimError::check(name, *x, -m, m, valid)?;

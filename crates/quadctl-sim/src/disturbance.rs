@@ -2,7 +2,7 @@
 //! plus Ornstein-Uhlenbeck gusts), sensor noise on the measured state, and parameter mismatch
 //! between the controller's model and the plant.
 
-use crate::error::SimError;
+use crate::error::{SimError, component_names};
 use crate::rng::Rng;
 use nalgebra::Vector3;
 use quadctl_core::{State, Vehicle};
@@ -47,11 +47,7 @@ impl Wind {
 
     /// Checks every field's range.
     pub fn validate(&self) -> Result<(), SimError> {
-        const NAMES: [&str; 3] = [
-            "options.wind.mean[0]",
-            "options.wind.mean[1]",
-            "options.wind.mean[2]",
-        ];
+        const NAMES: [&str; 3] = component_names!("options.wind.mean");
         for (name, &m) in NAMES.iter().zip(&self.mean) {
             SimError::check(name, m, -50.0, 50.0, "finite, in [-50, 50] [m/s]")?;
         }
@@ -147,12 +143,23 @@ pub struct SensorNoise {
 
 impl SensorNoise {
     /// No noise.
-    pub const NONE: Self = Self {
-        position_std: 0.0,
-        velocity_std: 0.0,
-        attitude_std: 0.0,
-        rate_std: 0.0,
-    };
+    pub const NONE: Self = Self::new(0.0, 0.0, 0.0, 0.0);
+
+    /// The standard deviations of position [m], velocity [m/s], attitude [rad] and Euler angle
+    /// rates [rad/s] noise (unchecked: see [`SensorNoise::validate`]).
+    pub const fn new(
+        position_std: f64,
+        velocity_std: f64,
+        attitude_std: f64,
+        rate_std: f64,
+    ) -> Self {
+        Self {
+            position_std,
+            velocity_std,
+            attitude_std,
+            rate_std,
+        }
+    }
 
     /// True if any standard deviation is non-zero.
     pub fn is_active(&self) -> bool {
@@ -161,34 +168,36 @@ impl SensorNoise {
 
     /// Checks every field's range.
     pub fn validate(&self) -> Result<(), SimError> {
-        SimError::check(
-            "options.noise.position_std",
-            self.position_std,
-            0.0,
-            10.0,
-            "finite, in [0, 10] [m]",
-        )?;
-        SimError::check(
-            "options.noise.velocity_std",
-            self.velocity_std,
-            0.0,
-            10.0,
-            "finite, in [0, 10] [m/s]",
-        )?;
-        SimError::check(
-            "options.noise.attitude_std",
-            self.attitude_std,
-            0.0,
-            0.5,
-            "finite, in [0, 0.5] [rad]",
-        )?;
-        SimError::check(
-            "options.noise.rate_std",
-            self.rate_std,
-            0.0,
-            10.0,
-            "finite, in [0, 10] [rad/s]",
-        )
+        let fields = [
+            (
+                "options.noise.position_std",
+                self.position_std,
+                10.0,
+                "finite, in [0, 10] [m]",
+            ),
+            (
+                "options.noise.velocity_std",
+                self.velocity_std,
+                10.0,
+                "finite, in [0, 10] [m/s]",
+            ),
+            (
+                "options.noise.attitude_std",
+                self.attitude_std,
+                0.5,
+                "finite, in [0, 0.5] [rad]",
+            ),
+            (
+                "options.noise.rate_std",
+                self.rate_std,
+                10.0,
+                "finite, in [0, 10] [rad/s]",
+            ),
+        ];
+        for (name, value, max, valid) in fields {
+            SimError::check(name, value, 0.0, max, valid)?;
+        }
+        Ok(())
     }
 
     /// Adds one draw of the noise to `state`. With `attitude_too == false` (ideal-attitude
@@ -239,11 +248,7 @@ impl Mismatch {
             10.0,
             "finite, in [0.1, 10]",
         )?;
-        const NAMES: [&str; 3] = [
-            "options.mismatch.inertia_scale[0]",
-            "options.mismatch.inertia_scale[1]",
-            "options.mismatch.inertia_scale[2]",
-        ];
+        const NAMES: [&str; 3] = component_names!("options.mismatch.inertia_scale");
         for (name, &s) in NAMES.iter().zip(&self.inertia_scale) {
             SimError::check(name, s, 0.1, 10.0, "finite, in [0.1, 10]")?;
         }
@@ -293,7 +298,7 @@ pub struct Options {
 impl Options {
     /// Checks every option's range, and that wind comes with drag.
     pub fn validate(&self) -> Result<(), SimError> {
-        const NAMES: [&str; 3] = ["options.drag[0]", "options.drag[1]", "options.drag[2]"];
+        const NAMES: [&str; 3] = component_names!("options.drag");
         for (name, &c) in NAMES.iter().zip(&self.drag) {
             SimError::check(name, c, 0.0, 100.0, "finite, in [0, 100] [N s/m]")?;
         }

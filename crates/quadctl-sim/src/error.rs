@@ -94,6 +94,18 @@ pub enum SimError {
     Log(#[from] LogError),
 }
 
+/// The names of the components of the field `$field`, `["$field[0]", "$field[1]", ...]`, for
+/// the indices given (default `0, 1, 2`): what a vector field's errors name.
+macro_rules! component_names {
+    ($field:literal) => {
+        $crate::error::component_names!($field; 0, 1, 2)
+    };
+    ($field:literal; $($i:literal),+) => {
+        [$(concat!($field, "[", $i, "]")),+]
+    };
+}
+pub(crate) use component_names;
+
 impl SimError {
     /// Checks that `value` is finite and in `[lo, hi]`, else an [`SimError::InvalidConfig`].
     pub(crate) fn check(
@@ -103,26 +115,27 @@ impl SimError {
         hi: f64,
         valid: &'static str,
     ) -> Result<(), Self> {
-        if value.is_finite() && value >= lo && value <= hi {
-            Ok(())
-        } else {
-            Err(Self::InvalidConfig {
-                field,
-                value,
-                valid,
-            })
-        }
+        Self::require(value >= lo && value <= hi, field, value, valid)
     }
 
-    /// Checks that `value` is finite and in `(lo, hi]`.
-    pub(crate) fn check_above(
+    /// Checks that `value` is finite and in `(0, hi]`.
+    pub(crate) fn check_positive(
         field: &'static str,
         value: f64,
-        lo: f64,
         hi: f64,
         valid: &'static str,
     ) -> Result<(), Self> {
-        if value.is_finite() && value > lo && value <= hi {
+        Self::require(value > 0.0 && value <= hi, field, value, valid)
+    }
+
+    /// `Ok` if `value` is finite and `in_range`, else an [`SimError::InvalidConfig`].
+    fn require(
+        in_range: bool,
+        field: &'static str,
+        value: f64,
+        valid: &'static str,
+    ) -> Result<(), Self> {
+        if value.is_finite() && in_range {
             Ok(())
         } else {
             Err(Self::InvalidConfig {
@@ -159,7 +172,7 @@ mod tests {
         );
         assert!(SimError::check("x", f64::NAN, 0.0, 1.0, "in [0, 1]").is_err());
         assert!(SimError::check("x", 0.0, 0.0, 1.0, "in [0, 1]").is_ok());
-        assert!(SimError::check_above("x", 0.0, 0.0, 1.0, "in (0, 1]").is_err());
-        assert!(SimError::check_above("x", 1.0, 0.0, 1.0, "in (0, 1]").is_ok());
+        assert!(SimError::check_positive("x", 0.0, 1.0, "in (0, 1]").is_err());
+        assert!(SimError::check_positive("x", 1.0, 1.0, "in (0, 1]").is_ok());
     }
 }

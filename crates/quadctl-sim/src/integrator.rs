@@ -10,6 +10,22 @@ pub trait StateVector: Copy + Default {
     fn add_scaled(&self, rate: &Self, h: f64) -> Self;
 }
 
+/// Implements [`StateVector`] for a struct of vector fields, field by field:
+/// `x.f + h * rate.f` for each listed field `f` (every field must be listed).
+macro_rules! impl_state_vector {
+    ($ty:ty { $($field:ident),+ $(,)? }) => {
+        impl $crate::integrator::StateVector for $ty {
+            #[inline]
+            fn add_scaled(&self, rate: &Self, h: f64) -> Self {
+                Self {
+                    $($field: self.$field + rate.$field * h,)+
+                }
+            }
+        }
+    };
+}
+pub(crate) use impl_state_vector;
+
 /// A continuous-time model `dx/dt = f(t, x, u)` with the input `u` held over a step.
 pub trait Dynamics {
     /// The state (and derivative) type.
@@ -196,36 +212,30 @@ mod tests {
     /// below 0.05 for both methods).
     const ORDER_TOL: f64 = 0.1;
 
-    #[test]
-    fn rk4_is_fourth_order() {
-        let e: Vec<f64> = [50, 100, 200, 400]
+    /// Asserts that `integ` shows `order` over the step counts `steps` (each doubling the last).
+    fn assert_order<I: Integrator<[f64; 2]> + Clone>(integ: I, order: u32, steps: &[usize]) {
+        let e: Vec<f64> = steps
             .iter()
-            .map(|&n| error_at(Rk4::new(), n, 5.0))
+            .map(|&n| error_at(integ.clone(), n, 5.0))
             .collect();
         for pair in e.windows(2) {
-            let order = (pair[0] / pair[1]).log2();
+            let observed = (pair[0] / pair[1]).log2();
             assert!(
-                (order - 4.0).abs() < ORDER_TOL,
-                "observed order {order}, errors {e:?}"
+                (observed - f64::from(order)).abs() < ORDER_TOL,
+                "observed order {observed}, errors {e:?}"
             );
         }
-        assert_eq!(Rk4::<[f64; 2]>::new().order(), 4);
+        assert_eq!(integ.order(), order);
+    }
+
+    #[test]
+    fn rk4_is_fourth_order() {
+        assert_order(Rk4::new(), 4, &[50, 100, 200, 400]);
     }
 
     #[test]
     fn euler_is_first_order() {
-        let e: Vec<f64> = [4000, 8000, 16000]
-            .iter()
-            .map(|&n| error_at(Euler::new(), n, 5.0))
-            .collect();
-        for pair in e.windows(2) {
-            let order = (pair[0] / pair[1]).log2();
-            assert!(
-                (order - 1.0).abs() < ORDER_TOL,
-                "observed order {order}, errors {e:?}"
-            );
-        }
-        assert_eq!(Euler::<[f64; 2]>::new().order(), 1);
+        assert_order(Euler::new(), 1, &[4000, 8000, 16000]);
     }
 
     /// RK4 on a purely time-driven `x' = cos t` is Simpson's rule: error `h^4 / 2880 |f''''|`

@@ -3,9 +3,9 @@
 //! (no gyroscopic or centrifugal terms, no rotor dynamics: `u1..u4` act as commanded).
 
 use crate::error::Quantity;
-use crate::integrator::{Dynamics, StateVector};
+use crate::integrator::{Dynamics, impl_state_vector};
 use crate::plant::{
-    EulerTrig, Plant, PlantInput, PlantParams, finite_or, translational_acceleration,
+    EulerTrig, Plant, PlantInput, PlantParams, finite_motion, translational_acceleration,
 };
 use nalgebra::{Vector3, Vector4};
 use quadctl_core::State;
@@ -24,17 +24,12 @@ pub struct PaperState {
     pub attitude_rate: Vector3<f64>,
 }
 
-impl StateVector for PaperState {
-    #[inline]
-    fn add_scaled(&self, rate: &Self, h: f64) -> Self {
-        Self {
-            position: self.position + rate.position * h,
-            velocity: self.velocity + rate.velocity * h,
-            attitude: self.attitude + rate.attitude * h,
-            attitude_rate: self.attitude_rate + rate.attitude_rate * h,
-        }
-    }
-}
+impl_state_vector!(PaperState {
+    position,
+    velocity,
+    attitude,
+    attitude_rate
+});
 
 /// The paper's model. See the module documentation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -127,10 +122,7 @@ impl Plant for PaperModel {
 
     #[inline]
     fn check_finite(&self, x: &PaperState) -> Result<(), Quantity> {
-        finite_or(&x.position, Quantity::Position)?;
-        finite_or(&x.velocity, Quantity::Velocity)?;
-        finite_or(&x.attitude, Quantity::Attitude)?;
-        finite_or(&x.attitude_rate, Quantity::AngularRate)
+        finite_motion(&x.position, &x.velocity, &x.attitude, &x.attitude_rate)
     }
 }
 
@@ -145,11 +137,7 @@ mod tests {
     const ROUNDING: f64 = 1e-11;
 
     fn input(thrust: f64, torque: Vector3<f64>) -> PlantInput {
-        PlantInput {
-            wrench: Wrench { thrust, torque },
-            rotor_speed_cmd: Vector4::zeros(),
-            wind: Vector3::zeros(),
-        }
+        PlantInput::still_air(Wrench { thrust, torque }, Vector4::zeros())
     }
 
     #[test]

@@ -309,15 +309,19 @@ trait LoopController {
         reference: &Reference<f64>,
         dt: f64,
     ) -> Result<Command<f64>, TickError<Self::Error>>;
-    /// The ideal-attitude tick (see the [module](self) docs).
+    /// The ideal-attitude tick (see the [module](self) docs). By default the plain tick: a
+    /// controller that cannot be rewound never gets here ([`simulate_external`] rejects
+    /// ideal-attitude mode).
     fn ideal_tick<P: Plant>(
         &mut self,
-        plant: &P,
-        x: &mut P::State,
+        _plant: &P,
+        _x: &mut P::State,
         measured: &mut State<f64>,
         reference: &Reference<f64>,
         dt: f64,
-    ) -> Result<Command<f64>, TickError<Self::Error>>;
+    ) -> Result<Command<f64>, TickError<Self::Error>> {
+        self.tick(measured, reference, dt)
+    }
 }
 
 /// Why one tick failed.
@@ -371,17 +375,6 @@ impl<C: ExternalController + ?Sized> LoopController for External<'_, C> {
             .map_err(TickError::Controller)?;
         command.validate().map_err(TickError::Sim)?;
         Ok(command.to_command(&self.mixer))
-    }
-    /// Never called ([`simulate_external`] rejects ideal-attitude mode): the plain tick.
-    fn ideal_tick<P: Plant>(
-        &mut self,
-        _plant: &P,
-        _x: &mut P::State,
-        measured: &mut State<f64>,
-        reference: &Reference<f64>,
-        dt: f64,
-    ) -> Result<Command<f64>, TickError<C::Error>> {
-        self.tick(measured, reference, dt)
     }
 }
 
@@ -770,12 +763,7 @@ mod tests {
     /// mixer's `4 b Omega_max^2`, so both are raised here.
     #[test]
     fn ideal_attitude_holds_the_reference_attitude() {
-        let mut config = SimConfig {
-            ideal_attitude: true,
-            ..short(Scenario::Step)
-        };
-        config.design.limits.actuator.max_thrust = 100.0;
-        config.design.vehicle.airframe.max_rotor_speed = 1000.0;
+        let config = short(Scenario::Step).unconstrained();
         let run = simulate(&config, &mut NullSink).unwrap();
         let tr = &run.trace;
         for k in 0..tr.len() {
