@@ -173,14 +173,15 @@ impl McConfig {
         let d = &self.dispersion;
         d.validate()?;
         let base = &self.base;
-        if let Some([low, _]) = d.rotor_time_constant.bounds() {
-            if base.model == ModelKind::Rigid && low < 2.0 * base.dt {
-                return Err(SimError::InvalidConfig {
-                    field: "dispersion.rotor_time_constant.low",
-                    value: low,
-                    valid: ">= 2 dt with the rigid model (explicit integration of the rotor lag)",
-                });
-            }
+        if let Some([low, _]) = d.rotor_time_constant.bounds()
+            && base.model == ModelKind::Rigid
+            && low < 2.0 * base.dt
+        {
+            return Err(SimError::InvalidConfig {
+                field: "dispersion.rotor_time_constant.low",
+                value: low,
+                valid: ">= 2 dt with the rigid model (explicit integration of the rotor lag)",
+            });
         }
         if d.gust_std.bounds().is_some() && base.options.drag == [0.0; 3] {
             return Err(SimError::InvalidConfig {

@@ -175,10 +175,10 @@ impl<W: Write + Seek> McapSink<W> {
             return Err(LogError::NotStarted);
         }
         let log_time = time_ns(rec.t)?;
-        if let Some(previous) = self.last_t {
-            if rec.t < previous {
-                return Err(LogError::TimeWentBackwards { t: rec.t, previous });
-            }
+        if let Some(previous) = self.last_t
+            && rec.t < previous
+        {
+            return Err(LogError::TimeWentBackwards { t: rec.t, previous });
         }
         self.last_t = Some(rec.t);
         let (channels, buf, sequence) = (self.channels, &mut self.buf, self.sequence);
