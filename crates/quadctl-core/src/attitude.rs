@@ -123,13 +123,13 @@ impl<T: Real> EstimatedState<T> {
     ///
     /// ```text
     /// cos(theta) = sqrt(R32^2 + R33^2)
-    /// phi = atan2(R32, R33),  theta = atan(-R31 / cos(theta)),  psi = atan2(R21, R11)
+    /// phi = atan2(R32, R33),  theta = atan2(-R31, cos(theta)),  psi = atan2(R21, R11)
     /// (phidot, thetadot, psidot) = T(phi, theta) omega^B                           (3)
     /// cos(phi) cos(theta) = R33,  sin(psi) = R21 / cos(theta),  cos(psi) = R11 / cos(theta)
     /// ```
     ///
-    /// `atan2(y, x)` is taken as `atan(y / x)` (plus `+-pi` for `x < 0`), whose one division
-    /// costs less than a libm `atan2`; the angles agree with `atan2` to a few ulps. `sin(phi)`,
+    /// The three `atan2` are the crate's own ([`Real::tick_atan2`]: one division each, no libm
+    /// call, within 2 ulp of the true angle), `pi` for `atan2(-0, x < 0)`. `sin(phi)`,
     /// `cos(phi)` and `tan(theta)` in `T` are `R32`, `R33` and `-R31` over `cos(theta)`, so `T`
     /// needs no trigonometry either. At `theta = +-pi/2` (gimbal lock) the rates are not finite,
     /// and the controller answers with its flagged safe command.
@@ -204,7 +204,11 @@ impl<T: Real> EstimatedState<T> {
         let inv = T::one() / cos_theta;
         // sin(phi) = R32 / cos(theta), cos(phi) = R33 / cos(theta), tan(theta) = -R31 / cos(theta).
         let (s_phi, c_phi, t_theta) = (r32 * inv, r33 * inv, -r31 * inv);
-        let attitude = Vector3::new(atan2(r32, r33), t_theta.atan(), atan2(r21, r11));
+        let attitude = Vector3::new(
+            r32.tick_atan2(r33),
+            (-r31).tick_atan2(cos_theta),
+            r21.tick_atan2(r11),
+        );
         let w = body_rate;
         let attitude_rate = Vector3::new(
             w.x + (s_phi * w.y + c_phi * w.z) * t_theta,
@@ -265,49 +269,10 @@ impl<T: Real> From<State<T>> for EstimatedState<T> {
     }
 }
 
-/// `atan2(y, x)` in `(-pi, pi]` as `atan(y / x)`, shifted by `+-pi` for `x < 0`. `x = 0` gives
-/// `+-pi/2` through `y / 0 = +-inf`; `x = y = 0` gives NaN (only at gimbal lock, which the rates
-/// flag anyway).
-#[inline]
-fn atan2<T: Real>(y: T, x: T) -> T {
-    let a = (y / x).atan();
-    if x < T::zero() {
-        if y < T::zero() {
-            a - T::pi()
-        } else {
-            a + T::pi()
-        }
-    } else {
-        a
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use nalgebra::UnitQuaternion;
-
-    /// `atan2` via `atan` agrees with libm's in every quadrant and on the axes.
-    #[test]
-    fn atan2_by_atan_agrees_with_libm() {
-        for i in 0..=720 {
-            let a = -core::f64::consts::PI + i as f64 * core::f64::consts::PI / 360.0;
-            for r in [1e-3, 1.0, 7.0] {
-                let (y, x) = (r * a.sin(), r * a.cos());
-                let want = y.atan2(x);
-                let got = atan2(y, x);
-                // The two can differ by 2 pi at -pi/pi (y = -0 or a rounded sign).
-                let d = (got - want).abs();
-                assert!(
-                    d < 4e-16 * 4.0 || (d - core::f64::consts::TAU).abs() < 1e-15,
-                    "{a}: {got} vs {want}"
-                );
-            }
-        }
-        assert_eq!(atan2(1.0, 0.0), core::f64::consts::FRAC_PI_2);
-        assert_eq!(atan2(-1.0, 0.0), -core::f64::consts::FRAC_PI_2);
-        assert!(atan2(0.0f64, 0.0).is_nan());
-    }
 
     /// The rotation's trigonometry equals the Euler angles' to round-off, through both
     /// constructors, for quaternions of any sign and scale.

@@ -16,6 +16,10 @@ pub trait Real: RealField + Copy {
     fn tick_sin_cos(self) -> (Self, Self);
     /// `cos x` as the tick computes it (see [`Real::tick_sin_cos`]).
     fn tick_cos(self) -> Self;
+    /// `atan2(self, x)` in `(-pi, pi]`, as [`crate::EstimatedState`] computes its angles: the
+    /// crate's own reduction and polynomial ([`crate::trig::atan2_f64`],
+    /// [`crate::trig::atan2_f32`]), within 2 ulp of the true value, in `f32` in single precision.
+    fn tick_atan2(self, x: Self) -> Self;
 }
 
 impl Real for f32 {
@@ -36,6 +40,10 @@ impl Real for f32 {
     fn tick_cos(self) -> Self {
         crate::trig::sin_cos_f32(self).1
     }
+    #[inline(always)]
+    fn tick_atan2(self, x: Self) -> Self {
+        crate::trig::atan2_f32(self, x)
+    }
 }
 
 impl Real for f64 {
@@ -55,5 +63,9 @@ impl Real for f64 {
     #[inline(always)]
     fn tick_cos(self) -> Self {
         nalgebra::ComplexField::cos(self)
+    }
+    #[inline(always)]
+    fn tick_atan2(self, x: Self) -> Self {
+        crate::trig::atan2_f64(self, x)
     }
 }

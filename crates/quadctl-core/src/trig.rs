@@ -1,4 +1,5 @@
-//! Single-precision sine and cosine that stay in single precision.
+//! The tick's own trigonometry: single-precision sine and cosine that stay in single precision,
+//! and an `atan2` for the attitude of an estimator's rotation in both precisions.
 //!
 //! The `libm` crate's `sinf`, `cosf` and `sincosf` (the FreeBSD/musl kernels `k_sinf`, `k_cosf`
 //! and `rem_pio2f`) evaluate their polynomials and the argument reduction in `f64`. On a
@@ -12,6 +13,15 @@
 //! cosine there (tested against `f64` below and in `tests/properties.rs`). Beyond that limit
 //! (angles of thousands of radians, which no attitude has) it defers to `libm` (through
 //! nalgebra's `ComplexField`). NaN and infinities give NaN, as `libm` does.
+//!
+//! [`atan2_f64`] and [`atan2_f32`] turn the rotation's entries into the ZYX angles of
+//! [`crate::EstimatedState`] (three per tick). They reduce `a = |y| / |x|` to `|r| <= 0.26`
+//! around one of five centres, in the ratio form that needs one division and no `y / x`, and
+//! evaluate an odd polynomial fitted for this crate (below): within 2 ulp of the true value in
+//! both precisions (tested against libm's `atan2` below and in `tests/properties.rs`), at about
+//! half the instructions of glibc's `atan`, and in `f32` in single precision only.
+
+use crate::real::Real;
 
 /// `|x|` up to which the three-part reduction is accurate: `|j| <= 5216`, whose products with
 /// the short `PIO2_HI` and `PIO2_MID` are exact in `f32`.
@@ -63,6 +73,114 @@ pub fn sin_cos_f32(x: f32) -> (f32, f32) {
 fn round_half_away(x: f32) -> f32 {
     let t = (x.abs() + 0.5) as i32 as f32;
     if x < 0.0 { -t } else { t }
+}
+
+/// The bounds on `a = |y| / |x|` between the reduction's centres `0, 1/2, 1, 2, inf`.
+/// `tan(1/4)`: below it `a` is not reduced, so that no angle under `1/4` (the binade where an
+/// ulp is smallest against the reduced part) carries the reduction's round-off. Then
+/// `tan((atan c1 + atan c2) / 2)` between neighbouring centres (`|r| <= 0.1623`), and `4`
+/// before infinity, where the reduction around `2` stops being exact. `|r| <= 0.2554` in all.
+const BOUNDS: [f64; 4] = [
+    0.255_341_921_221_036_3,
+    0.720_759_220_056_126_4,
+    1.387_425_886_722_793_1,
+    4.0,
+];
+
+/// The centres `1/2`, `1`, `2` (powers of two: `c |x|` is exact, and so is `|y| - c |x|` on the
+/// centre's interval, by Sterbenz's lemma, leaving two roundings in `r`) and their arc tangents
+/// split as `hi + lo` (`hi` rounded to `f64`, `lo` the rest; 50 digits, mpmath), with `pi/2` for
+/// the reduction around infinity.
+const ATAN_CENTRES: [(f64, f64); 4] = [
+    (0.463_647_609_000_806_1, 2.269_877_745_296_168_7e-17),
+    (core::f64::consts::FRAC_PI_4, 3.061_616_997_868_383e-17),
+    (1.107_148_717_794_090_4, 9.404_471_373_566_38e-17),
+    (core::f64::consts::FRAC_PI_2, 6.123_233_995_736_766e-17),
+];
+/// The part of `pi` below `f64`'s `PI`.
+const PI_LO: f64 = 1.224_646_799_147_353_2e-16;
+
+/// `atan(r) = r + r^3 P(r^2)` on `r^2 <= 0.0667`: the coefficients of `P`, highest power first.
+/// Chebyshev fits made for this crate (mpmath `chebyfit`, 50 digits) of
+/// `(atan(sqrt z) - sqrt z) / z^(3/2)`; their maximum errors, 7.3e-18 (`f64`, 9 terms) and
+/// 1.2e-8 (`f32`, 4 terms), are below a hundredth of an ulp of `atan(r)` after the factor `r^2`.
+const POLY_F64: [f64; 9] = [
+    -0.040_369_137_364_790_2,
+    0.057_368_679_492_936_8,
+    -0.066_571_052_833_394_71,
+    0.076_919_374_232_166_35,
+    -0.090_909_006_206_643_87,
+    0.111_111_110_019_032_26,
+    -0.142_857_142_850_073_66,
+    0.199_999_999_999_982_35,
+    -0.333_333_333_333_333_3,
+];
+const POLY_F32: [f32; 4] = [0.099_864_55, -0.142_399_31, 0.199_993_95, -0.333_333_32];
+
+/// `atan2(y, x)` in `(-pi, pi]` for the tick in `f64` (see the module docs): within 2 ulp of
+/// the true value. `y = -0` counts as positive (`atan2(-0, -1) = pi`); `x = y = 0` and NaN give
+/// NaN; an infinite `y` with finite `x` gives `+-pi/2`.
+#[inline]
+pub fn atan2_f64(y: f64, x: f64) -> f64 {
+    atan2_reduced(y, x, &POLY_F64)
+}
+
+/// `atan2(y, x)` in single precision only, as [`atan2_f64`]: within 2 ulp of the true value.
+#[inline]
+pub fn atan2_f32(y: f32, x: f32) -> f32 {
+    atan2_reduced(y, x, &POLY_F32)
+}
+
+/// The reduction and the polynomial of [`atan2_f64`] and [`atan2_f32`]. For `a = |y| / |x|` near
+/// a centre `c`, `atan(a) = atan(c) + atan(r)` with `r = (a - c) / (1 + a c)`, written as
+/// `r = (|y| - c |x|) / (|x| + c |y|)`; around infinity `atan(a) = pi/2 + atan(-|x| / |y|)`.
+#[inline(always)]
+fn atan2_reduced<T: Real, const N: usize>(y: T, x: T, poly: &[T; N]) -> T {
+    let (ay, ax) = (y.abs(), x.abs());
+    let b = |i: usize| T::c(BOUNDS[i]) * ax;
+    let first_quadrant = if ay <= b(0) {
+        odd_poly(ay / ax, poly)
+    } else {
+        let half = T::c(0.5);
+        let (num, den, k) = if ay <= b(1) {
+            (ay - half * ax, ax + half * ay, 0)
+        } else if ay <= b(2) {
+            (ay - ax, ax + ay, 1)
+        } else if ay <= b(3) {
+            (ay - (ax + ax), ax + (ay + ay), 2)
+        } else {
+            // NaN lands here and stays NaN.
+            (-ax, ay, 3)
+        };
+        let (hi, lo) = split::<T>(ATAN_CENTRES[k]);
+        hi + (odd_poly(num / den, poly) + lo)
+    };
+    let a = if x < T::zero() {
+        (split::<T>((core::f64::consts::PI, PI_LO)).0 - first_quadrant)
+            + split::<T>((core::f64::consts::PI, PI_LO)).1
+    } else {
+        first_quadrant
+    };
+    if y < T::zero() { -a } else { a }
+}
+
+/// `hi + lo` (an `f64` pair) as a pair in `T`: `hi` rounded to `T`, `lo` the rest (constants:
+/// the conversions fold at compile time).
+#[inline(always)]
+fn split<T: Real>((hi, lo): (f64, f64)) -> (T, T) {
+    let h = T::c(hi);
+    (h, T::c((hi - h.to_f64()) + lo))
+}
+
+/// `r + r^3 P(r^2)` by Horner's rule.
+#[inline(always)]
+fn odd_poly<T: Real, const N: usize>(r: T, poly: &[T; N]) -> T {
+    let z = r * r;
+    let mut p = poly[0];
+    for &c in &poly[1..] {
+        p = p * z + c;
+    }
+    r + r * z * p
 }
 
 #[cfg(test)]
@@ -130,5 +248,112 @@ mod tests {
             assert!(s.abs() <= 1.0 && c.abs() <= 1.0, "{x}");
             x += 0.37e-3;
         }
+    }
+}
+
+#[cfg(test)]
+mod atan2_tests {
+    extern crate std;
+    use super::*;
+    use core::f64::consts::{FRAC_PI_2, PI};
+
+    /// Units in the last place of `want` (as a `T`) between `got` and `want`.
+    fn ulps<T: Real>(got: T, want: f64) -> f64 {
+        let w = T::c(want).abs();
+        let ulp = if w == T::zero() {
+            T::c(f64::MIN_POSITIVE).to_f64()
+        } else {
+            // The spacing above |want| in T: T's epsilon scaled to the binade of |want|.
+            let binade = 2f64.powi(want.abs().log2().floor() as i32);
+            T::EPS.to_f64() * binade
+        };
+        (got.to_f64() - want).abs() / ulp
+    }
+
+    /// `(y, x)` pairs over the whole range: every direction at radii from `1 / big` to `big`,
+    /// ratios `y / x` from `1 / big` to `big` in all four quadrants, and points dense around the
+    /// reduction's bounds.
+    fn cases(big: f64, mut f: impl FnMut(f64, f64)) {
+        let n = 200_000;
+        for i in 0..=n {
+            let a = -PI + 2.0 * PI * i as f64 / n as f64;
+            let (s, c) = a.sin_cos();
+            for r in [1.0 / big, 1e-3, 1.0, 7.0, big] {
+                f(r * s, r * c);
+            }
+        }
+        let decades = big.log10().floor() as i32 * 10;
+        for k in -decades..=decades {
+            let t = 10f64.powf(f64::from(k) / 10.0);
+            for (sy, sx) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
+                f(sy * t, sx);
+                f(sy, sx / t);
+            }
+        }
+        for b in BOUNDS {
+            for j in -1000..=1000 {
+                f(b * (1.0 + j as f64 * 1e-13), 1.0);
+            }
+        }
+    }
+
+    /// `f64`: the worst distance from libm's `atan2` over [`cases`], printed (`-- --nocapture`).
+    #[test]
+    fn atan2_f64_within_two_ulp_of_libm() {
+        let (mut worst, mut at) = (0.0f64, (0.0, 0.0));
+        cases(1e300, |y, x| {
+            // The reference with this module's convention `-0 = +0` for `y`.
+            let (got, want) = (atan2_f64(y, x), (y + 0.0).atan2(x));
+            assert!(got.abs() <= PI, "atan2({y}, {x}) = {got}");
+            let e = ulps(got, want);
+            if e > worst {
+                (worst, at) = (e, (y, x));
+            }
+        });
+        std::println!("atan2_f64: worst {worst:.3} ulp of libm, at {at:?}");
+        assert!(worst <= 2.0, "worst {worst} ulp at {at:?}");
+    }
+
+    /// `f32`: the worst error against the true value (libm's `f64` `atan2`), printed.
+    #[test]
+    fn atan2_f32_within_two_ulp_of_the_true_value() {
+        let (mut worst, mut at) = (0.0f64, (0.0f32, 0.0f32));
+        cases(1e30, |y, x| {
+            let (y, x) = (y as f32, x as f32);
+            let got = atan2_f32(y, x);
+            assert!(got.abs() <= core::f32::consts::PI, "atan2({y}, {x}) = {got}");
+            let e = ulps(got, (f64::from(y) + 0.0).atan2(f64::from(x)));
+            if e > worst {
+                (worst, at) = (e, (y, x));
+            }
+        });
+        std::println!("atan2_f32: worst {worst:.3} ulp of the true value, at {at:?}");
+        assert!(worst <= 2.0, "worst {worst} ulp at {at:?}");
+    }
+
+    /// The axes, signed zeros, infinities and NaN.
+    #[test]
+    fn atan2_special_values() {
+        fn check<T: Real>(at: impl Fn(T, T) -> T) {
+            let t = |v: f64| T::c(v);
+            let (inf, nan) = (t(f64::INFINITY), t(f64::NAN));
+            assert_eq!(at(t(0.0), t(1.0)), t(0.0));
+            assert_eq!(at(t(0.0), t(-1.0)), t(PI));
+            assert_eq!(at(t(-0.0), t(-1.0)), t(PI)); // -0 counts as positive: (-pi, pi]
+            assert_eq!(at(t(1.0), t(0.0)), t(FRAC_PI_2));
+            assert_eq!(at(t(-1.0), t(0.0)), t(-FRAC_PI_2));
+            assert_eq!(at(t(1.0), t(1.0)), t(core::f64::consts::FRAC_PI_4));
+            assert_eq!(at(t(-1.0), t(-1.0)), t(-3.0 * core::f64::consts::FRAC_PI_4));
+            assert_eq!(at(inf, t(3.0)), t(FRAC_PI_2));
+            assert_eq!(at(t(3.0), inf), t(0.0));
+            assert_eq!(at(t(3.0), -inf), t(PI));
+            for (y, x) in [(t(0.0), t(0.0)), (nan, t(1.0)), (t(1.0), nan), (inf, inf)] {
+                assert!(!at(y, x).is_finite() && at(y, x) != at(y, x));
+            }
+        }
+        check::<f64>(atan2_f64);
+        check::<f32>(atan2_f32);
+        assert_eq!(atan2_f64(1e-300, 1.0), 1e-300);
+        assert_eq!(atan2_f32(1e-30, 1.0), 1e-30);
     }
 }
