@@ -144,6 +144,7 @@ impl<T: Real> EstimatedState<T> {
             position,
             velocity,
             [r[(0, 0)], r[(1, 0)], r[(2, 0)], r[(2, 1)], r[(2, 2)]],
+            T::one(),
             body_rate,
         )
     }
@@ -151,19 +152,20 @@ impl<T: Real> EstimatedState<T> {
     /// From an estimator's attitude quaternion `q = w + x i + y j + z k` (body to earth, any
     /// non-zero finite norm) and body rates [rad/s]; see [`EstimatedState::from_rotation`].
     ///
-    /// Only the five entries of `R` that the tick reads are formed, and the norm enters as one
-    /// division (no square root):
+    /// Only the five entries of `R` that the tick reads are formed, scaled by the squared norm
+    /// `n = w^2 + x^2 + y^2 + z^2` (so no division forms them); the angles are ratios of
+    /// entries and do not see the scale, and one division (besides `R33 = n R33 / n`) takes it
+    /// out of the rest:
     ///
     /// ```text
-    /// s = 2 / (w^2 + x^2 + y^2 + z^2)
-    /// R11 = 1 - s (y^2 + z^2)   R21 = s (x y + w z)   R31 = s (x z - w y)
-    /// R32 = s (y z + w x)       R33 = 1 - s (x^2 + y^2)
+    /// n R11 = w^2 + x^2 - y^2 - z^2   n R21 = 2 (x y + w z)   n R31 = 2 (x z - w y)
+    /// n R32 = 2 (y z + w x)           n R33 = w^2 - x^2 - y^2 + z^2
     /// ```
     ///
-    /// A quaternion whose squared norm over- or underflows (components beyond about `1e154` or
-    /// below `1e-154` in f64) is first scaled by its largest component. A zero or non-finite
-    /// quaternion gives a non-finite state, which the controller answers with its flagged safe
-    /// command.
+    /// A quaternion whose squared norm lies outside `[1e-8, 1e8]` (components beyond about `1e4`
+    /// or all below `1e-4`) is first scaled by its largest component, so that nothing over- or
+    /// underflows, in `f32` too. A zero or non-finite quaternion gives a non-finite state, which the
+    /// controller answers with its flagged safe command.
     pub fn from_quaternion(
         position: Vector3<T>,
         velocity: Vector3<T>,
@@ -171,49 +173,53 @@ impl<T: Real> EstimatedState<T> {
         body_rate: Vector3<T>,
     ) -> Self {
         let (mut w, mut x, mut y, mut z) = (q.w, q.i, q.j, q.k);
-        let mut n2 = w * w + x * x + y * y + z * z;
-        if !(n2.is_finite() && n2 > T::c(1e-30)) {
-            // Over- or underflow (or zero / NaN / Inf: the scale is then 0 or not finite and
-            // the state comes out non-finite).
+        let mut n = w * w + x * x + y * y + z * z;
+        if !(n >= T::c(1e-8) && n <= T::c(1e8)) {
+            // Far from unit (or zero / NaN / Inf: the scale is then 0 or not finite and the
+            // state comes out non-finite).
             let m = w.abs().max(x.abs()).max(y.abs()).max(z.abs());
             let inv = T::one() / m;
             (w, x, y, z) = (w * inv, x * inv, y * inv, z * inv);
-            n2 = w * w + x * x + y * y + z * z;
+            n = w * w + x * x + y * y + z * z;
         }
-        let s = T::c(2.0) / n2;
-        let one = T::one();
+        let (ww, xx, yy, zz) = (w * w, x * x, y * y, z * z);
+        let twice = |a: T| a + a;
         let entries = [
-            one - s * (y * y + z * z),
-            s * (x * y + w * z),
-            s * (x * z - w * y),
-            s * (y * z + w * x),
-            one - s * (x * x + y * y),
+            (ww + xx) - (yy + zz),
+            twice(x * y + w * z),
+            twice(x * z - w * y),
+            twice(y * z + w * x),
+            (ww + zz) - (xx + yy),
         ];
-        Self::from_entries(position, velocity, entries, body_rate)
+        Self::from_entries(position, velocity, entries, n, body_rate)
     }
 
-    /// The conversion from `[R11, R21, R31, R32, R33]`.
+    /// The conversion from `n [R11, R21, R31, R32, R33]` and the scale `n > 0`.
     #[inline]
     fn from_entries(
         position: Vector3<T>,
         velocity: Vector3<T>,
         [r11, r21, r31, r32, r33]: [T; 5],
+        n: T,
         body_rate: Vector3<T>,
     ) -> Self {
-        let cos_theta = (r32 * r32 + r33 * r33).sqrt();
-        let inv = T::one() / cos_theta;
+        // n cos(theta), then one division for all the ratios: d = 1 / (n^2 cos(theta)).
+        let n_cos_theta = (r32 * r32 + r33 * r33).sqrt();
+        let d = T::one() / (n * n_cos_theta);
+        let inv = n * d; // 1 / (n cos(theta))
+        let sec_theta = n * inv;
         // sin(phi) = R32 / cos(theta), cos(phi) = R33 / cos(theta), tan(theta) = -R31 / cos(theta).
         let (s_phi, c_phi, t_theta) = (r32 * inv, r33 * inv, -r31 * inv);
         let attitude = Vector3::new(
             r32.tick_atan2(r33),
-            (-r31).tick_atan2(cos_theta),
+            (-r31).tick_atan2(n_cos_theta),
             r21.tick_atan2(r11),
         );
         let w = body_rate;
         let attitude_rate = Vector3::new(
             w.x + (s_phi * w.y + c_phi * w.z) * t_theta,
             c_phi * w.y - s_phi * w.z,
-            (s_phi * w.y + c_phi * w.z) * inv,
+            (s_phi * w.y + c_phi * w.z) * sec_theta,
         );
         Self {
             state: State {
@@ -223,7 +229,8 @@ impl<T: Real> EstimatedState<T> {
                 attitude_rate,
             },
             trig: AttitudeTrig {
-                tilt_cosine: r33,
+                // Off the square root's path; exact for a rotation (n = 1).
+                tilt_cosine: r33 / n,
                 sin_yaw: r21 * inv,
                 cos_yaw: r11 * inv,
             },
@@ -323,6 +330,34 @@ mod tests {
         ] {
             let s = EstimatedState::from_quaternion(Vector3::zeros(), Vector3::zeros(), &bad, w);
             assert!(!s.state().attitude.iter().all(|a| a.is_finite()), "{bad:?}");
+        }
+    }
+
+    /// In `f32` too, a quaternion of any scale (rescaled beyond `[1e-8, 1e8]` in squared norm)
+    /// gives the Euler angles and trigonometry to single-precision round-off.
+    #[test]
+    fn f32_quaternions_of_any_scale() {
+        let (phi, theta, psi) = (0.7f64, -1.1, 2.6);
+        let q = UnitQuaternion::from_euler_angles(phi, theta, psi).into_inner();
+        let euler = AttitudeTrig::from_euler(&Vector3::new(phi, theta, psi));
+        for scale in [1.0f32, -1e-3, 1e-4, 1e-21, 1e4, -1e19] {
+            let q32 = Quaternion::new(q.w as f32, q.i as f32, q.j as f32, q.k as f32) * scale;
+            let s = EstimatedState::from_quaternion(
+                Vector3::zeros(),
+                Vector3::zeros(),
+                &q32,
+                Vector3::zeros(),
+            );
+            let a = s.state().attitude;
+            let t = s.trig();
+            let err = (f64::from(a.x) - phi)
+                .abs()
+                .max((f64::from(a.y) - theta).abs())
+                .max((f64::from(a.z) - psi).abs())
+                .max((f64::from(t.tilt_cosine) - euler.tilt_cosine).abs())
+                .max((f64::from(t.sin_yaw) - euler.sin_yaw).abs())
+                .max((f64::from(t.cos_yaw) - euler.cos_yaw).abs());
+            assert!(err < 2e-6, "x{scale}: {a:?} {t:?}");
         }
     }
 

@@ -359,13 +359,20 @@ mod tests {
         let p = nalgebra::Vector3::new(0.1, -0.2, 0.3);
         let v = nalgebra::Vector3::new(0.5, 0.1, -0.2);
         let target = Reference::setpoint(nalgebra::Vector3::new(1.0, 1.0, 1.0));
-        let attitudes: [(f64, f64, f64); 6] = [
+        // The last five put each angle in every interval of the `atan2` reduction
+        // (`|tan|` below tan(1/4), around 1/2, 1, 2 and beyond 4) and on the bounds.
+        let attitudes: [(f64, f64, f64); 11] = [
             (0.2, -0.3, 1.1),
             (-0.4, 0.5, -2.0),
             (0.05, 0.02, core::f64::consts::PI - 1e-3),
             (0.1, -0.1, 1e-4 - core::f64::consts::PI),
             (0.9, -0.8, 2.5),
             (0.0, 0.0, 0.0),
+            (0.25, -0.6245, 0.9463),
+            (-0.5, 0.8, -1.2),
+            (1.1, -1.35, 0.24),
+            (-1.4, 0.26, -2.9),
+            (0.0, 1.0, 1.3258),
         ];
         let close = |a: &Command<f64>, b: &Command<f64>, what: &dyn core::fmt::Debug| {
             assert!(

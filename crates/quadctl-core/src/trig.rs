@@ -321,7 +321,10 @@ mod atan2_tests {
         cases(1e30, |y, x| {
             let (y, x) = (y as f32, x as f32);
             let got = atan2_f32(y, x);
-            assert!(got.abs() <= core::f32::consts::PI, "atan2({y}, {x}) = {got}");
+            assert!(
+                got.abs() <= core::f32::consts::PI,
+                "atan2({y}, {x}) = {got}"
+            );
             let e = ulps(got, (f64::from(y) + 0.0).atan2(f64::from(x)));
             if e > worst {
                 (worst, at) = (e, (y, x));
