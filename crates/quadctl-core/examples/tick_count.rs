@@ -7,12 +7,17 @@
 //!     target/release/examples/tick_count <euler|quaternion|quaternion-state> <f64|f32> <n>
 //! ```
 //!
+//! `euler-trig` and `conversion` run the attitude part alone: the Euler tick's trigonometry
+//! (`AttitudeTrig::from_euler`) or the quaternion conversion (`EstimatedState::from_quaternion`).
+//!
 //! The per-tick count is the difference of two runs (`n` = 20,000 and 10,000) over 10,000. The
 //! inputs are those of `benches/tick.rs`.
 
 use nalgebra::{UnitQuaternion, Vector3};
-use quadctl_core::{Controller, EstimatedState, Real, Reference, State};
+use quadctl_core::{AttitudeTrig, Controller, EstimatedState, Real, Reference, State};
 use std::hint::black_box;
+
+const PATHS: &str = "euler | quaternion | quaternion-state | euler-trig | conversion";
 
 fn run<T: Real>(path: &str, n: usize) -> T {
     let mut ctl = Controller::<T>::paper().expect("paper design");
@@ -43,7 +48,18 @@ fn run<T: Real>(path: &str, n: usize) -> T {
                 let s = State::from_quaternion(p, v, q, w);
                 ctl.step(&s, black_box(&reference), black_box(dt))
             }
-            other => panic!("unknown path {other:?}: euler | quaternion | quaternion-state"),
+            // The attitude part alone: the Euler tick's trigonometry, or the conversion.
+            "euler-trig" => {
+                let t = AttitudeTrig::from_euler(black_box(&state.attitude));
+                sum += black_box(t).tilt_cosine;
+                continue;
+            }
+            "conversion" => {
+                let s = EstimatedState::from_quaternion(p, v, q, w);
+                sum += black_box(s).state().attitude.y;
+                continue;
+            }
+            other => panic!("unknown path {other:?}: {PATHS}"),
         };
         sum += black_box(cmd).wrench.thrust;
     }
@@ -54,7 +70,7 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let (path, float, n) = match args.as_slice() {
         [_, p, f, n] => (p.as_str(), f.as_str(), n.parse().expect("n: a count")),
-        _ => panic!("usage: tick_count <euler|quaternion|quaternion-state> <f64|f32> <n>"),
+        _ => panic!("usage: tick_count <{PATHS}> <f64|f32> <n>"),
     };
     match float {
         "f64" => println!("{}", run::<f64>(path, n)),
