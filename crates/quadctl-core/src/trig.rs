@@ -297,19 +297,26 @@ mod atan2_tests {
         }
     }
 
-    /// `f64`: the worst distance from libm's `atan2` over [`cases`], printed (`-- --nocapture`).
-    #[test]
-    fn atan2_f64_within_two_ulp_of_libm() {
-        let (mut worst, mut at) = (0.0f64, (0.0, 0.0));
-        cases(1e300, |y, x| {
-            // The reference with this module's convention `-0 = +0` for `y`.
-            let (got, want) = (atan2_f64(y, x), (y + 0.0).atan2(x));
-            assert!(got.abs() <= PI, "atan2({y}, {x}) = {got}");
-            let e = ulps(got, want);
+    /// The worst error of `at` over [`cases`] in ulps of the reference, libm's `f64` `atan2` of
+    /// the same inputs (with this module's convention `-0 = +0` for `y`), and where.
+    fn worst<T: Real>(big: f64, at: impl Fn(T, T) -> T) -> (f64, (T, T)) {
+        let (mut worst, mut arg) = (0.0f64, (T::zero(), T::zero()));
+        cases(big, |y, x| {
+            let (y, x) = (T::c(y), T::c(x));
+            let got = at(y, x);
+            assert!(got.abs() <= T::pi(), "atan2({y}, {x}) = {got}");
+            let e = ulps(got, (y.to_f64() + 0.0).atan2(x.to_f64()));
             if e > worst {
-                (worst, at) = (e, (y, x));
+                (worst, arg) = (e, (y, x));
             }
         });
+        (worst, arg)
+    }
+
+    /// `f64`: the worst distance from libm's `atan2`, printed (`-- --nocapture`).
+    #[test]
+    fn atan2_f64_within_two_ulp_of_libm() {
+        let (worst, at) = worst(1e300, atan2_f64);
         std::println!("atan2_f64: worst {worst:.3} ulp of libm, at {at:?}");
         assert!(worst <= 2.0, "worst {worst} ulp at {at:?}");
     }
@@ -317,19 +324,7 @@ mod atan2_tests {
     /// `f32`: the worst error against the true value (libm's `f64` `atan2`), printed.
     #[test]
     fn atan2_f32_within_two_ulp_of_the_true_value() {
-        let (mut worst, mut at) = (0.0f64, (0.0f32, 0.0f32));
-        cases(1e30, |y, x| {
-            let (y, x) = (y as f32, x as f32);
-            let got = atan2_f32(y, x);
-            assert!(
-                got.abs() <= core::f32::consts::PI,
-                "atan2({y}, {x}) = {got}"
-            );
-            let e = ulps(got, (f64::from(y) + 0.0).atan2(f64::from(x)));
-            if e > worst {
-                (worst, at) = (e, (y, x));
-            }
-        });
+        let (worst, at) = worst(1e30, atan2_f32);
         std::println!("atan2_f32: worst {worst:.3} ulp of the true value, at {at:?}");
         assert!(worst <= 2.0, "worst {worst} ulp at {at:?}");
     }
