@@ -129,7 +129,7 @@ impl<T: Real> EstimatedState<T> {
     /// ```
     ///
     /// The three `atan2` are the crate's own ([`Real::tick_atan2`]: one division each, no libm
-    /// call, within 2 ulp of the true angle), `pi` for `atan2(-0, x < 0)`. `sin(phi)`,
+    /// call, within 1 ulp of libm's in `f64`), `pi` for `atan2(-0, x < 0)`. `sin(phi)`,
     /// `cos(phi)` and `tan(theta)` in `T` are `R32`, `R33` and `-R31` over `cos(theta)`, so `T`
     /// needs no trigonometry either. At `theta = +-pi/2` (gimbal lock) the rates are not finite,
     /// and the controller answers with its flagged safe command.
@@ -164,8 +164,8 @@ impl<T: Real> EstimatedState<T> {
     ///
     /// A quaternion whose squared norm lies outside `[1e-8, 1e8]` (components beyond about `1e4`
     /// or all below `1e-4`) is first scaled by its largest component, so that nothing over- or
-    /// underflows, in `f32` too. A zero or non-finite quaternion gives a non-finite state, which the
-    /// controller answers with its flagged safe command.
+    /// underflows, in `f32` too. A zero or non-finite quaternion gives a non-finite state, which
+    /// the controller answers with its flagged safe command.
     pub fn from_quaternion(
         position: Vector3<T>,
         velocity: Vector3<T>,

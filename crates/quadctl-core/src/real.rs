@@ -18,7 +18,8 @@ pub trait Real: RealField + Copy {
     fn tick_cos(self) -> Self;
     /// `atan2(self, x)` in `(-pi, pi]`, as [`crate::EstimatedState`] computes its angles: the
     /// crate's own reduction and polynomial ([`crate::trig::atan2_f64`],
-    /// [`crate::trig::atan2_f32`]), within 2 ulp of the true value, in `f32` in single precision.
+    /// [`crate::trig::atan2_f32`]): within 1 ulp of libm's in `f64`, within 2 ulp of the true
+    /// value in `f32`, computed in single precision.
     fn tick_atan2(self, x: Self) -> Self;
 }
 

@@ -17,9 +17,9 @@
 //! [`atan2_f64`] and [`atan2_f32`] turn the rotation's entries into the ZYX angles of
 //! [`crate::EstimatedState`] (three per tick). They reduce `a = |y| / |x|` to `|r| <= 0.26`
 //! around one of five centres, in the ratio form that needs one division and no `y / x`, and
-//! evaluate an odd polynomial fitted for this crate (below): within 2 ulp of the true value in
-//! both precisions (tested against libm's `atan2` below and in `tests/properties.rs`), at about
-//! half the instructions of glibc's `atan`, and in `f32` in single precision only.
+//! evaluate an odd polynomial fitted for this crate (below), at about half the instructions of
+//! glibc's `atan` and in `f32` in single precision only. Tested below over the whole range:
+//! worst 1 ulp from libm's `atan2` in `f64`, 1.39 ulp from the true value in `f32`.
 
 use crate::real::Real;
 
@@ -117,15 +117,18 @@ const POLY_F64: [f64; 9] = [
 ];
 const POLY_F32: [f32; 4] = [0.099_864_55, -0.142_399_31, 0.199_993_95, -0.333_333_3];
 
-/// `atan2(y, x)` in `(-pi, pi]` for the tick in `f64` (see the module docs): within 2 ulp of
-/// the true value. `y = -0` counts as positive (`atan2(-0, -1) = pi`); `x = y = 0` and NaN give
-/// NaN; an infinite `y` with finite `x` gives `+-pi/2`.
+/// `atan2(y, x)` in `(-pi, pi]` for the tick in `f64` (see the module docs): within 1 ulp of
+/// libm's. `y = -0` counts as positive (`atan2(-0, -1) = pi`); `x = y = 0` and NaN give NaN; an
+/// infinite `y` with finite `x` gives `+-pi/2`. For `|x|` or `|y|` above half the largest
+/// finite value the reduction can overflow and the result be NaN (the tick's arguments are
+/// entries of a rotation, at most `1e8`).
 #[inline]
 pub fn atan2_f64(y: f64, x: f64) -> f64 {
     atan2_reduced(y, x, &POLY_F64)
 }
 
-/// `atan2(y, x)` in single precision only, as [`atan2_f64`]: within 2 ulp of the true value.
+/// `atan2(y, x)` in single precision only, as [`atan2_f64`]: within 1.39 ulp of the true value
+/// (worst case found by the tests below), within 2 ulp asserted.
 #[inline]
 pub fn atan2_f32(y: f32, x: f32) -> f32 {
     atan2_reduced(y, x, &POLY_F32)
