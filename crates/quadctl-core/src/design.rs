@@ -15,7 +15,11 @@ pub const MIN_DERIVED_TILT: f64 = 0.2617993877991494;
 use crate::real::Real;
 use crate::riccati::solve_care;
 use crate::vehicle::Vehicle;
-use nalgebra::{Matrix2, Matrix3, Matrix4, RowVector3, SMatrix, Vector3};
+use nalgebra::allocator::Allocator;
+use nalgebra::{
+    Const, DefaultAllocator, DimDiff, DimSub, Matrix2, Matrix3, Matrix4, RowVector3, SMatrix, U1,
+    Vector3,
+};
 
 /// 6x6 matrix over the augmented horizontal state `[int e_x, int e_y, e_x, e_y, de_x, de_y]`.
 pub type Matrix6<T> = SMatrix<T, 6, 6>;
@@ -410,24 +414,40 @@ impl<T: Real> Gains<T> {
     /// Over the active states: `[e_z, de_z]` for the paper's design, all three with integral
     /// action.
     pub fn alpha_z(&self) -> T {
-        if self.integral {
-            self.q_z.symmetric_eigenvalues().min() / self.p_z.symmetric_eigenvalues().max()
-        } else {
-            let q = self.q_z.fixed_view::<2, 2>(1, 1).into_owned();
-            let p = self.p_z.fixed_view::<2, 2>(1, 1).into_owned();
-            q.symmetric_eigenvalues().min() / p.symmetric_eigenvalues().max()
-        }
+        decay_rate::<T, 3, 2>(&self.q_z, &self.p_z, self.integral)
     }
 
     /// Guaranteed decay rate of `V_p` (Theorem 2): `alpha_p = lambda_min(Q_p) / lambda_max(P_p)`.
+    ///
+    /// Over the active states: `[e_x, e_y, de_x, de_y]` for the paper's design, all six with
+    /// integral action.
     pub fn alpha_p(&self) -> T {
-        if self.integral {
-            self.q_p.symmetric_eigenvalues().min() / self.p_p.symmetric_eigenvalues().max()
-        } else {
-            let q = self.q_p.fixed_view::<4, 4>(2, 2).into_owned();
-            let p = self.p_p.fixed_view::<4, 4>(2, 2).into_owned();
-            q.symmetric_eigenvalues().min() / p.symmetric_eigenvalues().max()
-        }
+        decay_rate::<T, 6, 4>(&self.q_p, &self.p_p, self.integral)
+    }
+}
+
+/// `lambda_min(Q) / lambda_max(P)` over the active states of an `N`-state loop (Theorems 1, 2):
+/// all `N` with integral action (`integral`), else the last `A` (the integral states lead).
+fn decay_rate<T: Real, const N: usize, const A: usize>(
+    q: &SMatrix<T, N, N>,
+    p: &SMatrix<T, N, N>,
+    integral: bool,
+) -> T
+where
+    Const<N>: DimSub<U1>,
+    Const<A>: DimSub<U1>,
+    DefaultAllocator: Allocator<Const<N>, DimDiff<Const<N>, U1>>
+        + Allocator<DimDiff<Const<N>, U1>>
+        + Allocator<Const<A>, DimDiff<Const<A>, U1>>
+        + Allocator<DimDiff<Const<A>, U1>>,
+{
+    if integral {
+        q.symmetric_eigenvalues().min() / p.symmetric_eigenvalues().max()
+    } else {
+        let first = N - A;
+        let q = q.fixed_view::<A, A>(first, first).into_owned();
+        let p = p.fixed_view::<A, A>(first, first).into_owned();
+        q.symmetric_eigenvalues().min() / p.symmetric_eigenvalues().max()
     }
 }
 

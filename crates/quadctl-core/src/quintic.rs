@@ -39,6 +39,20 @@ fn poly<T: Real>(c: &[f64], x: T) -> T {
     c.iter().rev().fold(T::zero(), |acc, &k| acc * x + T::c(k))
 }
 
+/// The quintic `H(tau) = c0 + c1 tau + ... + c5 tau^5` with its first two derivatives, whose
+/// coefficients `(k + 1) c_k+1` and `(k + 2)(k + 1) c_k+2` are exact in `f64` for the basis
+/// below (small integers and halves).
+#[inline]
+fn quintic<T: Real>(c: &[f64; 6], tau: T) -> Basis<T> {
+    let d1 = [c[1], 2.0 * c[2], 3.0 * c[3], 4.0 * c[4], 5.0 * c[5]];
+    let d2 = [2.0 * c[2], 6.0 * c[3], 12.0 * c[4], 20.0 * c[5]];
+    Basis {
+        value: poly(c, tau),
+        d1: poly(&d1, tau),
+        d2: poly(&d2, tau),
+    }
+}
+
 /// The minimum-jerk profile `H5`, rising from 0 to 1 with zero slope and curvature at both ends:
 ///
 /// ```text
@@ -50,27 +64,15 @@ fn poly<T: Real>(c: &[f64], x: T) -> T {
 /// `H5(0) = 0` and `H5(1) = 1` exactly in floating point (the coefficients sum to 1 exactly).
 #[inline]
 pub(crate) fn min_jerk<T: Real>(tau: T) -> Basis<T> {
-    Basis {
-        value: poly(&[0.0, 0.0, 0.0, 10.0, -15.0, 6.0], tau),
-        d1: poly(&[0.0, 0.0, 30.0, -60.0, 30.0], tau),
-        d2: poly(&[0.0, 60.0, -180.0, 120.0], tau),
-    }
+    quintic(&[0.0, 0.0, 0.0, 10.0, -15.0, 6.0], tau)
 }
 
 /// The velocity basis functions `(H1, H4)` (unit slope at the start, respectively the end).
 #[inline]
 pub(crate) fn velocity_basis<T: Real>(tau: T) -> (Basis<T>, Basis<T>) {
     (
-        Basis {
-            value: poly(&[0.0, 1.0, 0.0, -6.0, 8.0, -3.0], tau),
-            d1: poly(&[1.0, 0.0, -18.0, 32.0, -15.0], tau),
-            d2: poly(&[0.0, -36.0, 96.0, -60.0], tau),
-        },
-        Basis {
-            value: poly(&[0.0, 0.0, 0.0, -4.0, 7.0, -3.0], tau),
-            d1: poly(&[0.0, 0.0, -12.0, 28.0, -15.0], tau),
-            d2: poly(&[0.0, -24.0, 84.0, -60.0], tau),
-        },
+        quintic(&[0.0, 1.0, 0.0, -6.0, 8.0, -3.0], tau),
+        quintic(&[0.0, 0.0, 0.0, -4.0, 7.0, -3.0], tau),
     )
 }
 
@@ -79,16 +81,8 @@ pub(crate) fn velocity_basis<T: Real>(tau: T) -> (Basis<T>, Basis<T>) {
 #[inline]
 pub(crate) fn acceleration_basis<T: Real>(tau: T) -> (Basis<T>, Basis<T>) {
     (
-        Basis {
-            value: poly(&[0.0, 0.0, 0.5, -1.5, 1.5, -0.5], tau),
-            d1: poly(&[0.0, 1.0, -4.5, 6.0, -2.5], tau),
-            d2: poly(&[1.0, -9.0, 18.0, -10.0], tau),
-        },
-        Basis {
-            value: poly(&[0.0, 0.0, 0.0, 0.5, -1.0, 0.5], tau),
-            d1: poly(&[0.0, 0.0, 1.5, -4.0, 2.5], tau),
-            d2: poly(&[0.0, 3.0, -12.0, 10.0], tau),
-        },
+        quintic(&[0.0, 0.0, 0.5, -1.5, 1.5, -0.5], tau),
+        quintic(&[0.0, 0.0, 0.0, 0.5, -1.0, 0.5], tau),
     )
 }
 
