@@ -59,6 +59,24 @@ fn accumulated_cost(
     (state, input)
 }
 
+/// The tests `$paper` and `$rigid` check `$claim(model)` on the paper model and on the rigid
+/// body with rotor dynamics, each claim once per model.
+macro_rules! on_both_models {
+    ($claim:ident: $(#[$paper_doc:meta])* $paper:ident, $(#[$rigid_doc:meta])* $rigid:ident) => {
+        $(#[$paper_doc])*
+        #[test]
+        fn $paper() {
+            $claim(ModelKind::Paper);
+        }
+
+        $(#[$rigid_doc])*
+        #[test]
+        fn $rigid() {
+            $claim(ModelKind::Rigid);
+        }
+    };
+}
+
 fn run(config: &SimConfig) -> SimResult {
     simulate(config, &mut NullSink).expect("the run finishes")
 }
@@ -120,17 +138,12 @@ fn step_claims(model: ModelKind) {
     );
 }
 
-#[test]
-fn step_settles_with_hover_thrust_and_level_attitude() {
-    step_claims(ModelKind::Paper);
-}
-
-/// The same claims on the rigid body with rotor dynamics (not the paper's model; a robustness
-/// check of the claims against the unmodelled dynamics).
-#[test]
-fn step_claims_hold_on_the_rigid_body() {
-    step_claims(ModelKind::Rigid);
-}
+on_both_models!(step_claims:
+    step_settles_with_hover_thrust_and_level_attitude,
+    /// The same claims on the rigid body with rotor dynamics (not the paper's model; a
+    /// robustness check of the claims against the unmodelled dynamics).
+    step_claims_hold_on_the_rigid_body
+);
 
 /// Theorems 1 and 2 (i): `V(chi(t)) <= V(chi(0)) exp(-alpha t)`, `alpha = lambda_min(Q) /
 /// lambda_max(P)`, for both parts, at every tick.
@@ -351,17 +364,13 @@ fn circle_comparison(model: ModelKind) {
     assert!(ioc < pd, "IOC RMSE {ioc} not below PD's {pd}");
 }
 
-/// Figures 11-15: the inverse optimal law tracks the ascending circle better than LQR and PD.
-#[test]
-fn circle_inverse_optimal_beats_lqr_and_pd() {
-    circle_comparison(ModelKind::Paper);
-}
-
-/// The same comparison on the rigid body with 5 ms rotor dynamics.
-#[test]
-fn circle_comparison_holds_on_the_rigid_body() {
-    circle_comparison(ModelKind::Rigid);
-}
+on_both_models!(circle_comparison:
+    /// Figures 11-15: the inverse optimal law tracks the ascending circle better than LQR and
+    /// PD.
+    circle_inverse_optimal_beats_lqr_and_pd,
+    /// The same comparison on the rigid body with 5 ms rotor dynamics.
+    circle_comparison_holds_on_the_rigid_body
+);
 
 /// The design the claims are checked with is the paper's: Table 1 weights and `Q = I`.
 #[test]
