@@ -182,8 +182,10 @@ macro_rules! variant_getters {
     };
 }
 
-/// The class of a `Copy` Rust value from its field list; see the module documentation. `extra`
-/// holds the class's other methods (they go into the same `#[pymethods]` block).
+/// The class of a `Copy` Rust value from its field list; see the module documentation.
+/// `presets` names argument-free constructors of the Rust type that become static methods of the
+/// same name (`Vehicle.paper()` is `CoreVehicle::paper()`); `extra` holds the class's other
+/// methods (they go into the same `#[pymethods]` block).
 macro_rules! frozen_class {
     (
         $(#[$cm:meta])*
@@ -193,6 +195,7 @@ macro_rules! frozen_class {
         $(before $before:expr;)?
         $(after $after:expr;)?
         fields { $($(#[$fm:meta])* $f:ident : $conv:ty => $($path:ident).+,)+ }
+        $(presets { $($(#[$pm:meta])* $preset:ident,)+ })?
         extra { $($extra:tt)* }
     ) => {
         frozen_struct!($(#[$cm])* $name($core));
@@ -279,6 +282,13 @@ macro_rules! frozen_class {
             fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
                 $crate::class::repr(stringify!($name), $crate::class::Frozen::args(self, py)?)
             }
+            $($(
+                $(#[$pm])*
+                #[staticmethod]
+                fn $preset() -> Self {
+                    Self { inner: <$core>::$preset() }
+                }
+            )+)?
             $($extra)*
         }
     };

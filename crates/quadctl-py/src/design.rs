@@ -48,12 +48,11 @@ frozen_class! {
         /// last, so that positional arguments keep their places).
         max_acceleration: Real => input.max_acceleration,
     }
-    extra {
+    presets {
         /// The defaults (they do not bind on the paper's scenarios).
-        #[staticmethod]
-        fn paper() -> Self {
-            Self { inner: CoreLimits::paper() }
-        }
+        paper,
+    }
+    extra {
         /// Limits derived from `vehicle`: `max_thrust = 0.8 * 4 b Omega_max^2` (headroom for the
         /// attitude loop), `min_thrust = 4 b Omega_min^2`, `max_tilt = min(acos(m g /
         /// max_thrust), 60 deg)`, `min_vertical_accel = 0.1 g`, the rest as `Limits.paper()`.
@@ -88,12 +87,11 @@ frozen_class! {
         /// Largest horizontal acceleration per axis the integral terms may command [m/s^2], > 0.
         max_accel_p: Real => max_accel_p,
     }
-    extra {
+    presets {
         /// No integral action (the paper's law); the other fields as `on(9.806)`.
-        #[staticmethod]
-        fn off() -> Self {
-            Self { inner: CoreIntegral::off() }
-        }
+        off,
+    }
+    extra {
         /// Integral action with weights 1 and bounds `0.5 g` (vertical), `0.3 g` (horizontal)
         /// for gravity `g` [m/s^2], > 0.
         #[staticmethod]
@@ -129,12 +127,11 @@ frozen_class! {
         /// Integral action (extension, off by default).
         integral: Obj<IntegralAction> => integral,
     }
-    extra {
+    presets {
         /// The paper's design: Table 1 gains, Section 4.1 vehicle, `Q_z = I`, `Q_p = I`.
-        #[staticmethod]
-        fn paper() -> Self {
-            Self { inner: CoreDesign::paper() }
-        }
+        paper,
+    }
+    extra {
         /// A design for flying `vehicle`: the paper's weights, limits from the vehicle
         /// (`Limits.for_vehicle`), integral action and acceleration feed-forward on. Raises
         /// `InfeasibleError` when the vehicle cannot hover with headroom or tilt enough.
@@ -209,13 +206,11 @@ frozen_class! {
         /// Vertical derivative gain [1/s], > 0.
         kd_z: Real => kd_z,
     }
-    extra {
+    presets {
         /// The documented defaults.
-        #[staticmethod]
-        fn paper() -> Self {
-            Self { inner: CorePd::paper() }
-        }
+        paper,
     }
+    extra {}
 }
 
 frozen_class! {
@@ -233,13 +228,11 @@ frozen_class! {
         /// Derivative gains [N m s/rad], each >= 0.
         kd: V3s => kd,
     }
-    extra {
+    presets {
         /// Table 1.
-        #[staticmethod]
-        fn paper() -> Self {
-            Self { inner: CorePidGains::paper() }
-        }
+        paper,
     }
+    extra {}
 }
 
 frozen_class! {
@@ -276,12 +269,11 @@ frozen_class! {
         /// `"on_error"` or `"on_measurement"`.
         derivative: Name => derivative,
     }
-    extra {
+    presets {
         /// Table 1 gains, derivative on the error, integral limit (0.1, 0.1, 0.02) N m.
-        #[staticmethod]
-        fn paper() -> Self {
-            Self { inner: CoreAttitude::paper() }
-        }
+        paper,
+    }
+    extra {
         /// Gains scaled by `vehicle`'s inertia from `spec` (default `AttitudeSpec()`), for
         /// thrust up to `max_thrust` [N] (default `Limits.for_vehicle(vehicle).max_thrust`);
         /// derivative on measurement. Raises `InfeasibleError` when the rotors cannot give the

@@ -493,15 +493,21 @@ pub(crate) fn monte_carlo(
 
 // ------------------------------------------------------------------------------ the result
 
+/// A dict of the named fields of `src`, by name (inside a function returning `PyResult`).
+macro_rules! fields_dict {
+    ($py:expr, $src:expr; $($f:ident),+ $(,)?) => {{
+        let d = PyDict::new($py);
+        $(d.set_item(stringify!($f), $src.$f)?;)+
+        d
+    }};
+}
+
 fn percentiles<'py>(
     p: &Option<Percentiles>,
     py: Python<'py>,
 ) -> PyResult<Option<Bound<'py, PyDict>>> {
     let Some(p) = p else { return Ok(None) };
-    let d = PyDict::new(py);
-    macro_rules! put { ($($f:ident),+) => { $(d.set_item(stringify!($f), p.$f)?;)+ }; }
-    put!(count, min, p5, p50, p95, max);
-    Ok(Some(d))
+    Ok(Some(fields_dict!(py, p; count, min, p5, p50, p95, max)))
 }
 
 /// A metric's value in a per-run array: NaN where the run diverged or the metric is undefined.
@@ -621,25 +627,12 @@ impl MonteCarloResult {
     #[getter]
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let s = &self.summary;
-        let d = PyDict::new(py);
-        macro_rules! put { ($($f:ident),+) => { $(d.set_item(stringify!($f), s.$f)?;)+ }; }
-        put!(
-            runs,
-            converged,
-            diverged,
-            lost_control,
-            lost_control_distance,
-            converged_share,
-            diverged_share,
-            lost_control_share
-        );
-        let within = s.within.iter().map(|w| {
-            let e = PyDict::new(py);
-            e.set_item("bound", w.bound)?;
-            e.set_item("count", w.count)?;
-            e.set_item("share", w.share)?;
-            Ok(e)
-        });
+        let d = fields_dict!(py, s; runs, converged, diverged, lost_control,
+            lost_control_distance, converged_share, diverged_share, lost_control_share);
+        let within = s
+            .within
+            .iter()
+            .map(|w| Ok(fields_dict!(py, w; bound, count, share)));
         d.set_item(
             "within",
             PyList::new(py, within.collect::<PyResult<Vec<_>>>()?)?,
@@ -663,17 +656,8 @@ impl MonteCarloResult {
     #[getter]
     fn runs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         let runs = self.summary.results.iter().map(|r| {
-            let d = PyDict::new(py);
-            macro_rules! put { ($($f:ident),+) => { $(d.set_item(stringify!($f), r.$f)?;)+ }; }
-            put!(
-                index,
-                seed,
-                mass_scale,
-                inertia_scale,
-                wind_mean,
-                converged,
-                final_window_error
-            );
+            let d = fields_dict!(py, r; index, seed, mass_scale, inertia_scale, wind_mean,
+                converged, final_window_error);
             d.set_item("outcome", r.outcome.name())?;
             d.set_item(
                 "metrics",

@@ -173,6 +173,16 @@ frozen_class! {
         /// `rotor_speed_sq`.
         rotors: Rotors => airframe.rotors,
     }
+    presets {
+        /// The paper's vehicle (Section 4.1, `+` frame).
+        paper,
+        /// A Crazyflie 2.x, about 30 g, `x` frame (RotorPy's parameters).
+        crazyflie,
+        /// The AscTec Hummingbird, 0.5 kg, `x` frame (RotorPy's parameters).
+        hummingbird,
+        /// The Holybro X500 of PX4's Gazebo simulation, 2 kg, `x` frame.
+        x500,
+    }
     extra {
         /// The names `Vehicle.preset` accepts, a tuple.
         #[classattr]
@@ -180,26 +190,6 @@ frozen_class! {
         fn PRESETS() -> (&'static str, &'static str, &'static str, &'static str) {
             let [a, b, c, d] = CoreVehicle::<f64>::PRESETS;
             (a, b, c, d)
-        }
-        /// The paper's vehicle (Section 4.1, `+` frame).
-        #[staticmethod]
-        fn paper() -> Self {
-            Self { inner: CoreVehicle::paper() }
-        }
-        /// A Crazyflie 2.x, about 30 g, `x` frame (RotorPy's parameters).
-        #[staticmethod]
-        fn crazyflie() -> Self {
-            Self { inner: CoreVehicle::crazyflie() }
-        }
-        /// The AscTec Hummingbird, 0.5 kg, `x` frame (RotorPy's parameters).
-        #[staticmethod]
-        fn hummingbird() -> Self {
-            Self { inner: CoreVehicle::hummingbird() }
-        }
-        /// The Holybro X500 of PX4's Gazebo simulation, 2 kg, `x` frame.
-        #[staticmethod]
-        fn x500() -> Self {
-            Self { inner: CoreVehicle::x500() }
         }
         /// A preset by name (see `Vehicle.PRESETS`).
         #[staticmethod]
