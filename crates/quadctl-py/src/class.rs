@@ -296,12 +296,14 @@ macro_rules! frozen_class {
 
 /// The getters, `to_dict` and `__repr__` of a read-only result wrapping a Rust value, from a
 /// field list as in [`frozen_class!`]; also `$name::stack`, the fields of many values as one
-/// array each (the fields whose converter stacks).
+/// array each (the fields whose converter stacks). `computed` lists getters that return the Rust
+/// method of the same name (not part of `to_dict`).
 macro_rules! readonly_class {
     (
         $(#[$cm:meta])*
         $name:ident($core:ty);
         fields { $($(#[$fm:meta])* $f:ident : $conv:ty => $($path:ident).+,)+ }
+        $(computed { $($(#[$gm:meta])* $g:ident: $gt:ty,)+ })?
         extra { $($extra:tt)* }
     ) => {
         $(#[$cm])*
@@ -346,6 +348,13 @@ macro_rules! readonly_class {
             fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
                 $crate::class::repr(stringify!($name), self.fields(py)?)
             }
+            $($(
+                $(#[$gm])*
+                #[getter]
+                fn $g(&self) -> $gt {
+                    self.inner.$g()
+                }
+            )+)?
             $($extra)*
         }
     };

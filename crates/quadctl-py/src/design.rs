@@ -175,20 +175,15 @@ readonly_class! {
         /// integral action.
         integral_limit: V<3> => integral_limit,
     }
-    extra {
+    computed {
         /// Guaranteed decay rate of `V_z` [1/s]: `lambda_min(Q_z) / lambda_max(P_z)` over the
         /// active states (`[e_z, de_z]` without integral action, all three with it).
-        #[getter]
-        fn alpha_z(&self) -> f64 {
-            self.inner.alpha_z()
-        }
+        alpha_z: f64,
         /// Guaranteed decay rate of `V_p` [1/s]: `lambda_min(Q_p) / lambda_max(P_p)` over the
         /// active states.
-        #[getter]
-        fn alpha_p(&self) -> f64 {
-            self.inner.alpha_p()
-        }
+        alpha_p: f64,
     }
+    extra {}
 }
 
 frozen_class! {
