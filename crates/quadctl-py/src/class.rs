@@ -182,8 +182,10 @@ macro_rules! variant_getters {
     };
 }
 
-/// The class of a `Copy` Rust value from its field list; see the module documentation. `extra`
-/// holds the class's other methods (they go into the same `#[pymethods]` block).
+/// The class of a `Copy` Rust value from its field list; see the module documentation.
+/// `presets` names argument-free constructors of the Rust type that become static methods of the
+/// same name (`Vehicle.paper()` is `CoreVehicle::paper()`); `extra` holds the class's other
+/// methods (they go into the same `#[pymethods]` block).
 macro_rules! frozen_class {
     (
         $(#[$cm:meta])*
@@ -193,6 +195,7 @@ macro_rules! frozen_class {
         $(before $before:expr;)?
         $(after $after:expr;)?
         fields { $($(#[$fm:meta])* $f:ident : $conv:ty => $($path:ident).+,)+ }
+        $(presets { $($(#[$pm:meta])* $preset:ident,)+ })?
         extra { $($extra:tt)* }
     ) => {
         frozen_struct!($(#[$cm])* $name($core));
@@ -279,6 +282,13 @@ macro_rules! frozen_class {
             fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
                 $crate::class::repr(stringify!($name), $crate::class::Frozen::args(self, py)?)
             }
+            $($(
+                $(#[$pm])*
+                #[staticmethod]
+                fn $preset() -> Self {
+                    Self { inner: <$core>::$preset() }
+                }
+            )+)?
             $($extra)*
         }
     };
@@ -286,12 +296,14 @@ macro_rules! frozen_class {
 
 /// The getters, `to_dict` and `__repr__` of a read-only result wrapping a Rust value, from a
 /// field list as in [`frozen_class!`]; also `$name::stack`, the fields of many values as one
-/// array each (the fields whose converter stacks).
+/// array each (the fields whose converter stacks). `computed` lists getters that return the Rust
+/// method of the same name (not part of `to_dict`).
 macro_rules! readonly_class {
     (
         $(#[$cm:meta])*
         $name:ident($core:ty);
         fields { $($(#[$fm:meta])* $f:ident : $conv:ty => $($path:ident).+,)+ }
+        $(computed { $($(#[$gm:meta])* $g:ident: $gt:ty,)+ })?
         extra { $($extra:tt)* }
     ) => {
         $(#[$cm])*
@@ -336,6 +348,13 @@ macro_rules! readonly_class {
             fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
                 $crate::class::repr(stringify!($name), self.fields(py)?)
             }
+            $($(
+                $(#[$gm])*
+                #[getter]
+                fn $g(&self) -> $gt {
+                    self.inner.$g()
+                }
+            )+)?
             $($extra)*
         }
     };
