@@ -10,7 +10,7 @@
 //! anti-windup that keeps the state where it was when the loop last worked linearly; the bound
 //! `I_max` (from the largest acceleration the integral may command) keeps it finite in any case.
 
-use crate::command::Flags;
+use crate::flags::Flags;
 use crate::real::Real;
 use nalgebra::Vector3;
 
