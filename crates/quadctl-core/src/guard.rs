@@ -85,32 +85,45 @@ pub fn guarded_tilt_cosine<T: Real>(
     }
 }
 
-/// Clamps a reference angle to `[-max, max]`, flagging [`Flags::TILT_LIMIT`] when it acted.
+/// `x` limited to `[lo, hi]` (the upper bound checked first; a NaN passes), noting in
+/// `limited` when it acted: the one clamp under the tilt and thrust limits and the mixer's
+/// thrust and yaw shares.
 #[inline]
-pub fn clamp_tilt<T: Real>(angle: T, max: T, flags: &mut Flags) -> T {
-    if angle > max {
-        flags.insert(Flags::TILT_LIMIT);
-        max
-    } else if angle < -max {
-        flags.insert(Flags::TILT_LIMIT);
-        -max
+pub fn limit_noted<T: Real>(x: T, lo: T, hi: T, limited: &mut bool) -> T {
+    if x > hi {
+        *limited = true;
+        hi
+    } else if x < lo {
+        *limited = true;
+        lo
     } else {
-        angle
+        x
     }
 }
 
-/// Clamps the thrust to `[min_thrust, max_thrust]`, flagging when it acted.
+/// [`limit_noted`] that raises `flag` in `flags` when it acted.
+#[inline]
+fn limit_flagged<T: Real>(x: T, lo: T, hi: T, flag: Flags, flags: &mut Flags) -> T {
+    let mut limited = false;
+    let y = limit_noted(x, lo, hi, &mut limited);
+    if limited {
+        flags.insert(flag);
+    }
+    y
+}
+
+/// Clamps a reference angle to `[-max, max]`, flagging [`Flags::TILT_LIMIT`] when it acted.
+#[inline]
+pub fn clamp_tilt<T: Real>(angle: T, max: T, flags: &mut Flags) -> T {
+    limit_flagged(angle, -max, max, Flags::TILT_LIMIT, flags)
+}
+
+/// Clamps the thrust to `[min_thrust, max_thrust]`, flagging [`Flags::THRUST_LIMIT`] when it
+/// acted.
 #[inline]
 pub fn clamp_thrust<T: Real>(u1: T, limits: &Limits<T>, flags: &mut Flags) -> T {
-    if u1 > limits.actuator.max_thrust {
-        flags.insert(Flags::THRUST_LIMIT);
-        limits.actuator.max_thrust
-    } else if u1 < limits.actuator.min_thrust {
-        flags.insert(Flags::THRUST_LIMIT);
-        limits.actuator.min_thrust
-    } else {
-        u1
-    }
+    let a = &limits.actuator;
+    limit_flagged(u1, a.min_thrust, a.max_thrust, Flags::THRUST_LIMIT, flags)
 }
 
 /// `x` if finite, else 0: the last guard that keeps an overflow from leaving a tick.

@@ -17,7 +17,7 @@
 use crate::airframe::Airframe;
 use crate::command::Wrench;
 use crate::error::DesignError;
-use crate::guard::finite_or_zero_noted;
+use crate::guard::{finite_or_zero_noted, limit_noted};
 use crate::real::Real;
 use crate::vehicle::Vehicle;
 use nalgebra::{Matrix4, Vector3, Vector4};
@@ -31,21 +31,6 @@ fn clip<T: Real>(x: T, lo: T, hi: T) -> T {
         x
     } else {
         lo
-    }
-}
-
-/// `x` limited to `[lo, hi]` (the upper bound checked first), setting `saturated` when it was
-/// limited: how the allocation's steps 2 and 3 bound the thrust and yaw shares.
-#[inline]
-fn limit_noted<T: Real>(x: T, lo: T, hi: T, saturated: &mut bool) -> T {
-    if x > hi {
-        *saturated = true;
-        hi
-    } else if x < lo {
-        *saturated = true;
-        lo
-    } else {
-        x
     }
 }
 
