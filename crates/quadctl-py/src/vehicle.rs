@@ -12,7 +12,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyString;
 use quadctl_core::{Airframe, DesignError, Rotor, Spin, Vehicle as CoreVehicle};
 
-use quadctl_sim::frame_preset::{DEFAULT_ARM, FRAMES, detect, preset};
+use quadctl_sim::frame_preset::{FRAMES, default_arm, detect, preset};
 
 fn none(py: Python<'_>) -> Bound<'_, PyAny> {
     py.None().into_bound(py)
@@ -35,7 +35,7 @@ impl Conv<Airframe<f64>> for Frame {
                 ", or give rotors= for a custom layout",
             ));
         }
-        *a = preset(&s, detect(a).map_or(DEFAULT_ARM, |(_, arm)| arm), a);
+        *a = preset(&s, detect(a).map_or_else(default_arm, |(_, arm)| arm), a);
         Ok(())
     }
     fn show<'py>(py: Python<'py>, a: &Airframe<f64>) -> PyResult<Bound<'py, PyAny>> {

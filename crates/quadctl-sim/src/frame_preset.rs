@@ -2,10 +2,13 @@
 //! and arm length that reproduce a given airframe exactly, so that a vehicle made from a preset
 //! (by the Python package or the CLI) reports the form it was made in.
 
-use quadctl_core::Airframe;
+use quadctl_core::{Airframe, Vehicle};
 
-/// The arm length of the paper's vehicle [m], the default of a preset layout.
-pub const DEFAULT_ARM: f64 = 0.23;
+/// The arm length of the paper's vehicle [m] (rotor 1 of its `+` frame at `(0, l)`), the
+/// default of a preset layout.
+pub fn default_arm() -> f64 {
+    Vehicle::<f64>::paper().airframe.rotors[0].position.y
+}
 /// The preset layouts by name.
 pub const FRAMES: [&str; 2] = ["plus", "x"];
 
@@ -36,10 +39,8 @@ pub fn detect(frame: &Airframe<f64>) -> Option<(&'static str, f64)> {
         return Some(("plus", p.y));
     }
     let centre = p.x / core::f64::consts::FRAC_1_SQRT_2;
-    // For a positive float, adding k to its bits moves it k ulps (no `next_up` at the MSRV).
-    let ulps = |k: i64| f64::from_bits(centre.to_bits().wrapping_add_signed(k));
-    [0, 1, -1, 2, -2]
-        .map(ulps)
+    let (up, down) = (centre.next_up(), centre.next_down());
+    [centre, up, down, up.next_up(), down.next_down()]
         .into_iter()
         .filter(|&arm| centre > 0.0 && arm > 0.0 && preset("x", arm, frame) == *frame)
         .min_by_key(|arm| format!("{arm:?}").len())
@@ -54,7 +55,9 @@ mod tests {
     #[test]
     fn presets_are_detected_with_the_typed_arm_and_a_custom_layout_is_none() {
         let like = Vehicle::<f64>::paper().airframe;
-        assert_eq!(detect(&like), Some(("plus", DEFAULT_ARM)));
+        // The paper's l = 0.23 m.
+        assert_eq!(default_arm(), 0.23);
+        assert_eq!(detect(&like), Some(("plus", 0.23)));
         for (name, arm) in [("plus", 0.3), ("x", 0.17), ("x", 0.23)] {
             assert_eq!(detect(&preset(name, arm, &like)), Some((name, arm)));
         }
