@@ -147,26 +147,9 @@ pub struct Input {
 }
 
 impl Input {
-    /// The state in `T` (exact: every f32 is an f64).
-    pub fn state<T: Real>(&self) -> State<T> {
-        let w = |v: &Vector3<f32>| v.map(|x| T::c(x as f64));
-        State {
-            position: w(&self.state.position),
-            velocity: w(&self.state.velocity),
-            attitude: w(&self.state.attitude),
-            attitude_rate: w(&self.state.attitude_rate),
-        }
-    }
-
-    /// The reference in `T`.
-    pub fn reference<T: Real>(&self) -> Reference<T> {
-        let w = |v: &Vector3<f32>| v.map(|x| T::c(x as f64));
-        Reference {
-            position: w(&self.reference.position),
-            velocity: w(&self.reference.velocity),
-            acceleration: w(&self.reference.acceleration),
-            yaw: T::c(self.reference.yaw as f64),
-        }
+    /// The state and the reference in `T` (exact: every f32 is an f64).
+    pub fn widened<T: Real>(&self) -> (State<T>, Reference<T>) {
+        state_and_reference(&self.values().map(|x| T::c(x as f64)))
     }
 
     /// The 23 input values in file order.
@@ -192,25 +175,35 @@ impl Input {
 
     /// The input from its reset marker, group and 23 values in file order.
     pub fn from_values(reset: bool, group: Group, v: &[f32; INPUT_LEN]) -> Self {
-        let v3 = |i: usize| Vector3::new(v[i], v[i + 1], v[i + 2]);
+        let (state, reference) = state_and_reference(v);
         Self {
             reset,
             group,
-            state: State {
-                position: v3(0),
-                velocity: v3(3),
-                attitude: v3(6),
-                attitude_rate: v3(9),
-            },
-            reference: Reference {
-                position: v3(12),
-                velocity: v3(15),
-                acceleration: v3(18),
-                yaw: v[21],
-            },
+            state,
+            reference,
             dt: v[22],
         }
     }
+}
+
+/// The state (values 0..12) and the reference (12..22) of an input's values in file order, in
+/// any `T`: the one place that reads the layout, for the f32 file and the widened tick.
+fn state_and_reference<T: Real>(v: &[T; INPUT_LEN]) -> (State<T>, Reference<T>) {
+    let v3 = |i: usize| Vector3::new(v[i], v[i + 1], v[i + 2]);
+    (
+        State {
+            position: v3(0),
+            velocity: v3(3),
+            attitude: v3(6),
+            attitude_rate: v3(9),
+        },
+        Reference {
+            position: v3(12),
+            velocity: v3(15),
+            acceleration: v3(18),
+            yaw: v[21],
+        },
+    )
 }
 
 /// What the file keeps of one tick's command.
@@ -242,8 +235,7 @@ pub fn run<T: Real>(controller: &mut Controller<T>, input: &Input) -> Output<T> 
     if input.reset {
         controller.reset();
     }
-    let state = input.state::<T>();
-    let reference = input.reference::<T>();
+    let (state, reference) = input.widened::<T>();
     Output::of(&controller.step(&state, &reference, T::c(input.dt as f64)))
 }
 
