@@ -56,7 +56,7 @@ use crate::flight_reference::ActiveReference;
 use crate::integrator::{Euler, Integrator, IntegratorKind, Rk4};
 use crate::metrics::Metrics;
 use crate::paper_model::PaperModel;
-use crate::plant::{Plant, PlantParams};
+use crate::plant::PlantParams;
 use crate::plant_command::PlantCommand;
 use crate::plant_rig::{BuildPlant, Rig};
 use crate::rigid_body::RigidBody;
@@ -184,11 +184,27 @@ where
     L: PositionLaw<f64> + Copy,
     S: Sink + ?Sized,
 {
-    let name = config.law.name();
-    with_model(config, &mut controller, name, sink).map_err(|e| match e {
+    let mut tick = builtin_tick(&mut controller, config);
+    with_model(config, &mut tick, config.law.name(), sink).map_err(|e| match e {
         LoopError::Sim(e) => e,
         LoopError::Controller { error, .. } => match error {},
     })
+}
+
+/// The built-in controller's tick at `config`'s control period: the plain step, or in
+/// ideal-attitude mode the fixed point of the [module](self) docs.
+fn builtin_tick<'c, L: PositionLaw<f64> + Copy>(
+    controller: &'c mut Controller<f64, L>,
+    config: &SimConfig,
+) -> impl Tick<Infallible> + 'c {
+    let (ideal, tc) = (config.ideal_attitude, config.control_period);
+    move |measured: &mut State<f64>, reference: &Reference<f64>| {
+        Ok(if ideal {
+            ideal_attitude_tick(controller, measured, reference, tc)
+        } else {
+            controller.step(measured, reference, tc)
+        })
+    }
 }
 
 /// A controller object from outside the crate (a Python object, another library's law) that the
@@ -285,43 +301,34 @@ where
         }
         .into());
     }
-    let mut external = External {
-        inner: controller,
-        mixer: Mixer::new(&config.design.vehicle),
+    let (mixer, tc) = (Mixer::new(&config.design.vehicle), config.control_period);
+    let mut tick = |measured: &mut State<f64>,
+                    reference: &Reference<f64>|
+     -> Result<Command<f64>, TickError<C::Error>> {
+        let command = controller
+            .step(measured, reference, tc)
+            .map_err(TickError::Controller)?;
+        command.validate().map_err(TickError::Sim)?;
+        Ok(command.to_command(&mixer))
     };
     let trace =
-        with_model(config, &mut external, EXTERNAL_CONTROLLER_NAME, sink).map_err(|e| match e {
+        with_model(config, &mut tick, EXTERNAL_CONTROLLER_NAME, sink).map_err(|e| match e {
             LoopError::Sim(e) => ControllerRunError::Sim(e),
             LoopError::Controller { t, error } => ControllerRunError::Controller { t, error },
         })?;
     Ok(result(config, trace))
 }
 
-/// What the loop calls at each tick: a built-in [`Controller`] (which cannot fail) or an
-/// [`ExternalController`].
-trait LoopController {
-    /// Why a tick failed.
-    type Error;
-    /// The command for the measured state.
-    fn tick(
-        &mut self,
-        measured: &State<f64>,
-        reference: &Reference<f64>,
-        dt: f64,
-    ) -> Result<Command<f64>, TickError<Self::Error>>;
-    /// The ideal-attitude tick (see the [module](self) docs). By default the plain tick: a
-    /// controller that cannot be rewound never gets here ([`simulate_external`] rejects
-    /// ideal-attitude mode).
-    fn ideal_tick<P: Plant>(
-        &mut self,
-        _plant: &P,
-        _x: &mut P::State,
-        measured: &mut State<f64>,
-        reference: &Reference<f64>,
-        dt: f64,
-    ) -> Result<Command<f64>, TickError<Self::Error>> {
-        self.tick(measured, reference, dt)
-    }
+/// What the loop calls at each tick: the command for the measured state and the reference at
+/// the tick's time. [`run_controller`] passes the built-in controller (which cannot fail; in
+/// ideal-attitude mode it runs the fixed point of the [module](self) docs and leaves the
+/// attitude the command was computed with in the measured state), [`simulate_external`] the
+/// foreign one with the allocator that completes its commands.
+trait Tick<E>: FnMut(&mut State<f64>, &Reference<f64>) -> Result<Command<f64>, TickError<E>> {}
+
+impl<E, F> Tick<E> for F where
+    F: FnMut(&mut State<f64>, &Reference<f64>) -> Result<Command<f64>, TickError<E>>
+{
 }
 
 /// Why one tick failed.
@@ -330,52 +337,6 @@ enum TickError<E> {
     Controller(E),
     /// Its command was out of range.
     Sim(SimError),
-}
-
-impl<L: PositionLaw<f64> + Copy> LoopController for Controller<f64, L> {
-    type Error = Infallible;
-    #[inline]
-    fn tick(
-        &mut self,
-        measured: &State<f64>,
-        reference: &Reference<f64>,
-        dt: f64,
-    ) -> Result<Command<f64>, TickError<Infallible>> {
-        Ok(self.step(measured, reference, dt))
-    }
-    fn ideal_tick<P: Plant>(
-        &mut self,
-        plant: &P,
-        x: &mut P::State,
-        measured: &mut State<f64>,
-        reference: &Reference<f64>,
-        dt: f64,
-    ) -> Result<Command<f64>, TickError<Infallible>> {
-        Ok(ideal_attitude_tick(self, plant, x, measured, reference, dt))
-    }
-}
-
-/// A foreign controller with the allocator that completes its commands.
-struct External<'c, C: ?Sized> {
-    inner: &'c mut C,
-    mixer: Mixer<f64>,
-}
-
-impl<C: ExternalController + ?Sized> LoopController for External<'_, C> {
-    type Error = C::Error;
-    fn tick(
-        &mut self,
-        measured: &State<f64>,
-        reference: &Reference<f64>,
-        dt: f64,
-    ) -> Result<Command<f64>, TickError<C::Error>> {
-        let command = self
-            .inner
-            .step(measured, reference, dt)
-            .map_err(TickError::Controller)?;
-        command.validate().map_err(TickError::Sim)?;
-        Ok(command.to_command(&self.mixer))
-    }
 }
 
 /// Why the loop stopped early.
@@ -392,51 +353,50 @@ impl<E> From<SimError> for LoopError<E> {
 
 /// [`with_integrator`] for the plant `config` names: the bare model without events, the
 /// evented one with.
-fn with_model<C, S>(
+fn with_model<E, C: Tick<E>, S: Sink + ?Sized>(
     config: &SimConfig,
-    controller: &mut C,
+    tick: &mut C,
     name: &str,
     sink: &mut S,
-) -> Result<Trace, LoopError<C::Error>>
-where
-    C: LoopController,
-    S: Sink + ?Sized,
-{
-    let (c, s) = (controller, sink);
+) -> Result<Trace, LoopError<E>> {
+    let (c, s) = (tick, sink);
     match (config.model, config.events.is_empty()) {
-        (ModelKind::Paper, true) => with_integrator::<false, PaperModel, _, _>(config, c, name, s),
-        (ModelKind::Rigid, true) => with_integrator::<false, RigidBody, _, _>(config, c, name, s),
+        (ModelKind::Paper, true) => {
+            with_integrator::<false, PaperModel, _, _, _>(config, c, name, s)
+        }
+        (ModelKind::Rigid, true) => {
+            with_integrator::<false, RigidBody, _, _, _>(config, c, name, s)
+        }
         (ModelKind::Paper, false) => {
-            with_integrator::<true, EventedPlant<PaperModel>, _, _>(config, c, name, s)
+            with_integrator::<true, EventedPlant<PaperModel>, _, _, _>(config, c, name, s)
         }
         (ModelKind::Rigid, false) => {
-            with_integrator::<true, EventedPlant<RigidBody>, _, _>(config, c, name, s)
+            with_integrator::<true, EventedPlant<RigidBody>, _, _, _>(config, c, name, s)
         }
     }
 }
 
-/// [`run_loop`] with the integrator `config` names.
-fn with_integrator<const EVENTS: bool, P, C, S>(
+/// [`closed_loop`] with the integrator `config` names, inside the sink protocol
+/// ([`with_sink`]); a reference or initial state that cannot be built fails before the sink
+/// is touched.
+fn with_integrator<const EVENTS: bool, P: BuildPlant, E, C: Tick<E>, S: Sink + ?Sized>(
     config: &SimConfig,
-    controller: &mut C,
+    tick: &mut C,
     name: &str,
     sink: &mut S,
-) -> Result<Trace, LoopError<C::Error>>
-where
-    P: BuildPlant,
-    C: LoopController,
-    S: Sink + ?Sized,
-{
-    match config.integrator {
+) -> Result<Trace, LoopError<E>> {
+    let path = config.reference.active(config.scenario)?;
+    let start = config.start()?;
+    with_sink(sink, |sink| match config.integrator {
         IntegratorKind::Rk4 => {
             let rig = Rig::<EVENTS, P, _>::new(config, Rk4::new());
-            run_loop(config, controller, name, rig, sink)
+            closed_loop(config, &path, &start, tick, name, rig, sink)
         }
         IntegratorKind::Euler => {
             let rig = Rig::<EVENTS, P, _>::new(config, Euler::new());
-            run_loop(config, controller, name, rig, sink)
+            closed_loop(config, &path, &start, tick, name, rig, sink)
         }
-    }
+    })
 }
 
 /// The reference path to draw: the setpoint, or the trajectory sampled every 20 ms (at most
@@ -452,65 +412,55 @@ fn reference_path(path: &ActiveReference<'_>, duration: f64) -> Vec<Vector3<f64>
         .collect()
 }
 
-/// The sink protocol around the loop: `begin`, the loop, `finish` exactly once.
-fn run_loop<const EVENTS: bool, P, I, C, S>(
-    config: &SimConfig,
-    controller: &mut C,
-    controller_name: &str,
-    rig: Rig<EVENTS, P, I>,
+/// The sink protocol around a run that begins the sink: `run`, then `finish` exactly once
+/// whatever `run` returned (a failed `begin` included), so that everything written so far
+/// reaches its file. The first error wins.
+fn with_sink<S: Sink + ?Sized, T, E>(
     sink: &mut S,
-) -> Result<Trace, LoopError<C::Error>>
-where
-    P: BuildPlant,
-    I: Integrator<P::State>,
-    C: LoopController,
-    S: Sink + ?Sized,
-{
-    let path = config.reference.active(config.scenario)?;
-    let start = config.start()?;
-    let n = config.ticks();
-    let points = reference_path(&path, n as f64 * config.control_period);
-    let info = RunInfo {
-        scenario: config.reference.name(config.scenario),
-        controller: controller_name,
-        model: P::NAME,
-        dt: rig.h,
-        control_period: config.control_period,
-        reference_path: &points,
-        initial_state: start,
-        vehicle: rig.plant.params().vehicle,
-    };
-    let result = match sink.begin(&info) {
-        Ok(()) => closed_loop(config, &path, &start, controller, rig, sink),
-        Err(e) => Err(SimError::from(e).into()),
-    };
+    run: impl FnOnce(&mut S) -> Result<T, LoopError<E>>,
+) -> Result<T, LoopError<E>> {
+    let result = run(sink);
     let finished = sink.finish();
     match (result, finished) {
-        (Ok(trace), Ok(())) => Ok(trace),
+        (Ok(value), Ok(())) => Ok(value),
         (Ok(_), Err(e)) => Err(SimError::from(e).into()),
         (Err(e), _) => Err(e),
     }
 }
 
-/// The loop itself (no `begin`/`finish`). Allocates only the trace and the event schedule,
-/// once.
-fn closed_loop<const EVENTS: bool, P, I, C, S>(
+/// The loop itself: `begin` with the run's description, then one tick after the other (the
+/// caller finishes the sink, [`with_sink`]). Allocates only the reference path handed to the
+/// sink, the trace and the event schedule, once.
+fn closed_loop<const EVENTS: bool, P, I, E, C, S>(
     config: &SimConfig,
     path: &ActiveReference<'_>,
     start: &State<f64>,
-    controller: &mut C,
+    tick: &mut C,
+    controller_name: &str,
     mut rig: Rig<EVENTS, P, I>,
     sink: &mut S,
-) -> Result<Trace, LoopError<C::Error>>
+) -> Result<Trace, LoopError<E>>
 where
     P: BuildPlant,
     I: Integrator<P::State>,
-    C: LoopController,
+    C: Tick<E>,
     S: Sink + ?Sized,
 {
     let n = config.ticks();
     let tc = config.control_period;
     let ideal = config.ideal_attitude;
+    let points = reference_path(path, n as f64 * tc);
+    sink.begin(&RunInfo {
+        scenario: config.reference.name(config.scenario),
+        controller: controller_name,
+        model: P::NAME,
+        dt: rig.h,
+        control_period: tc,
+        reference_path: &points,
+        initial_state: *start,
+        vehicle: rig.plant.params().vehicle,
+    })
+    .map_err(SimError::from)?;
     let mut x = rig.plant.initial_state(start);
     let mut trace = Trace::with_capacity(n + 1);
 
@@ -521,19 +471,17 @@ where
             .map_err(SimError::from)?;
         let truth = rig.plant.observe(&x);
         let mut measured = rig.measure(&truth, !ideal);
-        let tick = if ideal {
-            controller
-                .ideal_tick(&rig.plant, &mut x, &mut measured, &reference, tc)
-                .map(|command| (command, rig.plant.observe(&x)))
-        } else {
-            controller
-                .tick(&measured, &reference, tc)
-                .map(|command| (command, truth))
-        };
-        let (command, state) = tick.map_err(|e| match e {
+        let command = tick(&mut measured, &reference).map_err(|e| match e {
             TickError::Controller(error) => LoopError::Controller { t, error },
             TickError::Sim(e) => LoopError::Sim(e),
         })?;
+        let state = if ideal {
+            // Assumption 3: the plant flies the attitude the command was computed with.
+            rig.plant.impose_attitude(&mut x, &measured.attitude);
+            rig.plant.observe(&x)
+        } else {
+            truth
+        };
         let input = rig.input(&command);
         let rotor_speed = rig.plant.rotor_speed(&x, &input);
         trace.push(t, &state, &reference, &command, &rotor_speed);
@@ -554,20 +502,15 @@ where
     Ok(trace)
 }
 
-/// One ideal-attitude tick: the fixed point of the module documentation. Sets the plant's
-/// attitude (and `measured`'s) to the attitude the returned command was computed with.
-fn ideal_attitude_tick<P, L>(
+/// One ideal-attitude tick: the fixed point of the module documentation. Leaves in `measured`
+/// (its rates zeroed) the attitude the returned command was computed with, which the loop
+/// imposes on the plant.
+fn ideal_attitude_tick<L: PositionLaw<f64> + Copy>(
     controller: &mut Controller<f64, L>,
-    plant: &P,
-    x: &mut P::State,
     measured: &mut State<f64>,
     reference: &Reference<f64>,
     tc: f64,
-) -> Command<f64>
-where
-    P: Plant,
-    L: PositionLaw<f64> + Copy,
-{
+) -> Command<f64> {
     let saved = *controller;
     measured.attitude_rate = Vector3::zeros();
     let mut command = controller.step(measured, reference, tc);
@@ -580,7 +523,6 @@ where
         *controller = saved;
         command = controller.step(measured, reference, tc);
     }
-    plant.impose_attitude(x, &measured.attitude);
     command
 }
 
@@ -589,7 +531,7 @@ mod tests {
     use super::*;
     use crate::config::Scenario;
     use crate::error::Quantity;
-    use crate::plant::PlantInput;
+    use crate::plant::{Plant, PlantInput};
     use crate::sink::LogError;
 
     /// Counts the sink calls; optionally fails `record` at a given tick.
@@ -717,10 +659,17 @@ mod tests {
             ..short(Scenario::Step)
         };
         let mut controller = Controller::paper().unwrap();
+        let mut tick = builtin_tick(&mut controller, &config);
         let mut probe = Probe::default();
+        let (path, start) = (
+            config.reference.active(config.scenario).unwrap(),
+            config.start().unwrap(),
+        );
         let rig = Rig::<false, Blowup, _>::new(&config, Rk4::new());
-        let Err(LoopError::Sim(err)) = run_loop(&config, &mut controller, "ioc", rig, &mut probe)
-        else {
+        let run = with_sink(&mut probe, |sink| {
+            closed_loop(&config, &path, &start, &mut tick, "ioc", rig, sink)
+        });
+        let Err(LoopError::Sim(err)) = run else {
             panic!("expected an error");
         };
         match err {
