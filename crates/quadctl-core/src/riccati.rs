@@ -721,18 +721,32 @@ mod tests {
         assert!(rel((cf - p_hand).norm(), p_hand.norm()) <= CLOSED_FORM_TOL);
     }
 
+    /// The f64 solve of the paper's problem `(a, b, q, r)` with input weight `gamma`, checked
+    /// ([`assert_valid`]) and against its closed form `cf`.
+    fn check_paper_case<const N: usize, const M: usize>(
+        gamma: f64,
+        (a, b, q, r): Care<f64, N, M>,
+        cf: &SMatrix<f64, N, N>,
+    ) -> Lqr<f64, N, M>
+    where
+        SMatrix<f64, N, N>: Spectrum,
+    {
+        let s = lqr(&a, &b, &q, &r).expect("solvable");
+        assert_valid(&a, &b, &q, &r, &s);
+        let err = rel((s.p - cf).norm(), cf.norm());
+        assert!(
+            err <= CLOSED_FORM_TOL,
+            "{N}x{N}, gamma {gamma:e}: |P - P_cf| / |P_cf| = {err:e}"
+        );
+        s
+    }
+
     #[test]
     fn double_integrator_2x2_paper_gammas() {
         for gamma in PAPER_GAMMAS {
             let (a, b, q, r) = di2(gamma);
-            let s = lqr(&a, &b, &q, &r).expect("solvable");
-            assert_valid(&a, &b, &q, &r, &s);
             let cf = double_integrator_care(1.0, 1.0, gamma);
-            let err = rel((s.p - cf).norm(), cf.norm());
-            assert!(
-                err <= CLOSED_FORM_TOL,
-                "gamma {gamma:e}: |P - P_cf| / |P_cf| = {err:e}"
-            );
+            let s = check_paper_case(gamma, (a, b, q, r), &cf);
             // K = B^T P / gamma = [P12, P22] / gamma.
             let k_cf = SMatrix::<f64, 1, 2>::new(cf[(0, 1)], cf[(1, 1)]) / gamma;
             assert!(rel((s.k - k_cf).norm(), k_cf.norm()) <= CLOSED_FORM_TOL);
@@ -743,15 +757,7 @@ mod tests {
     #[test]
     fn double_integrator_4x4_paper_gammas() {
         for gamma in PAPER_GAMMAS {
-            let (a, b, q, r) = di4(gamma);
-            let s = lqr(&a, &b, &q, &r).expect("solvable");
-            assert_valid(&a, &b, &q, &r, &s);
-            let cf = di4_closed_form(gamma);
-            let err = rel((s.p - cf).norm(), cf.norm());
-            assert!(
-                err <= CLOSED_FORM_TOL,
-                "gamma {gamma:e}: |P - P_cf| / |P_cf| = {err:e}"
-            );
+            check_paper_case(gamma, di4(gamma), &di4_closed_form(gamma));
         }
     }
 
