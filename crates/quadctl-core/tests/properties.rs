@@ -56,6 +56,16 @@ fn cast<T: Real>(v: &Vector3<f64>) -> Vector3<T> {
     v.map(|x| T::c(x))
 }
 
+/// `r` in `T`, field by field.
+fn cast_reference<T: Real>(r: &Reference<f64>) -> Reference<T> {
+    Reference {
+        position: cast(&r.position),
+        velocity: cast(&r.velocity),
+        acceleration: cast(&r.acceleration),
+        yaw: T::c(r.yaw),
+    }
+}
+
 fn check<T: Real>(cmd: &Command<T>, design: &Design<f64>) -> Result<(), TestCaseError> {
     let d = &cmd.diagnostics;
     let p = &d.position;
@@ -120,12 +130,7 @@ fn run<T: Real>(
         attitude: cast(&s.attitude),
         attitude_rate: cast(&s.attitude_rate),
     };
-    let reference = Reference {
-        position: cast(&r.position),
-        velocity: cast(&r.velocity),
-        acceleration: cast(&r.acceleration),
-        yaw: T::c(r.yaw),
-    };
+    let reference = cast_reference(r);
     for _ in 0..ticks {
         let cmd = ctl.step(&state, &reference, T::c(dt));
         check(&cmd, &design)?;
@@ -172,12 +177,7 @@ fn run_measured<T: Real, M: Measurement<T>>(
     let name = Vehicle::<f64>::PRESETS[preset % Vehicle::<f64>::PRESETS.len()];
     let design = Design::for_vehicle(&Vehicle::<f64>::preset(name).unwrap()).unwrap();
     let mut ctl = Controller::<T>::for_vehicle(&Vehicle::<T>::preset(name).unwrap()).unwrap();
-    let reference = Reference {
-        position: cast(&r.position),
-        velocity: cast(&r.velocity),
-        acceleration: cast(&r.acceleration),
-        yaw: T::c(r.yaw),
-    };
+    let reference = cast_reference(r);
     let state = measurement.state();
     for _ in 0..3 {
         let cmd = ctl.step(measurement, &reference, T::c(dt));
