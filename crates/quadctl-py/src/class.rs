@@ -297,13 +297,15 @@ macro_rules! frozen_class {
 /// The getters, `to_dict` and `__repr__` of a read-only result wrapping a Rust value, from a
 /// field list as in [`frozen_class!`]; also `$name::stack`, the fields of many values as one
 /// array each (the fields whose converter stacks). `computed` lists getters that return the Rust
-/// method of the same name (not part of `to_dict`).
+/// method of the same name, `also` getters of other names for fields (neither is part of
+/// `to_dict`).
 macro_rules! readonly_class {
     (
         $(#[$cm:meta])*
         $name:ident($core:ty);
         fields { $($(#[$fm:meta])* $f:ident : $conv:ty => $($path:ident).+,)+ }
         $(computed { $($(#[$gm:meta])* $g:ident: $gt:ty,)+ })?
+        $(also { $($(#[$am:meta])* $a:ident : $aconv:ty => $($apath:ident).+,)+ })?
         extra { $($extra:tt)* }
     ) => {
         $(#[$cm])*
@@ -353,6 +355,13 @@ macro_rules! readonly_class {
                 #[getter]
                 fn $g(&self) -> $gt {
                     self.inner.$g()
+                }
+            )+)?
+            $($(
+                $(#[$am])*
+                #[getter]
+                fn $a<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+                    <$aconv as $crate::convert::Conv<_>>::show(py, &self.inner.$($apath).+)
                 }
             )+)?
             $($extra)*

@@ -123,7 +123,7 @@ frozen_class! {
                     "q: must have a finite, non-zero norm (it is normalised), got norm {norm}"
                 )));
             }
-            let (p, v, w) = (raw3(position, "position")?, raw3(velocity, "velocity")?, raw3(body_rate, "body_rate")?);
+            let (p, v, w) = (Raw::<3>::load(position, "position")?, Raw::<3>::load(velocity, "velocity")?, Raw::<3>::load(body_rate, "body_rate")?);
             Ok(Self { inner: CoreState::from_quaternion(p, v, &q, w) })
         }
         /// From an estimator's rotation matrix `R` (body to earth, (2); orthonormal with det +1
@@ -137,7 +137,7 @@ frozen_class! {
             body_rate: &Bound<'_, PyAny>,
         ) -> PyResult<Self> {
             let r = rotation_arg(rotation)?;
-            let (p, v, w) = (raw3(position, "position")?, raw3(velocity, "velocity")?, raw3(body_rate, "body_rate")?);
+            let (p, v, w) = (Raw::<3>::load(position, "position")?, Raw::<3>::load(velocity, "velocity")?, Raw::<3>::load(body_rate, "body_rate")?);
             Ok(Self { inner: CoreState::from_rotation(p, v, &r, w) })
         }
         /// The (12,) array.
@@ -169,7 +169,7 @@ frozen_class! {
         /// Hold `position` [m] with yaw 0 and no motion.
         #[staticmethod]
         fn setpoint(position: &Bound<'_, PyAny>) -> PyResult<Self> {
-            Ok(Self { inner: CoreReference::setpoint(raw3(position, "position")?) })
+            Ok(Self { inner: CoreReference::setpoint(Raw::<3>::load(position, "position")?) })
         }
         /// From a (10,) array `[position, velocity, acceleration, yaw]`.
         #[staticmethod]
@@ -183,10 +183,6 @@ frozen_class! {
             numpy::PyArray1::from_iter(py, v.into_iter().flatten().chain([r.yaw])).into_any()
         }
     }
-}
-
-fn raw3(o: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
-    Raw::<3>::load(o, name)
 }
 
 pub(crate) fn state_from_row(r: &[f64; 12]) -> CoreState<f64> {
@@ -281,28 +277,17 @@ readonly_class! {
         /// The names of the flags set.
         flag_names: FlagNames => diagnostics.flags,
     }
-    extra {
+    also {
         /// `u1` [N] (= thrust).
-        #[getter]
-        fn u1(&self) -> f64 {
-            self.inner.wrench.thrust
-        }
+        u1: Real => wrench.thrust,
         /// `u2` roll torque [N m].
-        #[getter]
-        fn u2(&self) -> f64 {
-            self.inner.wrench.torque.x
-        }
+        u2: Real => wrench.torque.x,
         /// `u3` pitch torque [N m].
-        #[getter]
-        fn u3(&self) -> f64 {
-            self.inner.wrench.torque.y
-        }
+        u3: Real => wrench.torque.y,
         /// `u4` yaw torque [N m].
-        #[getter]
-        fn u4(&self) -> f64 {
-            self.inner.wrench.torque.z
-        }
+        u4: Real => wrench.torque.z,
     }
+    extra {}
 }
 
 /// What a controller is made of: its law, design, attitude PID and PD gains (the PD law's).
@@ -338,21 +323,17 @@ fn reference_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<CoreReference<f
 }
 
 impl Controller {
-    fn from_parts(parts: Parts, ctl: Option<CoreController<f64>>) -> PyResult<Self> {
-        let ctl = match ctl {
-            Some(c) => c,
-            None => {
-                let law = match parts.law {
-                    LawKind::Pd => {
-                        PdPosition::new(&parts.design, parts.pd).map(PositionController::Pd)
-                    }
-                    kind => PositionController::from_design(kind, &parts.design),
-                };
-                law.and_then(|l| CoreController::new(l, parts.attitude_pid))
-                    .map_err(design)?
-            }
+    /// The cascade made of `parts` (as the Rust `Controller::with_law`, or with the PD gains).
+    fn from_parts(parts: Parts) -> PyResult<Self> {
+        let ctl = match parts.law {
+            LawKind::Pd => PdPosition::new(&parts.design, parts.pd)
+                .and_then(|l| CoreController::new(PositionController::Pd(l), parts.attitude_pid)),
+            law => CoreController::with_law(law, &parts.design, parts.attitude_pid),
         };
-        Ok(Self { ctl, parts })
+        Ok(Self {
+            ctl: ctl.map_err(design)?,
+            parts,
+        })
     }
 }
 
@@ -368,19 +349,11 @@ impl Controller {
         pd: Option<&Bound<'_, PyAny>>,
         attitude: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let attitude_pid = match (attitude_pid, attitude) {
-            (None, Some(a)) => {
-                let w = py.get_type::<pyo3::exceptions::PyDeprecationWarning>();
-                PyErr::warn(
-                    py,
-                    w.as_any(),
-                    c"Controller: attitude= is deprecated, use attitude_pid=",
-                    1,
-                )?;
-                Some(a)
-            }
-            (a, _) => a,
-        };
+        if attitude_pid.is_none() && attitude.is_some() {
+            let w = py.get_type::<pyo3::exceptions::PyDeprecationWarning>();
+            let msg = c"Controller: attitude= is deprecated, use attitude_pid=";
+            PyErr::warn(py, w.as_any(), msg, 1)?;
+        }
         let law = law.map_or(Ok(LawKind::InverseOptimal), |l| Name::load(l, "law"))?;
         if pd.is_some() && law != LawKind::Pd {
             return Err(invalid(format!(
@@ -388,6 +361,7 @@ impl Controller {
                 law.name()
             )));
         }
+        let attitude_pid = attitude_pid.or(attitude);
         let parts = Parts {
             law,
             design: design.map_or(Ok(CoreDesign::paper()), |d| {
@@ -398,40 +372,37 @@ impl Controller {
             })?,
             pd: pd.map_or(Ok(CorePd::paper()), |p| Obj::<PdGains>::load(p, "pd"))?,
         };
-        Self::from_parts(parts, None)
+        Self::from_parts(parts)
     }
 
     /// The paper's cascade: inverse optimal law (Table 1, `Q = I`), Table 1 PID.
     #[staticmethod]
     fn paper() -> PyResult<Self> {
-        let parts = Parts {
+        Self::from_parts(Parts {
             law: LawKind::InverseOptimal,
             design: CoreDesign::paper(),
             attitude_pid: CoreAttitude::paper(),
             pd: CorePd::paper(),
-        };
-        Self::from_parts(parts, Some(CoreController::paper().map_err(design)?))
+        })
     }
 
     /// The cascade for flying `vehicle`: `Design.for_vehicle(vehicle)` (integral action and
-    /// feed-forward on, limits from the vehicle) and `AttitudePidConfig.for_vehicle(vehicle)`.
+    /// feed-forward on, limits from the vehicle) and `AttitudePidConfig.for_vehicle(vehicle)`
+    /// (the Rust `Controller::for_vehicle`).
     #[staticmethod]
     fn for_vehicle(vehicle: &Bound<'_, PyAny>) -> PyResult<Self> {
         let v = Obj::<Vehicle>::load(vehicle, "vehicle")?;
-        let ctl = CoreController::for_vehicle(&v).map_err(design)?;
-        // The parts, for the getters (a test checks that a controller built from them steps
-        // identically).
-        let d = CoreDesign::for_vehicle(&v).map_err(design)?;
-        let a =
-            CoreAttitude::for_vehicle(&v, d.limits.actuator.max_thrust, &AttitudeSpec::default())
-                .map_err(design)?;
-        let parts = Parts {
+        let design = CoreDesign::for_vehicle(&v).map_err(crate::errors::design)?;
+        let max_thrust = design.limits.actuator.max_thrust;
+        let attitude_pid = CoreAttitude::for_vehicle(&v, max_thrust, &AttitudeSpec::default())
+            .map_err(crate::errors::design)?;
+        let pd = CorePd::paper();
+        Self::from_parts(Parts {
             law: LawKind::InverseOptimal,
-            design: d,
-            attitude_pid: a,
-            pd: CorePd::paper(),
-        };
-        Self::from_parts(parts, Some(ctl))
+            design,
+            attitude_pid,
+            pd,
+        })
     }
 
     /// The position law's name: `"ioc"`, `"lqr"`, `"pd"` or `"lqr_tilt"`.

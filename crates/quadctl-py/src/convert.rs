@@ -127,29 +127,32 @@ pub(crate) fn matrix(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(usize, usi
     Ok((rows, cols, ro.as_array().iter().copied().collect()))
 }
 
+/// `obj`'s shape and entries (row-major), as [`float_array`] reads it.
+fn shaped(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<usize>, Vec<f64>)> {
+    let arr = float_array(obj, name)?;
+    let ro = arr.readonly();
+    Ok((ro.shape().to_vec(), ro.as_array().iter().copied().collect()))
+}
+
 /// `obj` as a vector of length `N`, every entry finite if `finite`.
 pub(crate) fn vector<const N: usize>(
     obj: &Bound<'_, PyAny>,
     name: &str,
     finite: bool,
 ) -> PyResult<[f64; N]> {
-    let arr = float_array(obj, name)?;
-    let ro = arr.readonly();
-    if ro.shape() != [N] {
+    let (shape, v) = shaped(obj, name)?;
+    if shape != [N] {
         // The state-like arguments (entries unchecked) print the shape as a list.
         let got = if finite {
-            shape_str(ro.shape())
+            shape_str(&shape)
         } else {
-            format!("{:?}", ro.shape())
+            format!("{shape:?}")
         };
         return Err(invalid(format!(
             "{name}: expected shape ({N},), got shape {got}"
         )));
     }
-    let mut out = [0.0; N];
-    out.iter_mut()
-        .zip(ro.as_array().iter())
-        .for_each(|(o, x)| *o = *x);
+    let out: [f64; N] = v.try_into().unwrap_or([0.0; N]);
     if finite && out.iter().any(|x| !x.is_finite()) {
         return Err(invalid(format!(
             "{name}: every entry must be finite (no NaN or Inf), got {out:?}"
@@ -160,15 +163,12 @@ pub(crate) fn vector<const N: usize>(
 
 /// `(n, N)` rows of a 2-D array argument (entries unchecked).
 pub(crate) fn rows<const N: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<[f64; N]>> {
-    let arr = float_array(obj, name)?;
-    let ro = arr.readonly();
-    if !matches!(ro.shape(), [_, c] if *c == N) {
-        let s = ro.shape();
+    let (s, flat) = shaped(obj, name)?;
+    if !matches!(s[..], [_, c] if c == N) {
         return Err(invalid(format!(
             "{name}: expected shape (N, {N}), got shape {s:?}"
         )));
     }
-    let flat: Vec<f64> = ro.as_array().iter().copied().collect();
     Ok(flat
         .chunks_exact(N)
         .map(|c| c.try_into().unwrap_or([0.0; N]))
@@ -177,15 +177,13 @@ pub(crate) fn rows<const N: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResu
 
 /// The entries of a 1-D array argument (entries unchecked).
 pub(crate) fn column(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
-    let arr = float_array(obj, name)?;
-    let ro = arr.readonly();
-    if ro.ndim() != 1 {
-        let s = ro.shape();
+    let (s, v) = shaped(obj, name)?;
+    if s.len() != 1 {
         return Err(invalid(format!(
             "{name}: expected shape (N,), got shape {s:?}"
         )));
     }
-    Ok(ro.as_array().iter().copied().collect())
+    Ok(v)
 }
 
 /// True if `obj` is a real number (`numbers.Real`: int, float, numpy scalars), not a bool.

@@ -48,18 +48,14 @@ enum Error<'a> {
     Log(&'a LogError),
 }
 
-fn exception(py: Python<'_>) -> Bound<'_, PyType> {
-    py.get_type::<PyException>()
+/// The builtin exception class `T`, as a [`Base`].
+fn builtin<T: pyo3::PyTypeInfo>(py: Python<'_>) -> Bound<'_, PyType> {
+    py.get_type::<T>()
 }
-fn value(py: Python<'_>) -> Bound<'_, PyType> {
-    py.get_type::<PyValueError>()
-}
-fn type_error(py: Python<'_>) -> Bound<'_, PyType> {
-    py.get_type::<PyTypeError>()
-}
-fn os(py: Python<'_>) -> Bound<'_, PyType> {
-    py.get_type::<PyOSError>()
-}
+const EXCEPTION: Base = B(builtin::<PyException>);
+const VALUE: Base = B(builtin::<PyValueError>);
+const TYPE: Base = B(builtin::<PyTypeError>);
+const OS: Base = B(builtin::<PyOSError>);
 
 use DesignError as DE;
 use LogError as LE;
@@ -67,20 +63,20 @@ use RiccatiError as RE;
 use SimError as SE;
 
 exceptions! {
-    QuadctlError [B(exception)] "Base class of every error raised by quadctl.",
-    InvalidArgumentError [Q(Exc::QuadctlError), B(value)]
+    QuadctlError [EXCEPTION] "Base class of every error raised by quadctl.",
+    InvalidArgumentError [Q(Exc::QuadctlError), VALUE]
         "An argument has a bad value, shape or name; the message names the argument and what is valid.",
-    InvalidArgumentTypeError [Q(Exc::QuadctlError), B(type_error)]
+    InvalidArgumentTypeError [Q(Exc::QuadctlError), TYPE]
         "An argument has the wrong type or dtype; the message names the argument and what is valid.",
     RiccatiError [Q(Exc::QuadctlError)]
         "The continuous algebraic Riccati equation has no stabilizing solution the solver can return.",
-    NonFiniteError [Q(Exc::RiccatiError), B(value)] "An entry of A, B, Q or R is NaN or infinite."
+    NonFiniteError [Q(Exc::RiccatiError), VALUE] "An entry of A, B, Q or R is NaN or infinite."
         <= Error::Riccati(RE::NonFinite),
-    QNotSymmetricError [Q(Exc::RiccatiError), B(value)] "Q is not symmetric."
+    QNotSymmetricError [Q(Exc::RiccatiError), VALUE] "Q is not symmetric."
         <= Error::Riccati(RE::QNotSymmetric),
-    QNotPositiveSemidefiniteError [Q(Exc::RiccatiError), B(value)] "Q is not positive semidefinite."
+    QNotPositiveSemidefiniteError [Q(Exc::RiccatiError), VALUE] "Q is not positive semidefinite."
         <= Error::Riccati(RE::QNotPositiveSemidefinite),
-    RNotPositiveDefiniteError [Q(Exc::RiccatiError), B(value)] "R is not symmetric positive definite."
+    RNotPositiveDefiniteError [Q(Exc::RiccatiError), VALUE] "R is not symmetric positive definite."
         <= Error::Riccati(RE::RNotPositiveDefinite),
     UnstabilizableError [Q(Exc::RiccatiError)]
         "(A, B) is not stabilizable: an unstable mode cannot be moved by the input."
@@ -94,7 +90,7 @@ exceptions! {
     NotStabilizingError [Q(Exc::RiccatiError)]
         "The iteration converged but A - B K is not Hurwitz, or P is not finite symmetric positive semidefinite."
         <= Error::Riccati(RE::NotStabilizing),
-    DesignError [Q(Exc::QuadctlError), B(value)] "A controller design was rejected.",
+    DesignError [Q(Exc::QuadctlError), VALUE] "A controller design was rejected.",
     InvalidParameterError [Q(Exc::DesignError)]
         "A design parameter is outside its valid range (attributes: name, value, valid)."
         <= Error::Design(DE::InvalidParameter { .. }),
@@ -108,10 +104,10 @@ exceptions! {
         "A Riccati equation of the design has no stabilizing solution (attribute: equation; __cause__ is the RiccatiError)."
         <= Error::Design(DE::Riccati { .. }),
     SimError [Q(Exc::QuadctlError)] "A simulation could not be configured or run.",
-    InvalidConfigError [Q(Exc::SimError), B(value)]
+    InvalidConfigError [Q(Exc::SimError), VALUE]
         "A simulation configuration field is outside its valid range (attributes: field, value, valid)."
         <= Error::Sim(SE::InvalidConfig { .. }),
-    SimDesignError [Q(Exc::SimError), B(value)]
+    SimDesignError [Q(Exc::SimError), VALUE]
         "The controller could not be designed from the configuration (__cause__ is the DesignError)."
         <= Error::Sim(SE::Design(_)),
     InvalidReferenceError [Q(Exc::InvalidArgumentError), Q(Exc::InvalidConfigError)]
@@ -124,7 +120,7 @@ exceptions! {
         "The plant state became NaN or infinite: the run stopped (attributes: t, quantity)."
         <= Error::Sim(SE::NonFinite { .. }),
     LogError [Q(Exc::QuadctlError)] "Writing a log (MCAP file) failed." <= Error::Sim(SE::Log(_)),
-    LogIoError [Q(Exc::LogError), B(os)] "Writing or flushing the log file failed."
+    LogIoError [Q(Exc::LogError), OS] "Writing or flushing the log file failed."
         <= Error::Log(LE::Io(_)),
     McapError [Q(Exc::LogError)] "The MCAP writer failed." <= Error::Log(LE::Mcap(_)),
     LogSerializationError [Q(Exc::LogError)] "A log message or schema could not be serialized."
@@ -218,44 +214,42 @@ fn convert(py: Python<'_>, e: Error<'_>) -> PyErr {
     let (msg, attrs, cause) = match e {
         Error::Riccati(r) => (r.to_string(), vec![], None),
         Error::Design(d) => {
-            let attrs = match *d {
-                DE::InvalidParameter { name, value, valid } => {
-                    vec![("name", s(name)), ("value", p(value)), ("valid", s(valid))]
+            let (attrs, cause) = match d {
+                DE::InvalidParameter { name, value, valid } => (
+                    vec![("name", s(name)), ("value", p(*value)), ("valid", s(valid))],
+                    None,
+                ),
+                DE::InvalidWeight { name, valid } => {
+                    (vec![("name", s(name)), ("valid", s(valid))], None)
                 }
-                DE::InvalidWeight { name, valid } => vec![("name", s(name)), ("valid", s(valid))],
                 DE::Infeasible {
                     quantity,
                     value,
                     bound,
                     relation,
-                } => vec![
-                    ("quantity", s(quantity)),
-                    ("value", p(value)),
-                    ("bound", p(bound)),
-                    ("relation", s(relation)),
-                ],
-                DE::Riccati { equation, .. } => vec![("equation", s(equation))],
-            };
-            let cause = match d {
-                DE::Riccati { error, .. } => Some(convert(py, Error::Riccati(error))),
-                _ => None,
+                } => {
+                    let attrs = vec![
+                        ("quantity", s(quantity)),
+                        ("value", p(*value)),
+                        ("bound", p(*bound)),
+                        ("relation", s(relation)),
+                    ];
+                    (attrs, None)
+                }
+                DE::Riccati { equation, error } => (
+                    vec![("equation", s(equation))],
+                    Some(convert(py, Error::Riccati(error))),
+                ),
             };
             (d.to_string(), attrs, cause)
         }
         Error::Sim(e) => match e {
             SE::InvalidConfig {
-                field,
+                field: name,
                 value,
                 valid,
-            } => {
-                let attrs = vec![
-                    ("field", s(field)),
-                    ("value", p(*value)),
-                    ("valid", s(valid)),
-                ];
-                (e.to_string(), attrs, None)
             }
-            SE::InvalidArgument { name, value, valid } => {
+            | SE::InvalidArgument { name, value, valid } => {
                 let attrs = vec![
                     ("field", s(name)),
                     ("value", p(*value)),

@@ -5,7 +5,9 @@ use crate::convert::{Bool, Conv, Real, V, real, string, type_name, unknown};
 use crate::errors::{invalid, invalid_type, sim};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyFloat, PyList, PyString, PyTuple};
-use quadctl_sim::events::{AppliedEvent, Event as CoreEvent, EventKind, Events, MAX_EVENTS};
+use quadctl_sim::events::{
+    AppliedEvent, Event as CoreEvent, EventFields, EventKind, Events, MAX_EVENTS,
+};
 
 frozen_struct! {
     /// A timed plant change. Make one with `Event.mass_step(t, factor, scale_inertia=False)`
@@ -19,29 +21,36 @@ frozen_struct! {
     Event(CoreEvent)
 }
 
-/// The kinds and the fields each has besides `t`, in constructor order.
-const KINDS: [(&str, &[&str]); 4] = [
-    ("mass_step", &["factor", "scale_inertia"]),
-    ("thrust_factor_step", &["factor"]),
-    ("external_force", &["force"]),
-    ("wind_step", &["mean"]),
-];
+/// `(field, value)` of each of `factor`, `force`, `mean`, `scale_inertia`, None if absent.
+type Own<'py> = [(&'static str, Option<Bound<'py, PyAny>>); 4];
 
 impl Event {
-    /// `(field, value)` of the kind's own fields.
+    /// `(field, value)` of the kind's own fields (the Rust `EventKind::fields`), in constructor
+    /// order, None where the kind has no such field.
+    fn own<'py>(&self, py: Python<'py>) -> PyResult<Own<'py>> {
+        let EventFields {
+            factor,
+            force,
+            mean,
+            scale_inertia,
+        } = self.inner.kind.fields();
+        let real = factor.map(|f| Real::show(py, &f)).transpose()?;
+        let v3 = |v: Option<[f64; 3]>| v.map(|v| V::<3>::show(py, &v)).transpose();
+        let flag = scale_inertia.map(|b| Bool::show(py, &b)).transpose()?;
+        Ok([
+            ("factor", real),
+            ("force", v3(force)?),
+            ("mean", v3(mean)?),
+            ("scale_inertia", flag),
+        ])
+    }
+    /// `(field, value)` of the fields the kind has.
     fn fields<'py>(&self, py: Python<'py>) -> PyResult<Vec<(&'static str, Bound<'py, PyAny>)>> {
-        Ok(match self.inner.kind {
-            EventKind::MassStep {
-                factor,
-                scale_inertia,
-            } => vec![
-                ("factor", Real::show(py, &factor)?),
-                ("scale_inertia", Bool::show(py, &scale_inertia)?),
-            ],
-            EventKind::ThrustFactorStep { factor } => vec![("factor", Real::show(py, &factor)?)],
-            EventKind::ExternalForce { force } => vec![("force", V::<3>::show(py, &force)?)],
-            EventKind::WindStep { mean } => vec![("mean", V::<3>::show(py, &mean)?)],
-        })
+        Ok(self
+            .own(py)?
+            .into_iter()
+            .filter_map(|(k, v)| Some((k, v?)))
+            .collect())
     }
     /// An event of kind `k` at `t` with `[factor, force, mean, scale_inertia]` (those given).
     fn make<'py>(
@@ -50,168 +59,136 @@ impl Event {
         [factor, force, mean, scale_inertia]: [Option<&Bound<'py, PyAny>>; 4],
     ) -> PyResult<Self> {
         let t = real(t, "t")?;
-        let Some((_, allowed)) = KINDS.iter().find(|(name, _)| *name == k) else {
-            let names = KINDS.map(|(n, _)| n);
-            return Err(unknown("kind", "event kind", k, &names, ""));
-        };
-        let given = [
-            ("factor", factor),
-            ("force", force),
-            ("mean", mean),
-            ("scale_inertia", scale_inertia),
-        ];
-        for (name, value) in given {
-            if value.is_some() && !allowed.contains(&name) {
-                return Err(invalid(format!(
-                    "{name}: not a field of a {k} event (its fields: {})",
-                    allowed.join(", ")
-                )));
-            }
+        if !EventKind::NAMES.contains(&k) {
+            return Err(unknown("kind", "event kind", k, &EventKind::NAMES, ""));
         }
-        let need = |o: Option<&Bound<'py, PyAny>>, name: &str| -> PyResult<Bound<'py, PyAny>> {
-            o.cloned()
-                .ok_or_else(|| invalid(format!("{name}: required for a {k} event")))
+        let fields = EventFields {
+            factor: factor.map(|o| real(o, "factor")).transpose()?,
+            force: force.map(|o| V::<3>::load(o, "force")).transpose()?,
+            mean: mean.map(|o| V::<3>::load(o, "mean")).transpose()?,
+            scale_inertia: scale_inertia
+                .map(|o| Bool::load(o, "scale_inertia"))
+                .transpose()?,
         };
-        let kind = match k {
-            "mass_step" => EventKind::MassStep {
-                factor: real(&need(factor, "factor")?, "factor")?,
-                scale_inertia: scale_inertia
-                    .map_or(Ok(false), |o| Bool::load(o, "scale_inertia"))?,
-            },
-            "thrust_factor_step" => EventKind::ThrustFactorStep {
-                factor: real(&need(factor, "factor")?, "factor")?,
-            },
-            "external_force" => EventKind::ExternalForce {
-                force: V::<3>::load(&need(force, "force")?, "force")?,
-            },
-            _ => EventKind::WindStep {
-                mean: V::<3>::load(&need(mean, "mean")?, "mean")?,
-            },
-        };
+        let kind = EventKind::from_fields(k, fields).map_err(|e| invalid(e.to_string()))?;
         let inner = CoreEvent { t, kind };
         inner.validate().map_err(sim)?;
         Ok(Self { inner })
     }
-    fn field<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
-        Ok(crate::class::field(self.fields(py)?, name))
-    }
 }
 
-variant_getters! {
-    Event {
-        /// The factor of a mass or thrust-factor step, else None.
-        factor,
-        /// The force [N] of an external-force event, else None.
-        force,
-        /// The mean wind [m/s] of a wind step, else None.
-        mean,
+#[pymethods]
+impl Event {
+    /// The factor of a mass or thrust-factor step, else None.
+    #[getter]
+    fn factor(&self) -> Option<f64> {
+        self.inner.kind.fields().factor
     }
-    extra {
-        /// The general form (what pickling uses): `kind` one of "mass_step", "thrust_factor_step",
-        /// "external_force", "wind_step", and exactly the fields of that kind.
-        #[new]
-        #[pyo3(signature = (kind, t, factor=None, force=None, mean=None, scale_inertia=None))]
-        fn new<'py>(
-            kind: &Bound<'py, PyAny>,
-            t: &Bound<'py, PyAny>,
-            factor: Option<&Bound<'py, PyAny>>,
-            force: Option<&Bound<'py, PyAny>>,
-            mean: Option<&Bound<'py, PyAny>>,
-            scale_inertia: Option<&Bound<'py, PyAny>>,
-        ) -> PyResult<Self> {
-            let k = string(kind, "kind")?;
-            Self::make(&k, t, [factor, force, mean, scale_inertia])
-        }
+    /// The force [N] of an external-force event, else None.
+    #[getter]
+    fn force<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        Ok(self.own(py)?[1].1.clone())
+    }
+    /// The mean wind [m/s] of a wind step, else None.
+    #[getter]
+    fn mean<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        Ok(self.own(py)?[2].1.clone())
+    }
+    /// The general form (what pickling uses): `kind` one of "mass_step", "thrust_factor_step",
+    /// "external_force", "wind_step", and exactly the fields of that kind.
+    #[new]
+    #[pyo3(signature = (kind, t, factor=None, force=None, mean=None, scale_inertia=None))]
+    fn new<'py>(
+        kind: &Bound<'py, PyAny>,
+        t: &Bound<'py, PyAny>,
+        factor: Option<&Bound<'py, PyAny>>,
+        force: Option<&Bound<'py, PyAny>>,
+        mean: Option<&Bound<'py, PyAny>>,
+        scale_inertia: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Self> {
+        let k = string(kind, "kind")?;
+        Self::make(&k, t, [factor, force, mean, scale_inertia])
+    }
 
-        /// At `t` [s] the plant's mass is multiplied by `factor` (in [0.1, 10]); with
-        /// `scale_inertia` its inertia too (else a point payload at the centre of mass).
-        #[staticmethod]
-        #[pyo3(signature = (t, factor, scale_inertia=None), text_signature = "(t, factor, scale_inertia=False)")]
-        fn mass_step<'py>(
-            t: &Bound<'py, PyAny>,
-            factor: &Bound<'py, PyAny>,
-            scale_inertia: Option<&Bound<'py, PyAny>>,
-        ) -> PyResult<Self> {
-            Self::make("mass_step", t, [Some(factor), None, None, scale_inertia])
-        }
+    /// At `t` [s] the plant's mass is multiplied by `factor` (in [0.1, 10]); with
+    /// `scale_inertia` its inertia too (else a point payload at the centre of mass).
+    #[staticmethod]
+    #[pyo3(signature = (t, factor, scale_inertia=None), text_signature = "(t, factor, scale_inertia=False)")]
+    fn mass_step<'py>(
+        t: &Bound<'py, PyAny>,
+        factor: &Bound<'py, PyAny>,
+        scale_inertia: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Self> {
+        Self::make("mass_step", t, [Some(factor), None, None, scale_inertia])
+    }
 
-        /// At `t` [s] the rotors' thrust factor b is multiplied by `factor` (in [0.1, 2]). The
-        /// paper model, which has no rotors, scales the applied u1, u2, u3 alike.
-        #[staticmethod]
-        fn thrust_factor_step<'py>(
-            t: &Bound<'py, PyAny>,
-            factor: &Bound<'py, PyAny>,
-        ) -> PyResult<Self> {
-            Self::make("thrust_factor_step", t, [Some(factor), None, None, None])
-        }
+    /// At `t` [s] the rotors' thrust factor b is multiplied by `factor` (in [0.1, 2]). The
+    /// paper model, which has no rotors, scales the applied u1, u2, u3 alike.
+    #[staticmethod]
+    fn thrust_factor_step<'py>(
+        t: &Bound<'py, PyAny>,
+        factor: &Bound<'py, PyAny>,
+    ) -> PyResult<Self> {
+        Self::make("thrust_factor_step", t, [Some(factor), None, None, None])
+    }
 
-        /// From `t` [s] (default 0) on, the constant force `force` [N] (earth frame, z up; each
-        /// component in [-100, 100]) acts on the centre of mass.
-        #[staticmethod]
-        #[pyo3(signature = (force, t=None), text_signature = "(force, t=0.0)")]
-        fn external_force<'py>(
-            force: &Bound<'py, PyAny>,
-            t: Option<&Bound<'py, PyAny>>,
-        ) -> PyResult<Self> {
-            let zero = PyFloat::new(force.py(), 0.0).into_any();
-            let t = t.unwrap_or(&zero);
-            Self::make("external_force", t, [None, Some(force), None, None])
-        }
+    /// From `t` [s] (default 0) on, the constant force `force` [N] (earth frame, z up; each
+    /// component in [-100, 100]) acts on the centre of mass.
+    #[staticmethod]
+    #[pyo3(signature = (force, t=None), text_signature = "(force, t=0.0)")]
+    fn external_force<'py>(
+        force: &Bound<'py, PyAny>,
+        t: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Self> {
+        let zero = PyFloat::new(force.py(), 0.0).into_any();
+        let t = t.unwrap_or(&zero);
+        Self::make("external_force", t, [None, Some(force), None, None])
+    }
 
-        /// At `t` [s] the mean wind becomes `mean` [m/s] (each component in [-50, 50]); needs drag.
-        #[staticmethod]
-        fn wind_step<'py>(t: &Bound<'py, PyAny>, mean: &Bound<'py, PyAny>) -> PyResult<Self> {
-            Self::make("wind_step", t, [None, None, Some(mean), None])
-        }
+    /// At `t` [s] the mean wind becomes `mean` [m/s] (each component in [-50, 50]); needs drag.
+    #[staticmethod]
+    fn wind_step<'py>(t: &Bound<'py, PyAny>, mean: &Bound<'py, PyAny>) -> PyResult<Self> {
+        Self::make("wind_step", t, [None, None, Some(mean), None])
+    }
 
-        /// `"mass_step"`, `"thrust_factor_step"`, `"external_force"` or `"wind_step"`.
-        #[getter]
-        fn kind(&self) -> &'static str {
-            self.inner.kind.name()
-        }
-        /// Time [s].
-        #[getter]
-        fn t(&self) -> f64 {
-            self.inner.t
-        }
-        /// Whether a mass step scales the inertia too (False for the other kinds).
-        #[getter]
-        fn scale_inertia(&self) -> bool {
-            matches!(
-                self.inner.kind,
-                EventKind::MassStep {
-                    scale_inertia: true,
-                    ..
-                }
-            )
-        }
-        /// `kind`, `t` and the kind's own fields, as a dict (`Event(**d)` makes it again).
-        fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-            let head = [
-                ("kind", PyString::new(py, self.kind()).into_any()),
-                ("t", Real::show(py, &self.inner.t)?),
-            ];
-            crate::class::dict(py, head.into_iter().chain(self.fields(py)?))
-        }
-        fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-            let (py, e) = (slf.py(), slf.get());
-            let mut args = vec![
-                PyString::new(py, e.kind()).into_any(),
-                Real::show(py, &e.inner.t)?,
-            ];
-            for name in ["factor", "force", "mean", "scale_inertia"] {
-                args.push(
-                    e.field(py, name)?
-                        .unwrap_or_else(|| py.None().into_bound(py)),
-                );
-            }
-            (slf.get_type(), PyTuple::new(py, args)?).into_pyobject(py)
-        }
-        fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-            let name = format!("Event.{}", self.kind());
-            let t = ("t", Real::show(py, &self.inner.t)?);
-            crate::class::repr(&name, std::iter::once(t).chain(self.fields(py)?).collect())
-        }
+    /// `"mass_step"`, `"thrust_factor_step"`, `"external_force"` or `"wind_step"`.
+    #[getter]
+    fn kind(&self) -> &'static str {
+        self.inner.kind.name()
+    }
+    /// Time [s].
+    #[getter]
+    fn t(&self) -> f64 {
+        self.inner.t
+    }
+    /// Whether a mass step scales the inertia too (False for the other kinds).
+    #[getter]
+    fn scale_inertia(&self) -> bool {
+        self.inner.kind.fields().scale_inertia == Some(true)
+    }
+    /// `kind`, `t` and the kind's own fields, as a dict (`Event(**d)` makes it again).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let head = [
+            ("kind", PyString::new(py, self.kind()).into_any()),
+            ("t", Real::show(py, &self.inner.t)?),
+        ];
+        crate::class::dict(py, head.into_iter().chain(self.fields(py)?))
+    }
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let (py, e) = (slf.py(), slf.get());
+        let head = [
+            PyString::new(py, e.kind()).into_any(),
+            Real::show(py, &e.inner.t)?,
+        ];
+        let none = || py.None().into_bound(py);
+        let own = e.own(py)?.into_iter().map(|(_, v)| v.unwrap_or_else(none));
+        let args: Vec<_> = head.into_iter().chain(own).collect();
+        (slf.get_type(), PyTuple::new(py, args)?).into_pyobject(py)
+    }
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let name = format!("Event.{}", self.kind());
+        let t = ("t", Real::show(py, &self.inner.t)?);
+        crate::class::repr(&name, std::iter::once(t).chain(self.fields(py)?).collect())
     }
 }
 

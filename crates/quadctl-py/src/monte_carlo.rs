@@ -13,11 +13,11 @@ use crate::class::{Frozen, apply};
 use crate::convert::{Bool, Column, Conv, Obj, Real, U64, type_name, u64_arg};
 use crate::errors::{invalid, invalid_type, sim};
 use crate::sim::{SimConfig, config_of, metrics_dict};
-use numpy::{PyArray1, PyArray2};
+use numpy::PyArray1;
 use pyo3::exceptions::PyImportError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList, PyString, PyTuple};
-use quadctl_sim::mc_table::OUTCOME_NAMES;
+use quadctl_sim::mc_table::{McColumn, OUTCOME_NAMES, metric_columns};
 use quadctl_sim::mc_wire;
 use quadctl_sim::monte_carlo::{MAX_RUNS, run_range};
 use quadctl_sim::{
@@ -62,60 +62,35 @@ pub(crate) struct NormalLaw {
     high: f64,
 }
 
-/// The error for a distribution parameter not given or not finite.
-fn need_finite(class: &str, params: &[(&str, f64)]) -> PyResult<()> {
-    match params.iter().find(|(_, v)| !v.is_finite()) {
-        Some((name, v)) if v.is_nan() => Err(invalid(format!(
-            "{class}.{name}: required, a finite real number"
-        ))),
-        Some((name, v)) => Err(invalid(format!("{class}.{name} = {v}: must be finite"))),
-        None => Ok(()),
+impl From<UniformLaw> for Distribution {
+    fn from(UniformLaw { low, high }: UniformLaw) -> Self {
+        Distribution::uniform(low, high)
     }
 }
 
-fn check_uniform(u: &UniformLaw) -> PyResult<()> {
-    need_finite("Uniform", &[("low", u.low), ("high", u.high)])?;
-    if u.high <= u.low {
-        return Err(invalid(format!(
-            "Uniform.high = {}: must be > low = {}",
-            u.high, u.low
-        )));
+impl From<NormalLaw> for Distribution {
+    fn from(
+        NormalLaw {
+            mean,
+            std,
+            low,
+            high,
+        }: NormalLaw,
+    ) -> Self {
+        Distribution::normal(mean, std, low, high)
     }
-    Ok(())
 }
 
-fn check_normal(n: &NormalLaw) -> PyResult<()> {
-    let NormalLaw {
-        mean,
-        std,
-        low,
-        high,
-    } = *n;
-    need_finite(
-        "Normal",
-        &[("mean", mean), ("std", std), ("low", low), ("high", high)],
-    )?;
-    if std < 0.0 {
-        return Err(invalid(format!("Normal.std = {std}: must be >= 0")));
-    }
-    if high <= low {
-        return Err(invalid(format!(
-            "Normal.high = {high}: must be > low = {low}"
-        )));
-    }
-    if !(low..=high).contains(&mean) {
-        return Err(invalid(format!(
-            "Normal.mean = {mean}: must be in [low, high] = [{low}, {high}]"
-        )));
-    }
-    Ok(())
+/// The law's own check (`Distribution::check_law`), as an `InvalidArgumentError`.
+fn check_law(d: impl Into<Distribution>) -> PyResult<()> {
+    d.into().check_law().map_err(|e| invalid(e.to_string()))
 }
 
 frozen_class! {
     /// Uniform on `[low, high)` (both finite, `low < high`; the Rust `Distribution::Uniform`).
     /// Whether the bounds suit the quantity is checked by `Dispersion`.
     Uniform(UniformLaw) = UniformLaw { low: f64::NAN, high: f64::NAN }; prefix "Uniform.";
-    check check_uniform;
+    check |u: &UniformLaw| check_law(*u);
     fields {
         /// Lower bound.
         low: Real => low,
@@ -130,7 +105,7 @@ frozen_class! {
     /// times, then clamped). All finite, `std >= 0`, `low <= mean <= high`, `low < high` (the
     /// Rust `Distribution::Normal`).
     Normal(NormalLaw) = NormalLaw { mean: f64::NAN, std: f64::NAN, low: f64::NAN, high: f64::NAN };
-    prefix "Normal."; check check_normal;
+    prefix "Normal."; check |n: &NormalLaw| check_law(*n);
     fields {
         /// Mean.
         mean: Real => mean,
@@ -152,17 +127,10 @@ impl Conv<Distribution> for Dist {
             return Ok(Distribution::Fixed);
         }
         if let Ok(u) = o.cast::<Uniform>() {
-            let UniformLaw { low, high } = u.get().inner;
-            return Ok(Distribution::uniform(low, high));
+            return Ok(u.get().inner.into());
         }
         if let Ok(n) = o.cast::<Normal>() {
-            let NormalLaw {
-                mean,
-                std,
-                low,
-                high,
-            } = n.get().inner;
-            return Ok(Distribution::normal(mean, std, low, high));
+            return Ok(n.get().inner.into());
         }
         Err(invalid_type(format!(
             "{name}: expected quadctl.Fixed(), quadctl.Uniform(low, high), \
@@ -388,40 +356,32 @@ pub(crate) fn monte_carlo(
     fields: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<MonteCarloResult> {
     // The keywords given (not None): the batch's fields, and the dispersion's one by one.
-    let (mut batch, mut per_quantity) = (Vec::new(), Vec::new());
+    let (batch, per_quantity) = (PyDict::new(py), PyDict::new(py));
     for (k, v) in fields
         .into_iter()
         .flat_map(|d| d.iter())
         .filter(|(_, v)| !v.is_none())
     {
-        let k = k.extract::<String>()?;
-        let name = |all: &[&'static str]| all.iter().copied().find(|f| *f == k);
-        match (name(MonteCarloConfig::FIELDS), name(Dispersion::FIELDS)) {
-            (Some(f), _) => batch.push((f, v)),
-            (None, Some(f)) => per_quantity.push((f, v)),
-            (None, None) => {
+        let name = k.extract::<String>()?;
+        match [MonteCarloConfig::FIELDS, Dispersion::FIELDS].map(|all| all.contains(&&*name)) {
+            [true, _] => batch.set_item(k, v)?,
+            [false, true] => per_quantity.set_item(k, v)?,
+            _ => {
                 return Err(pyo3::exceptions::PyTypeError::new_err(format!(
-                    "monte_carlo() got an unexpected keyword argument '{k}'"
+                    "monte_carlo() got an unexpected keyword argument '{name}'"
                 )));
             }
         }
     }
-    let dispersion = batch
-        .iter()
-        .find(|(k, _)| *k == "dispersion")
-        .map(|(_, v)| v);
-    let names = |v: &[(&str, Bound<'_, PyAny>)]| {
-        v.iter()
-            .map(|(k, _)| format!("{k}="))
-            .collect::<Vec<_>>()
-            .join(", ")
+    let names = |ds: &[&Bound<'_, PyDict>]| {
+        let keys = ds.iter().flat_map(|d| d.keys()).map(|k| format!("{k}="));
+        keys.collect::<Vec<_>>().join(", ")
     };
     let mc = if let Some(c) = base.and_then(|b| b.cast::<MonteCarloConfig>().ok()) {
-        let others: Vec<_> = batch.iter().chain(&per_quantity).cloned().collect();
-        if !others.is_empty() || law.is_some() || controller.is_some() {
+        if !batch.is_empty() || !per_quantity.is_empty() || law.is_some() || controller.is_some() {
             return Err(invalid(format!(
                 "base is a MonteCarloConfig: give the batch's options in it, not as arguments ({})",
-                names(&others)
+                names(&[&batch, &per_quantity])
             )));
         }
         c.get().inner.clone()
@@ -435,36 +395,18 @@ pub(crate) fn monte_carlo(
         if let Some(l) = law {
             fields.set_item("law", l)?;
         }
-        let config = config_of(
-            py,
-            "monte_carlo",
-            base,
-            controller,
-            Some(&fields).filter(|d| !d.is_empty()),
-        )?;
-        let mut pairs: Vec<(Bound<'_, PyAny>, Bound<'_, PyAny>)> = batch
-            .iter()
-            .map(|(k, v)| (PyString::new(py, k).into_any(), v.clone()))
-            .collect();
+        let fields = Some(&fields).filter(|d| !d.is_empty());
+        let config = config_of(py, "monte_carlo", base, controller, fields)?;
         if !per_quantity.is_empty() {
-            if dispersion.is_some_and(|d| !d.is_none()) {
+            if batch.contains("dispersion")? {
                 return Err(invalid(format!(
                     "dispersion: give a Dispersion or its fields as arguments ({}), not both",
-                    names(&per_quantity)
+                    names(&[&per_quantity])
                 )));
             }
-            let d = PyDict::new(py);
-            for (k, v) in &per_quantity {
-                d.set_item(k, v)?;
-            }
-            pairs.push((PyString::new(py, "dispersion").into_any(), d.into_any()));
+            batch.set_item("dispersion", per_quantity)?;
         }
-        apply::<MonteCarloConfig>(
-            McConfig::new(config),
-            pairs.into_iter(),
-            "monte_carlo",
-            false,
-        )?
+        apply::<MonteCarloConfig>(McConfig::new(config), batch.iter(), "monte_carlo", false)?
     };
     let progress = progress
         .filter(|p| !p.is_none())
@@ -473,16 +415,7 @@ pub(crate) fn monte_carlo(
         .unwrap_or(false);
     let chunk_size = chunk_size.filter(|c| !c.is_none());
     if executor.is_none_or(|e| e.is_none()) && chunk_size.is_none() && !progress {
-        let summary = py
-            .detach({
-                let mc = mc.clone();
-                move || quadctl_sim::monte_carlo(&mc)
-            })
-            .map_err(sim)?;
-        return Ok(MonteCarloResult {
-            config: mc,
-            summary,
-        });
+        return MonteCarloConfig { inner: mc }.run(py);
     }
     let config = Bound::new(py, MonteCarloConfig { inner: mc.clone() })?;
     let chunks = py
@@ -510,93 +443,26 @@ fn percentiles<'py>(
     Ok(Some(fields_dict!(py, p; count, min, p5, p50, p95, max)))
 }
 
-/// A metric's value in a per-run array: NaN where the run diverged or the metric is undefined.
-trait NanRow {
-    type Row;
-    fn row(v: Option<&Self>) -> Self::Row;
-    fn array(py: Python<'_>, rows: Vec<Self::Row>) -> Bound<'_, PyAny>;
+/// A column as a read-only numpy array that takes over its `Vec`.
+fn array(py: Python<'_>, c: McColumn) -> Bound<'_, PyAny> {
+    match c {
+        McColumn::U64(v) => v.into_py(py),
+        McColumn::U8(v) => v.into_py(py),
+        McColumn::Bool(v) => v.into_py(py),
+        McColumn::F64(v) => v.into_py(py),
+        McColumn::F64x3(v) => v.into_py(py),
+        McColumn::F64x4(v) => v.into_py(py),
+    }
 }
-/// A metric of every run as one array (see [`NanRow`]).
-fn nan_column<'py, T: NanRow>(
+
+/// `McTable`'s columns by name, as arrays, with the suffixes of each vector column's pandas
+/// columns (empty for a scalar column).
+fn table_columns<'py>(
     py: Python<'py>,
     runs: &[McRun],
-    f: impl Fn(&quadctl_sim::Metrics) -> &T,
-) -> Bound<'py, PyAny> {
-    T::array(
-        py,
-        runs.iter()
-            .map(|r| T::row(r.outcome.metrics().map(&f)))
-            .collect(),
-    )
-}
-impl NanRow for f64 {
-    type Row = f64;
-    fn row(v: Option<&f64>) -> f64 {
-        v.copied().unwrap_or(f64::NAN)
-    }
-    fn array(py: Python<'_>, rows: Vec<f64>) -> Bound<'_, PyAny> {
-        PyArray1::from_vec(py, rows).into_any()
-    }
-}
-impl NanRow for Option<f64> {
-    type Row = f64;
-    fn row(v: Option<&Option<f64>>) -> f64 {
-        v.copied().flatten().unwrap_or(f64::NAN)
-    }
-    fn array(py: Python<'_>, rows: Vec<f64>) -> Bound<'_, PyAny> {
-        f64::array(py, rows)
-    }
-}
-impl<T: NanRow<Row = f64> + Copy> NanRow for [T; 3] {
-    type Row = [f64; 3];
-    fn row(v: Option<&[T; 3]>) -> [f64; 3] {
-        std::array::from_fn(|i| T::row(v.map(|a| &a[i])))
-    }
-    fn array(py: Python<'_>, rows: Vec<[f64; 3]>) -> Bound<'_, PyAny> {
-        PyArray2::from_owned_array(py, numpy::ndarray::Array2::from(rows)).into_any()
-    }
-}
-
-/// The suffixes of the pandas columns of the vector columns of `McTable`.
-const XYZ: &[&str] = &["x", "y", "z"];
-const EULER: &[&str] = &["phi", "theta", "psi"];
-const NOISE: &[&str] = &["position", "velocity", "attitude", "rate"];
-
-/// `McTable`'s columns by name, with the suffixes of each vector column's pandas columns
-/// (empty for a scalar column).
-fn table_columns(
-    py: Python<'_>,
-    t: McTable,
-) -> Vec<(&'static str, Bound<'_, PyAny>, &'static [&'static str])> {
-    // The destructuring names every column: one added to `McTable` fails to compile here.
-    macro_rules! cols { ($($f:ident $(/ $s:ident)?),+) => {{
-        let McTable { $($f),+ } = t;
-        vec![$((stringify!($f), $f.into_py(py), cols!(@s $($s)?))),+]
-    }}; (@s) => { &[] }; (@s $s:ident) => { $s }; }
-    cols!(
-        index,
-        seed,
-        outcome,
-        converged,
-        outcome_t,
-        mass_scale,
-        inertia_scale / XYZ,
-        thrust_factor_scale,
-        rotor_time_constant,
-        wind_mean / XYZ,
-        gust_std,
-        noise_std / NOISE,
-        initial_position / XYZ,
-        initial_velocity / XYZ,
-        initial_attitude / EULER,
-        initial_attitude_rate / EULER,
-        rmse_3d,
-        max_error,
-        final_error,
-        settling_time,
-        max_tilt,
-        final_window_error
-    )
+) -> Vec<(&'static str, Bound<'py, PyAny>, &'static [&'static str])> {
+    let columns = McTable::from_runs(runs).columns().into_iter();
+    columns.map(|(k, c, s)| (k, array(py, c), s)).collect()
 }
 
 /// The result of `monte_carlo`: the summary (a dict with the Rust `McSummary` names), every
@@ -689,22 +555,23 @@ impl MonteCarloResult {
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let rs = &self.summary.results;
         let d = PyDict::new(py);
-        macro_rules! put { ($($f:ident),+) => { $(
-            d.set_item(stringify!($f), nan_column(py, rs, |m| &m.$f))?;
-        )+ }; }
-        quadctl_sim::metric_fields!(put);
-        let col = |f: &dyn Fn(&McRun) -> f64| PyArray1::from_vec(py, rs.iter().map(f).collect());
-        d.set_item("mass_scale", col(&|r| r.mass_scale))?;
+        for (k, c) in metric_columns(rs) {
+            // A copy: these arrays are writable, the table's are not.
+            d.set_item(k, array(py, c).call_method0("copy")?)?;
+        }
+        let t = McTable::from_runs(rs);
+        let lost: Vec<bool> = t
+            .outcome
+            .iter()
+            .map(|c| OUTCOME_NAMES[*c as usize] == "lost_control")
+            .collect();
+        d.set_item("mass_scale", PyArray1::from_vec(py, t.mass_scale))?;
         d.set_item(
             "final_window_error",
-            col(&|r| r.final_window_error.unwrap_or(f64::NAN)),
+            PyArray1::from_vec(py, t.final_window_error),
         )?;
-        let flag = |f: &dyn Fn(&McRun) -> bool| PyArray1::from_vec(py, rs.iter().map(f).collect());
-        d.set_item("converged", flag(&|r| r.converged))?;
-        d.set_item(
-            "lost_control",
-            flag(&|r| matches!(r.outcome, McOutcome::LostControl { .. })),
-        )?;
+        d.set_item("converged", PyArray1::from_vec(py, t.converged))?;
+        d.set_item("lost_control", PyArray1::from_vec(py, lost))?;
         Ok(d)
     }
     /// The per-run columns of the Rust `McTable` as read-only numpy arrays, in run order:
@@ -718,7 +585,7 @@ impl MonteCarloResult {
     #[getter]
     fn table<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        for (k, a, _) in table_columns(py, McTable::from_runs(&self.summary.results)) {
+        for (k, a, _) in table_columns(py, &self.summary.results) {
             d.set_item(k, a)?;
         }
         Ok(d)
@@ -736,7 +603,7 @@ impl MonteCarloResult {
             err
         })?;
         let d = PyDict::new(py);
-        for (k, a, suffixes) in table_columns(py, McTable::from_runs(&self.summary.results)) {
+        for (k, a, suffixes) in table_columns(py, &self.summary.results) {
             if k == "outcome" {
                 let cat = pd
                     .getattr("Categorical")?

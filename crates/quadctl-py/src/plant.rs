@@ -7,7 +7,7 @@ use crate::convert::{Conv, Obj, Real, V, is_number, real, type_name, vector};
 use crate::errors::{invalid, invalid_type, sim};
 use crate::sim::{SimConfig, config_of};
 use crate::vehicle::Vehicle;
-use nalgebra::{Vector3, Vector4};
+use nalgebra::Vector3;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 use quadctl_core::Wrench as CoreWrench;
@@ -130,10 +130,6 @@ impl PlantState {
     }
 }
 
-fn v3(o: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
-    vector::<3>(o, name, true).map(Vector3::from)
-}
-
 variant_getters! {
     PlantState {
         /// Position [m].
@@ -160,10 +156,10 @@ variant_getters! {
         ) -> PyResult<Self> {
             Ok(Self {
                 inner: CoreState::Paper(PaperState {
-                    position: v3(position, "position")?,
-                    velocity: v3(velocity, "velocity")?,
-                    attitude: v3(attitude, "attitude")?,
-                    attitude_rate: v3(attitude_rate, "attitude_rate")?,
+                    position: V::<3>::load(position, "position")?,
+                    velocity: V::<3>::load(velocity, "velocity")?,
+                    attitude: V::<3>::load(attitude, "attitude")?,
+                    attitude_rate: V::<3>::load(attitude_rate, "attitude_rate")?,
                 }),
             })
         }
@@ -179,11 +175,11 @@ variant_getters! {
         ) -> PyResult<Self> {
             Ok(Self {
                 inner: CoreState::Rigid(RigidState {
-                    position: v3(position, "position")?,
-                    velocity: v3(velocity, "velocity")?,
-                    attitude: v3(attitude, "attitude")?,
-                    body_rate: v3(body_rate, "body_rate")?,
-                    rotor_speed: Vector4::from(vector::<4>(rotor_speed, "rotor_speed", true)?),
+                    position: V::<3>::load(position, "position")?,
+                    velocity: V::<3>::load(velocity, "velocity")?,
+                    attitude: V::<3>::load(attitude, "attitude")?,
+                    body_rate: V::<3>::load(body_rate, "body_rate")?,
+                    rotor_speed: V::<4>::load(rotor_speed, "rotor_speed")?,
                 }),
             })
         }

@@ -240,40 +240,34 @@ samples_class! {
 /// (a scenario name is redirected to `scenario=` by `SimConfig`, see [`crate::sim`]); shown
 /// as that object, or None for the scenario's own path.
 pub(crate) struct RefArg;
-impl Conv<FlightReference> for RefArg {
-    fn load(o: &Bound<'_, PyAny>, name: &str) -> PyResult<FlightReference> {
-        if let Ok(h) = o.cast::<Hover>() {
-            return Ok(FlightReference::Hover(h.get().inner));
-        }
-        if let Ok(l) = o.cast::<Lemniscate>() {
-            return Ok(FlightReference::Lemniscate(l.get().inner));
-        }
-        if let Ok(w) = o.cast::<Waypoints>() {
-            return Ok(FlightReference::Waypoints(w.get().inner.clone()));
-        }
-        if let Ok(s) = o.cast::<SampledTrajectory>() {
-            return Ok(FlightReference::Sampled(s.get().inner.clone()));
-        }
-        Err(invalid_type(format!(
-            "{name}: expected a scenario name, quadctl.Hover, quadctl.Lemniscate, \
-             quadctl.Waypoints or quadctl.SampledTrajectory, got {}",
-            type_name(o)
-        )))
-    }
-    fn show<'py>(py: Python<'py>, v: &FlightReference) -> PyResult<Bound<'py, PyAny>> {
-        Ok(match v {
-            FlightReference::Scenario => py.None().into_bound(py),
-            FlightReference::Hover(s) => Bound::new(py, Hover { inner: *s })?.into_any(),
-            FlightReference::Lemniscate(l) => Bound::new(py, Lemniscate { inner: *l })?.into_any(),
-            FlightReference::Waypoints(w) => {
-                Bound::new(py, Waypoints { inner: w.clone() })?.into_any()
+macro_rules! ref_arg {
+    ($($class:ident => $variant:ident),+) => {
+        // `clone` of the `Copy` references too: one arm for every variant.
+        #[allow(clippy::clone_on_copy)]
+        impl Conv<FlightReference> for RefArg {
+            fn load(o: &Bound<'_, PyAny>, name: &str) -> PyResult<FlightReference> {
+                $(if let Ok(r) = o.cast::<$class>() {
+                    return Ok(FlightReference::$variant(r.get().inner.clone()));
+                })+
+                Err(invalid_type(format!(
+                    "{name}: expected a scenario name, quadctl.Hover, quadctl.Lemniscate, \
+                     quadctl.Waypoints or quadctl.SampledTrajectory, got {}",
+                    type_name(o)
+                )))
             }
-            FlightReference::Sampled(s) => {
-                Bound::new(py, SampledTrajectory { inner: s.clone() })?.into_any()
+            fn show<'py>(py: Python<'py>, v: &FlightReference) -> PyResult<Bound<'py, PyAny>> {
+                Ok(match v {
+                    FlightReference::Scenario => py.None().into_bound(py),
+                    $(FlightReference::$variant(r) => {
+                        Bound::new(py, $class { inner: r.clone() })?.into_any()
+                    })+
+                })
             }
-        })
-    }
+        }
+    };
 }
+ref_arg!(Hover => Hover, Lemniscate => Lemniscate, Waypoints => Waypoints,
+    SampledTrajectory => Sampled);
 
 /// `SimConfig(reference="circle")` is `scenario="circle"` flying the scenario's own path.
 pub(crate) fn redirect_scenario_name<'py>(

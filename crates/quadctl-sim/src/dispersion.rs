@@ -90,6 +90,48 @@ impl Distribution {
         }
     }
 
+    /// Checks the law's own parameters, before any quantity's range: each finite (NaN means
+    /// not given), `low < high`, and for a normal `std >= 0` and `low <= mean <= high`, in that
+    /// order. The error names the parameter as `Uniform.<param>` or `Normal.<param>`.
+    pub fn check_law(&self) -> Result<(), LawError> {
+        let (law, params): (_, &[(&'static str, f64)]) = match *self {
+            Self::Fixed => return Ok(()),
+            Self::Uniform { low, high } => ("Uniform", &[("low", low), ("high", high)]),
+            Self::Normal {
+                mean,
+                std,
+                low,
+                high,
+            } => (
+                "Normal",
+                &[("mean", mean), ("std", std), ("low", low), ("high", high)],
+            ),
+        };
+        if let Some(&(param, value)) = params.iter().find(|(_, v)| !v.is_finite()) {
+            return Err(match value.is_nan() {
+                true => LawError::Missing { law, param },
+                false => LawError::NotFinite { law, param, value },
+            });
+        }
+        if let Self::Normal { std, .. } = *self
+            && std < 0.0
+        {
+            return Err(LawError::NegativeStd { std });
+        }
+        let Some([low, high]) = self.bounds() else {
+            return Ok(());
+        };
+        if high <= low {
+            return Err(LawError::Empty { law, low, high });
+        }
+        match *self {
+            Self::Normal { mean, .. } if !(low..=high).contains(&mean) => {
+                Err(LawError::MeanOutside { mean, low, high })
+            }
+            _ => Ok(()),
+        }
+    }
+
     /// Checks the parameters against the quantity's `range`; errors name `names.low`,
     /// `names.high`, `names.mean` or `names.std`.
     fn validate(&self, q: &Quantity) -> Result<(), SimError> {
@@ -118,6 +160,56 @@ impl Distribution {
         }
         Ok(())
     }
+}
+
+/// Why the parameters of a [`Distribution`] are not a law ([`Distribution::check_law`]); the
+/// message names the parameter as the bindings spell it, `Uniform.high`, `Normal.std`, ...
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum LawError {
+    /// A parameter was not given (NaN).
+    #[error("{law}.{param}: required, a finite real number")]
+    Missing {
+        /// `"Uniform"` or `"Normal"`.
+        law: &'static str,
+        /// The parameter's name.
+        param: &'static str,
+    },
+    /// A parameter is infinite.
+    #[error("{law}.{param} = {value}: must be finite")]
+    NotFinite {
+        /// `"Uniform"` or `"Normal"`.
+        law: &'static str,
+        /// The parameter's name.
+        param: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A normal's standard deviation is negative.
+    #[error("Normal.std = {std}: must be >= 0")]
+    NegativeStd {
+        /// The standard deviation.
+        std: f64,
+    },
+    /// `high <= low`.
+    #[error("{law}.high = {high}: must be > low = {low}")]
+    Empty {
+        /// `"Uniform"` or `"Normal"`.
+        law: &'static str,
+        /// Lower bound.
+        low: f64,
+        /// Upper bound.
+        high: f64,
+    },
+    /// A normal's mean is outside its bounds.
+    #[error("Normal.mean = {mean}: must be in [low, high] = [{low}, {high}]")]
+    MeanOutside {
+        /// The mean.
+        mean: f64,
+        /// Lower bound.
+        low: f64,
+        /// Upper bound.
+        high: f64,
+    },
 }
 
 /// The names and the admissible range of one dispersed quantity.
@@ -354,6 +446,42 @@ impl Draws {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn law_errors_name_the_parameter_in_check_order() {
+        let msg = |d: Distribution| d.check_law().unwrap_err().to_string();
+        assert_eq!(Distribution::Fixed.check_law(), Ok(()));
+        assert_eq!(Distribution::normal(1.0, 0.1, 0.5, 1.5).check_law(), Ok(()));
+        assert_eq!(
+            msg(Distribution::uniform(0.9, f64::NAN)),
+            "Uniform.high: required, a finite real number"
+        );
+        assert_eq!(
+            msg(Distribution::uniform(0.0, f64::INFINITY)),
+            "Uniform.high = inf: must be finite"
+        );
+        assert_eq!(
+            msg(Distribution::uniform(1.0, 0.5)),
+            "Uniform.high = 0.5: must be > low = 1"
+        );
+        // Finiteness first, then the std, then the bounds, then the mean.
+        assert_eq!(
+            msg(Distribution::normal(f64::NAN, -1.0, 1.0, 0.0)),
+            "Normal.mean: required, a finite real number"
+        );
+        assert_eq!(
+            msg(Distribution::normal(5.0, -1.0, 1.0, 0.0)),
+            "Normal.std = -1: must be >= 0"
+        );
+        assert_eq!(
+            msg(Distribution::normal(5.0, 1.0, 1.0, 0.0)),
+            "Normal.high = 0: must be > low = 1"
+        );
+        assert_eq!(
+            msg(Distribution::normal(5.0, 1.0, 0.0, 1.0)),
+            "Normal.mean = 5: must be in [low, high] = [0, 1]"
+        );
+    }
 
     #[test]
     fn draws_stay_in_bounds_and_streams_are_separate() {

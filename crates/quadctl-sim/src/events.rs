@@ -124,6 +124,136 @@ impl EventKind {
     }
 }
 
+/// An event kind's own values by field name (besides the time), each `None` where the kind has
+/// no such field: how an API that takes them one by one spells them (the Python
+/// `Event(kind, t, factor=, force=, mean=, scale_inertia=)`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EventFields {
+    /// The factor of a mass or thrust-factor step.
+    pub factor: Option<f64>,
+    /// The force of an external-force event [N].
+    pub force: Option<[f64; 3]>,
+    /// The mean wind of a wind step [m/s].
+    pub mean: Option<[f64; 3]>,
+    /// Whether a mass step scales the inertia (optional, default false).
+    pub scale_inertia: Option<bool>,
+}
+
+/// Why the fields given by name do not make an event of a kind ([`EventKind::from_fields`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum EventFieldError {
+    /// The kind's name is none of [`EventKind::NAMES`].
+    #[error(
+        "kind: unknown event kind; valid: mass_step, thrust_factor_step, external_force, wind_step"
+    )]
+    UnknownKind,
+    /// A field the kind does not have was given.
+    #[error("{field}: not a field of a {kind} event (its fields: {fields})")]
+    NotAField {
+        /// The field given.
+        field: &'static str,
+        /// The kind's name.
+        kind: &'static str,
+        /// The kind's fields, comma-separated.
+        fields: &'static str,
+    },
+    /// A field the kind needs was not given.
+    #[error("{field}: required for a {kind} event")]
+    Required {
+        /// The field missing.
+        field: &'static str,
+        /// The kind's name.
+        kind: &'static str,
+    },
+}
+
+impl EventKind {
+    /// Every kind's name ([`EventKind::name`]), in declaration order.
+    pub const NAMES: [&'static str; 4] = [
+        "mass_step",
+        "thrust_factor_step",
+        "external_force",
+        "wind_step",
+    ];
+
+    /// The kind's own values by field name.
+    pub const fn fields(&self) -> EventFields {
+        let none = EventFields {
+            factor: None,
+            force: None,
+            mean: None,
+            scale_inertia: None,
+        };
+        match *self {
+            Self::MassStep {
+                factor,
+                scale_inertia,
+            } => EventFields {
+                factor: Some(factor),
+                scale_inertia: Some(scale_inertia),
+                ..none
+            },
+            Self::ThrustFactorStep { factor } => EventFields {
+                factor: Some(factor),
+                ..none
+            },
+            Self::ExternalForce { force } => EventFields {
+                force: Some(force),
+                ..none
+            },
+            Self::WindStep { mean } => EventFields {
+                mean: Some(mean),
+                ..none
+            },
+        }
+    }
+
+    /// The kind named `kind` (one of [`EventKind::NAMES`]) from its fields: a field of another
+    /// kind is [`EventFieldError::NotAField`] (fields checked in the order of [`EventFields`]),
+    /// a missing one [`EventFieldError::Required`]. The values are not checked here
+    /// ([`Event::validate`] does).
+    pub fn from_fields(kind: &str, f: EventFields) -> Result<Self, EventFieldError> {
+        let (kind, own) = match kind {
+            "mass_step" => ("mass_step", "factor, scale_inertia"),
+            "thrust_factor_step" => ("thrust_factor_step", "factor"),
+            "external_force" => ("external_force", "force"),
+            "wind_step" => ("wind_step", "mean"),
+            _ => return Err(EventFieldError::UnknownKind),
+        };
+        let given = [
+            ("factor", f.factor.is_some()),
+            ("force", f.force.is_some()),
+            ("mean", f.mean.is_some()),
+            ("scale_inertia", f.scale_inertia.is_some()),
+        ];
+        let foreign = |(name, given): &(&str, bool)| *given && !own.split(", ").any(|o| o == *name);
+        if let Some((field, _)) = given.into_iter().find(foreign) {
+            let fields = own;
+            return Err(EventFieldError::NotAField {
+                field,
+                kind,
+                fields,
+            });
+        }
+        let required = |field| EventFieldError::Required { field, kind };
+        Ok(match kind {
+            "mass_step" => Self::MassStep {
+                factor: f.factor.ok_or(required("factor"))?,
+                scale_inertia: f.scale_inertia.unwrap_or(false),
+            },
+            "thrust_factor_step" => Self::ThrustFactorStep {
+                factor: f.factor.ok_or(required("factor"))?,
+            },
+            "external_force" => Self::ExternalForce {
+                force: f.force.ok_or(required("force"))?,
+            },
+            _ => Self::WindStep {
+                mean: f.mean.ok_or(required("mean"))?,
+            },
+        })
+    }
+}
+
 /// One timed event: what happens ([`EventKind`]) and when.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Event {
@@ -569,6 +699,54 @@ mod tests {
     use super::*;
     use crate::config::Scenario;
     use quadctl_core::LawKind;
+
+    #[test]
+    fn kinds_round_trip_through_their_fields() {
+        let kinds = [
+            EventKind::MassStep {
+                factor: 1.2,
+                scale_inertia: true,
+            },
+            EventKind::ThrustFactorStep { factor: 0.9 },
+            EventKind::ExternalForce {
+                force: [1.0, 2.0, 3.0],
+            },
+            EventKind::WindStep {
+                mean: [0.5, 0.0, 0.0],
+            },
+        ];
+        for (k, name) in kinds.iter().zip(EventKind::NAMES) {
+            assert_eq!(k.name(), name);
+            assert_eq!(EventKind::from_fields(name, k.fields()), Ok(*k));
+        }
+        let factor = EventFields {
+            factor: Some(1.1),
+            ..EventFields::default()
+        };
+        let e = EventKind::from_fields("mass_step", factor);
+        assert_eq!(
+            e,
+            Ok(EventKind::MassStep {
+                factor: 1.1,
+                scale_inertia: false
+            })
+        );
+        assert_eq!(
+            EventKind::from_fields("gust", factor),
+            Err(EventFieldError::UnknownKind)
+        );
+        let force = EventFields {
+            force: Some([1.0; 3]),
+            ..EventFields::default()
+        };
+        let e = EventKind::from_fields("thrust_factor_step", force).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "force: not a field of a thrust_factor_step event (its fields: factor)"
+        );
+        let e = EventKind::from_fields("wind_step", EventFields::default()).unwrap_err();
+        assert_eq!(e.to_string(), "mean: required for a wind_step event");
+    }
 
     fn field(r: Result<(), SimError>) -> &'static str {
         match r {

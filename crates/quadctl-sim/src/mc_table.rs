@@ -113,3 +113,115 @@ impl McTable {
             .push(r.final_window_error.unwrap_or(f64::NAN));
     }
 }
+
+/// One column of a batch's numbers: one entry per run, in run order.
+#[derive(Debug, Clone, PartialEq)]
+pub enum McColumn {
+    /// Unsigned integers (index, seed).
+    U64(Vec<u64>),
+    /// Codes (the outcome, an index into [`OUTCOME_NAMES`]).
+    U8(Vec<u8>),
+    /// Flags.
+    Bool(Vec<bool>),
+    /// One value per run (NaN where undefined).
+    F64(Vec<f64>),
+    /// Three values per run (`x, y, z` or `phi, theta, psi`).
+    F64x3(Vec<[f64; 3]>),
+    /// Four values per run (the noise levels).
+    F64x4(Vec<[f64; 4]>),
+}
+
+macro_rules! mc_column_from {
+    ($($t:ty => $v:ident),+) => {$(
+        impl From<Vec<$t>> for McColumn {
+            fn from(v: Vec<$t>) -> Self {
+                Self::$v(v)
+            }
+        }
+    )+};
+}
+mc_column_from!(u64 => U64, u8 => U8, bool => Bool, f64 => F64, [f64; 3] => F64x3,
+    [f64; 4] => F64x4);
+
+/// The component names of a position-like column.
+const XYZ: &[&str] = &["x", "y", "z"];
+/// The component names of an attitude-like column.
+const EULER: &[&str] = &["phi", "theta", "psi"];
+/// The component names of [`McTable::noise_std`].
+const NOISE: &[&str] = &["position", "velocity", "attitude", "rate"];
+
+impl McTable {
+    /// Every column by its field name, with the names of a vector column's components (empty
+    /// for a scalar): a data frame's `<name>_<component>` columns.
+    pub fn columns(self) -> Vec<(&'static str, McColumn, &'static [&'static str])> {
+        // The destructuring names every field: one added to `McTable` fails to compile here.
+        macro_rules! cols { ($($f:ident $(/ $s:ident)?),+) => {{
+            let McTable { $($f),+ } = self;
+            vec![$((stringify!($f), $f.into(), cols!(@s $($s)?))),+]
+        }}; (@s) => { &[] }; (@s $s:ident) => { $s }; }
+        cols!(
+            index,
+            seed,
+            outcome,
+            converged,
+            outcome_t,
+            mass_scale,
+            inertia_scale / XYZ,
+            thrust_factor_scale,
+            rotor_time_constant,
+            wind_mean / XYZ,
+            gust_std,
+            noise_std / NOISE,
+            initial_position / XYZ,
+            initial_velocity / XYZ,
+            initial_attitude / EULER,
+            initial_attitude_rate / EULER,
+            rmse_3d,
+            max_error,
+            final_error,
+            settling_time,
+            max_tilt,
+            final_window_error
+        )
+    }
+}
+
+/// A [`crate::Metrics`] field's value in an [`McColumn`] (NaN where undefined).
+trait NanValue: Copy {
+    /// The column of this value over `runs`.
+    fn column(runs: &[McRun], f: impl Fn(&crate::Metrics) -> Self) -> McColumn;
+}
+
+impl NanValue for f64 {
+    fn column(runs: &[McRun], f: impl Fn(&crate::Metrics) -> Self) -> McColumn {
+        let v = runs
+            .iter()
+            .map(|r| r.outcome.metrics().map_or(f64::NAN, &f));
+        McColumn::F64(v.collect())
+    }
+}
+
+impl NanValue for Option<f64> {
+    fn column(runs: &[McRun], f: impl Fn(&crate::Metrics) -> Self) -> McColumn {
+        f64::column(runs, |m| f(m).unwrap_or(f64::NAN))
+    }
+}
+
+impl<T: Copy + Into<Option<f64>>> NanValue for [T; 3] {
+    fn column(runs: &[McRun], f: impl Fn(&crate::Metrics) -> Self) -> McColumn {
+        let row = |m: Option<&crate::Metrics>| {
+            let a = m.map(&f);
+            std::array::from_fn(|i| a.and_then(|a| a[i].into()).unwrap_or(f64::NAN))
+        };
+        McColumn::F64x3(runs.iter().map(|r| row(r.outcome.metrics())).collect())
+    }
+}
+
+/// Every [`crate::Metrics`] field over `runs` (a scalar or a per-axis column, NaN where a run
+/// diverged or the metric is undefined), by its name, in declaration order.
+pub fn metric_columns(runs: &[McRun]) -> Vec<(&'static str, McColumn)> {
+    macro_rules! columns { ($($f:ident),+) => {
+        vec![$((stringify!($f), NanValue::column(runs, |m| m.$f))),+]
+    }; }
+    crate::metric_fields!(columns)
+}
