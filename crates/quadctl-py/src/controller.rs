@@ -185,7 +185,7 @@ frozen_class! {
     }
 }
 
-pub(crate) fn state_from_row(r: &[f64; 12]) -> CoreState<f64> {
+fn state_from_row(r: &[f64; 12]) -> CoreState<f64> {
     let v = |i: usize| Vector3::new(r[i], r[i + 1], r[i + 2]);
     CoreState {
         position: v(0),
@@ -308,10 +308,11 @@ pub(crate) struct Controller {
     pub(crate) parts: Parts,
 }
 
-fn state_arg(obj: &Bound<'_, PyAny>) -> PyResult<CoreState<f64>> {
+/// A `State` or a (12,) array `[position, velocity, attitude, attitude_rate]`.
+pub(crate) fn state_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<CoreState<f64>> {
     match obj.cast::<State>() {
         Ok(s) => Ok(s.get().inner),
-        Err(_) => Ok(state_from_row(&vector::<12>(obj, "state", false)?)),
+        Err(_) => Ok(state_from_row(&vector::<12>(obj, name, false)?)),
     }
 }
 
@@ -457,7 +458,10 @@ impl Controller {
         reference: &Bound<'_, PyAny>,
         dt: &Bound<'_, PyAny>,
     ) -> PyResult<Command> {
-        let (s, r) = (state_arg(state)?, reference_arg(reference, "reference")?);
+        let (s, r) = (
+            state_arg(state, "state")?,
+            reference_arg(reference, "reference")?,
+        );
         Ok(Command {
             inner: self.ctl.step(&s, &r, real(dt, "dt")?),
         })

@@ -3,7 +3,7 @@
 //! and `simulate` ([`RefArg`]). Validation is the Rust crates'; its errors name the argument
 //! (`waypoints.time at index 3 ...`, `sampled.t ...`) and are `InvalidReferenceError`s.
 
-use crate::convert::{Conv, Obj, Real, V, arr1, arr2, column, numpy, rows, type_name, vector};
+use crate::convert::{Conv, Obj, Real, V, arr1, arr2, column, numpy, rows, type_name};
 use crate::errors::{invalid, invalid_type, sim};
 use nalgebra::Vector3;
 use pyo3::prelude::*;
@@ -285,11 +285,9 @@ pub(crate) fn redirect_scenario_name<'py>(
 pub(crate) struct InitialState;
 impl Conv<Option<quadctl_core::State<f64>>> for InitialState {
     fn load(o: &Bound<'_, PyAny>, name: &str) -> PyResult<Option<quadctl_core::State<f64>>> {
-        if o.cast::<crate::controller::State>().is_err() && o.hasattr("__len__")? {
+        if o.hasattr("__len__")? {
             // A (12,) array, as `State.from_array` takes it.
-            return Ok(Some(crate::controller::state_from_row(&vector::<12>(
-                o, name, false,
-            )?)));
+            return crate::controller::state_arg(o, name).map(Some);
         }
         Obj::<crate::controller::State>::load(o, name).map(Some)
     }
