@@ -165,18 +165,36 @@ macro_rules! frozen_struct {
     };
 }
 
-/// The `#[pymethods]` of a class whose fields depend on its variant: a getter per name that
-/// looks the field up in the class's `fields(py)` (None where the variant has none), and the
-/// class's other methods (`extra`).
+/// The `#[pymethods]` of a class whose fields depend on its variant, named by the getter
+/// `$tag` (the class's `tag()`): a getter per name that looks the field up in the class's
+/// `fields(py)` (None where the variant has none), `to_dict` (the tag, then the fields),
+/// `__repr__` (`Class.<tag>(fields)`) and the class's other methods (`extra`).
 macro_rules! variant_getters {
-    ($name:ident { $($(#[$m:meta])* $f:ident,)+ } extra { $($extra:tt)* }) => {
+    (
+        $name:ident, $(#[$tm:meta])* $tag:ident { $($(#[$m:meta])* $f:ident,)+ }
+        extra { $($extra:tt)* }
+    ) => {
         #[pymethods]
         impl $name {
+            $(#[$tm])*
+            #[getter]
+            fn $tag(&self) -> &'static str {
+                self.tag()
+            }
             $($(#[$m])*
             #[getter]
             fn $f<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
                 Ok($crate::class::field(self.fields(py)?, stringify!($f)))
             })+
+            #[doc = concat!("`", stringify!($tag), "` and the fields, as a dict.")]
+            fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+                let tag = pyo3::types::PyString::new(py, self.tag()).into_any();
+                $crate::class::dict(py, std::iter::once((stringify!($tag), tag)).chain(self.fields(py)?))
+            }
+            fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+                let name = format!(concat!(stringify!($name), ".{}"), self.tag());
+                $crate::class::repr(&name, self.fields(py)?)
+            }
             $($extra)*
         }
     };

@@ -44,13 +44,15 @@ impl Event {
             ("scale_inertia", flag),
         ])
     }
-    /// `(field, value)` of the fields the kind has.
+    /// `t`, then `(field, value)` of the fields the kind has.
     fn fields<'py>(&self, py: Python<'py>) -> PyResult<Vec<(&'static str, Bound<'py, PyAny>)>> {
-        Ok(self
-            .own(py)?
-            .into_iter()
-            .filter_map(|(k, v)| Some((k, v?)))
-            .collect())
+        let t = ("t", Real::show(py, &self.inner.t)?);
+        let own = self.own(py)?.into_iter().filter_map(|(k, v)| Some((k, v?)));
+        Ok(std::iter::once(t).chain(own).collect())
+    }
+    /// The kind's name.
+    fn tag(&self) -> &'static str {
+        self.inner.kind.name()
     }
     /// An event of kind `k` at `t` with `[factor, force, mean, scale_inertia]` (those given).
     fn make<'py>(
@@ -77,23 +79,18 @@ impl Event {
     }
 }
 
-#[pymethods]
-impl Event {
-    /// The factor of a mass or thrust-factor step, else None.
-    #[getter]
-    fn factor(&self) -> Option<f64> {
-        self.inner.kind.fields().factor
+variant_getters! {
+    Event,
+    /// `"mass_step"`, `"thrust_factor_step"`, `"external_force"` or `"wind_step"`.
+    kind {
+        /// The factor of a mass or thrust-factor step, else None.
+        factor,
+        /// The force [N] of an external-force event, else None.
+        force,
+        /// The mean wind [m/s] of a wind step, else None.
+        mean,
     }
-    /// The force [N] of an external-force event, else None.
-    #[getter]
-    fn force<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        Ok(self.own(py)?[1].1.clone())
-    }
-    /// The mean wind [m/s] of a wind step, else None.
-    #[getter]
-    fn mean<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        Ok(self.own(py)?[2].1.clone())
-    }
+    extra {
     /// The general form (what pickling uses): `kind` one of "mass_step", "thrust_factor_step",
     /// "external_force", "wind_step", and exactly the fields of that kind.
     #[new]
@@ -151,11 +148,6 @@ impl Event {
         Self::make("wind_step", t, [None, None, Some(mean), None])
     }
 
-    /// `"mass_step"`, `"thrust_factor_step"`, `"external_force"` or `"wind_step"`.
-    #[getter]
-    fn kind(&self) -> &'static str {
-        self.inner.kind.name()
-    }
     /// Time [s].
     #[getter]
     fn t(&self) -> f64 {
@@ -166,18 +158,10 @@ impl Event {
     fn scale_inertia(&self) -> bool {
         self.inner.kind.fields().scale_inertia == Some(true)
     }
-    /// `kind`, `t` and the kind's own fields, as a dict (`Event(**d)` makes it again).
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let head = [
-            ("kind", PyString::new(py, self.kind()).into_any()),
-            ("t", Real::show(py, &self.inner.t)?),
-        ];
-        crate::class::dict(py, head.into_iter().chain(self.fields(py)?))
-    }
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let (py, e) = (slf.py(), slf.get());
         let head = [
-            PyString::new(py, e.kind()).into_any(),
+            PyString::new(py, e.tag()).into_any(),
             Real::show(py, &e.inner.t)?,
         ];
         let none = || py.None().into_bound(py);
@@ -185,10 +169,6 @@ impl Event {
         let args: Vec<_> = head.into_iter().chain(own).collect();
         (slf.get_type(), PyTuple::new(py, args)?).into_pyobject(py)
     }
-    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        let name = format!("Event.{}", self.kind());
-        let t = ("t", Real::show(py, &self.inner.t)?);
-        crate::class::repr(&name, std::iter::once(t).chain(self.fields(py)?).collect())
     }
 }
 

@@ -9,7 +9,7 @@ use crate::sim::{SimConfig, config_of};
 use crate::vehicle::Vehicle;
 use nalgebra::Vector3;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyString, PyTuple};
+use pyo3::types::{PyDict, PyList, PyTuple};
 use quadctl_core::Wrench as CoreWrench;
 use quadctl_sim::{
     OpenLoopPlant, PaperState, PlantCommand, PlantState as CoreState, RigidState,
@@ -101,6 +101,10 @@ frozen_struct! {
 }
 
 impl PlantState {
+    /// The model's name.
+    fn tag(&self) -> &'static str {
+        self.inner.model().name()
+    }
     /// `(field, value)`: position, velocity, attitude, then the model's own.
     fn fields<'py>(&self, py: Python<'py>) -> PyResult<Vec<(&'static str, Bound<'py, PyAny>)>> {
         let v = |x: &Vector3<f64>| V::<3>::show(py, x);
@@ -131,7 +135,9 @@ impl PlantState {
 }
 
 variant_getters! {
-    PlantState {
+    PlantState,
+    /// `"paper"` or `"rigid"`.
+    model {
         /// Position [m].
         position,
         /// Velocity [m/s].
@@ -182,19 +188,6 @@ variant_getters! {
                     rotor_speed: V::<4>::load(rotor_speed, "rotor_speed")?,
                 }),
             })
-        }
-        /// `"paper"` or `"rigid"`.
-        #[getter]
-        fn model(&self) -> &'static str {
-            self.inner.model().name()
-        }
-        /// The fields as a dict (`model` and the model's own fields).
-        fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-            let model = ("model", PyString::new(py, self.model()).into_any());
-            crate::class::dict(py, std::iter::once(model).chain(self.fields(py)?))
-        }
-        fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-            crate::class::repr(&format!("PlantState.{}", self.model()), self.fields(py)?)
         }
     }
 }
