@@ -7,9 +7,9 @@ use crate::convert::{Conv, Obj, Real, V, is_number, real, type_name, vector};
 use crate::errors::{invalid, invalid_type, sim};
 use crate::sim::{SimConfig, config_of};
 use crate::vehicle::Vehicle;
-use nalgebra::{Vector3, Vector4};
+use nalgebra::Vector3;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyString, PyTuple};
+use pyo3::types::{PyDict, PyList, PyTuple};
 use quadctl_core::Wrench as CoreWrench;
 use quadctl_sim::{
     OpenLoopPlant, PaperState, PlantCommand, PlantState as CoreState, RigidState,
@@ -101,6 +101,10 @@ frozen_struct! {
 }
 
 impl PlantState {
+    /// The model's name.
+    fn tag(&self) -> &'static str {
+        self.inner.model().name()
+    }
     /// `(field, value)`: position, velocity, attitude, then the model's own.
     fn fields<'py>(&self, py: Python<'py>) -> PyResult<Vec<(&'static str, Bound<'py, PyAny>)>> {
         let v = |x: &Vector3<f64>| V::<3>::show(py, x);
@@ -130,12 +134,10 @@ impl PlantState {
     }
 }
 
-fn v3(o: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
-    vector::<3>(o, name, true).map(Vector3::from)
-}
-
 variant_getters! {
-    PlantState {
+    PlantState,
+    /// `"paper"` or `"rigid"`.
+    model {
         /// Position [m].
         position,
         /// Velocity [m/s].
@@ -160,10 +162,10 @@ variant_getters! {
         ) -> PyResult<Self> {
             Ok(Self {
                 inner: CoreState::Paper(PaperState {
-                    position: v3(position, "position")?,
-                    velocity: v3(velocity, "velocity")?,
-                    attitude: v3(attitude, "attitude")?,
-                    attitude_rate: v3(attitude_rate, "attitude_rate")?,
+                    position: V::<3>::load(position, "position")?,
+                    velocity: V::<3>::load(velocity, "velocity")?,
+                    attitude: V::<3>::load(attitude, "attitude")?,
+                    attitude_rate: V::<3>::load(attitude_rate, "attitude_rate")?,
                 }),
             })
         }
@@ -179,26 +181,13 @@ variant_getters! {
         ) -> PyResult<Self> {
             Ok(Self {
                 inner: CoreState::Rigid(RigidState {
-                    position: v3(position, "position")?,
-                    velocity: v3(velocity, "velocity")?,
-                    attitude: v3(attitude, "attitude")?,
-                    body_rate: v3(body_rate, "body_rate")?,
-                    rotor_speed: Vector4::from(vector::<4>(rotor_speed, "rotor_speed", true)?),
+                    position: V::<3>::load(position, "position")?,
+                    velocity: V::<3>::load(velocity, "velocity")?,
+                    attitude: V::<3>::load(attitude, "attitude")?,
+                    body_rate: V::<3>::load(body_rate, "body_rate")?,
+                    rotor_speed: V::<4>::load(rotor_speed, "rotor_speed")?,
                 }),
             })
-        }
-        /// `"paper"` or `"rigid"`.
-        #[getter]
-        fn model(&self) -> &'static str {
-            self.inner.model().name()
-        }
-        /// The fields as a dict (`model` and the model's own fields).
-        fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-            let model = ("model", PyString::new(py, self.model()).into_any());
-            crate::class::dict(py, std::iter::once(model).chain(self.fields(py)?))
-        }
-        fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-            crate::class::repr(&format!("PlantState.{}", self.model()), self.fields(py)?)
         }
     }
 }
