@@ -21,6 +21,11 @@ pub trait Real: RealField + Copy {
     /// [`crate::trig::atan2_f32`]): within 1 ulp of libm's in `f64`, within 2 ulp of the true
     /// value in `f32`, computed in single precision.
     fn tick_atan2(self, x: Self) -> Self;
+    /// `atan x` as the tick computes the reference angles (43), (44): the crate's own
+    /// ([`crate::trig::atan_f64`], [`crate::trig::atan_f32`]), within 1 ulp of libm's in `f64`,
+    /// within 2 ulp of the true value in `f32`; no libm call (glibc's saves and restores the
+    /// floating-point control register on every call).
+    fn tick_atan(self) -> Self;
 }
 
 impl Real for f32 {
@@ -45,6 +50,10 @@ impl Real for f32 {
     fn tick_atan2(self, x: Self) -> Self {
         crate::trig::atan2_f32(self, x)
     }
+    #[inline(always)]
+    fn tick_atan(self) -> Self {
+        crate::trig::atan_f32(self)
+    }
 }
 
 impl Real for f64 {
@@ -68,5 +77,9 @@ impl Real for f64 {
     #[inline(always)]
     fn tick_atan2(self, x: Self) -> Self {
         crate::trig::atan2_f64(self, x)
+    }
+    #[inline(always)]
+    fn tick_atan(self) -> Self {
+        crate::trig::atan_f64(self)
     }
 }

@@ -134,6 +134,28 @@ pub fn atan2_f32(y: f32, x: f32) -> f32 {
     atan2_reduced(y, x, &POLY_F32)
 }
 
+/// `atan(x)` for the tick in `f64`: [`atan2_f64`]`(x, 1)` with the sign of `x` kept (so
+/// `atan(-0) = -0`, as libm's). With `x = 1` folded in, a tilt below 14 deg (`|x| <= 0.2553`)
+/// costs no division. Within 1 ulp of libm's `atan` (tested below). `+-Inf` gives `+-pi/2`, NaN
+/// gives NaN.
+#[inline]
+pub fn atan_f64(x: f64) -> f64 {
+    atan_reduced(x, &POLY_F64)
+}
+
+/// `atan(x)` in single precision only, as [`atan_f64`]: within 2 ulp of the true value.
+#[inline]
+pub fn atan_f32(x: f32) -> f32 {
+    atan_reduced(x, &POLY_F32)
+}
+
+/// `atan(|x|)` by the reduction of [`atan2_reduced`] at `x = 1`, then the sign of `x`.
+#[inline(always)]
+fn atan_reduced<T: Real, const N: usize>(x: T, poly: &[T; N]) -> T {
+    let a = atan2_reduced(x.abs(), T::one(), poly);
+    if x.is_sign_negative() { -a } else { a }
+}
+
 /// The reduction and the polynomial of [`atan2_f64`] and [`atan2_f32`]. For `a = |y| / |x|` near
 /// a centre `c`, `atan(a) = atan(c) + atan(r)` with `r = (a - c) / (1 + a c)`, written as
 /// `r = (|y| - c |x|) / (|x| + c |y|)`; around infinity `atan(a) = pi/2 + atan(-|x| / |y|)`.
@@ -356,5 +378,49 @@ mod atan2_tests {
         check::<f32>(atan2_f32);
         assert_eq!(atan2_f64(1e-300, 1.0), 1e-300);
         assert_eq!(atan2_f32(1e-30, 1.0), 1e-30);
+    }
+
+    /// `atan` agrees with libm's within 1 ulp in `f64` and with the truth within 2 ulp in
+    /// `f32`, over the tick's range (dense near 0 and every reduction bound) and far beyond.
+    #[test]
+    fn atan_within_one_ulp_of_libm() {
+        let (mut worst64, mut worst32): (f64, f64) = (0.0, 0.0);
+        let mut check = |x: f64| {
+            for v in [x, -x] {
+                worst64 = worst64.max(ulps(atan_f64(v), v.atan()));
+                let v32 = v as f32;
+                worst32 = worst32.max(ulps(atan_f32(v32), f64::from(v32).atan()));
+            }
+        };
+        for i in 0..=400_000 {
+            check(i as f64 * 2.5e-5); // [0, 10], through the four bounds
+        }
+        for k in -300..=300 {
+            check(10f64.powf(f64::from(k) / 10.0)); // 1e-30 .. 1e30
+        }
+        for b in BOUNDS {
+            for j in -2000..=2000 {
+                check(b * (1.0 + f64::from(j) * 1e-9));
+            }
+        }
+        assert!(worst64 <= 1.0, "f64: worst {worst64} ulp");
+        assert!(worst32 <= 2.0, "f32: worst {worst32} ulp");
+        std::println!("atan: worst {worst64} ulp (f64, from libm), {worst32} ulp (f32, from f64)");
+    }
+
+    #[test]
+    fn atan_special_values() {
+        assert_eq!(atan_f64(0.0).to_bits(), 0.0f64.to_bits());
+        assert_eq!(atan_f64(-0.0).to_bits(), (-0.0f64).to_bits());
+        assert_eq!(atan_f32(-0.0).to_bits(), (-0.0f32).to_bits());
+        assert_eq!(atan_f64(f64::INFINITY), FRAC_PI_2);
+        assert_eq!(atan_f64(f64::NEG_INFINITY), -FRAC_PI_2);
+        assert_eq!(atan_f32(f32::INFINITY), core::f32::consts::FRAC_PI_2);
+        assert!(atan_f64(f64::NAN).is_nan() && atan_f32(f32::NAN).is_nan());
+        assert_eq!(atan_f64(1.0), core::f64::consts::FRAC_PI_4);
+        // Odd: atan(-x) = -atan(x) to the bit.
+        for x in [1e-300, 0.1, 0.2553, 0.7, 1.3, 3.9, 4.1, 1e300] {
+            assert_eq!(atan_f64(-x), -atan_f64(x));
+        }
     }
 }

@@ -89,12 +89,13 @@ pub fn t2_apply<T: Real>(u1_tilde: T, sin_psi: T, cos_psi: T, u: &Vector2<T>) ->
 /// cos(atan x) = 1 / sqrt(1 + x^2)
 /// ```
 ///
-/// Returns `(phi_d, theta_d)` = (roll, pitch), Section 2's names (Section 3.2 swaps them).
+/// Returns `(phi_d, theta_d)` = (roll, pitch), Section 2's names (Section 3.2 swaps them). The
+/// two `atan` are the crate's own ([`Real::tick_atan`]: within 1 ulp of libm's in `f64`).
 #[inline]
 pub fn reference_angles<T: Real>(u_p: &Vector2<T>) -> (T, T) {
-    let theta_d = u_p.x.atan();
+    let theta_d = u_p.x.tick_atan();
     let cos_theta_d = T::one() / (T::one() + u_p.x * u_p.x).sqrt();
-    let phi_d = (u_p.y * cos_theta_d).atan();
+    let phi_d = (u_p.y * cos_theta_d).tick_atan();
     (phi_d, theta_d)
 }
 
