@@ -89,6 +89,7 @@ impl<T: Real> PositionOutput<T> {
     /// What every law reports the same way: the error states of `err` and their Lyapunov values
     /// under `gains` (Theorems 1 and 2, so that the laws' `V` are comparable); the rest zero, no
     /// flags, for the law to fill in.
+    #[inline(always)]
     pub(crate) fn with_errors(err: &ErrorState<T>, gains: &Gains<T>) -> Self {
         let (lyapunov_z, lyapunov_p) = err.lyapunov(gains);
         Self {

@@ -124,7 +124,7 @@ impl<T: Real> PositionController<T> {
 }
 
 impl<T: Real> PositionLaw<T> for PositionController<T> {
-    #[inline]
+    #[inline(always)]
     fn evaluate(
         &self,
         state: &State<T>,
