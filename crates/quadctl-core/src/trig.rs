@@ -167,17 +167,19 @@ fn atan2_reduced<T: Real, const N: usize>(y: T, x: T, poly: &[T; N]) -> T {
         odd_poly(ay / ax, poly)
     } else {
         let half = T::c(0.5);
-        let (num, den, k) = if ay <= b(1) {
-            (ay - half * ax, ax + half * ay, 0)
+        // Each branch names its centre's constants, so that their split folds at compile time
+        // (split at run time, from an index, it costs f64 arithmetic, which a Cortex-M4F does in
+        // software).
+        let (num, den, (hi, lo)) = if ay <= b(1) {
+            (ay - half * ax, ax + half * ay, split::<T>(ATAN_CENTRES[0]))
         } else if ay <= b(2) {
-            (ay - ax, ax + ay, 1)
+            (ay - ax, ax + ay, split::<T>(ATAN_CENTRES[1]))
         } else if ay <= b(3) {
-            (ay - (ax + ax), ax + (ay + ay), 2)
+            (ay - (ax + ax), ax + (ay + ay), split::<T>(ATAN_CENTRES[2]))
         } else {
             // NaN lands here and stays NaN.
-            (-ax, ay, 3)
+            (-ax, ay, split::<T>(ATAN_CENTRES[3]))
         };
-        let (hi, lo) = split::<T>(ATAN_CENTRES[k]);
         hi + (odd_poly(num / den, poly) + lo)
     };
     let a = if x < T::zero() {
