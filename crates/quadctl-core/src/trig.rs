@@ -199,15 +199,38 @@ fn split<T: Real>((hi, lo): (f64, f64)) -> (T, T) {
     (h, T::c((hi - h.to_f64()) + lo))
 }
 
-/// `r + r^3 P(r^2)` by Horner's rule.
+/// `r + r^3 P(r^2)`, `P` by Estrin's scheme: pairs `c_i z + c_(i+1)` combined with `z^2`, `z^4`,
+/// ..., a dependency chain of about `2 log2 N` multiply-adds instead of Horner's `N` (the tick's
+/// latency, not its instruction count, is what the polynomial adds to: 72 cycles of chain for
+/// Horner's 9 terms in f64 at 4-cycle multiplies and adds, 32 for Estrin's).
 #[inline(always)]
 fn odd_poly<T: Real, const N: usize>(r: T, poly: &[T; N]) -> T {
     let z = r * r;
-    let mut p = poly[0];
-    for &c in &poly[1..] {
-        p = p * z + c;
+    r + r * z * estrin(z, poly)
+}
+
+/// `P(z) = poly[0] z^(N-1) + ... + poly[N-1]` (highest power first) by Estrin's scheme.
+#[inline(always)]
+fn estrin<T: Real, const N: usize>(z: T, poly: &[T; N]) -> T {
+    // Level 0: the coefficients from the lowest power up; each level halves the list,
+    // combining neighbours as `lo + hi x` with `x = z, z^2, z^4, ...`.
+    let mut terms = [T::zero(); N];
+    for (t, &c) in terms.iter_mut().zip(poly.iter().rev()) {
+        *t = c;
     }
-    r + r * z * p
+    let (mut len, mut x) = (N, z);
+    while len > 1 {
+        let half = len / 2;
+        for i in 0..half {
+            terms[i] = terms[2 * i] + terms[2 * i + 1] * x;
+        }
+        if len % 2 == 1 {
+            terms[half] = terms[len - 1];
+        }
+        len = half + len % 2;
+        x = x * x;
+    }
+    terms[0]
 }
 
 #[cfg(test)]
