@@ -134,6 +134,28 @@ pub fn atan2_f32(y: f32, x: f32) -> f32 {
     atan2_reduced(y, x, &POLY_F32)
 }
 
+/// `atan(x)` for the tick in `f64`: [`atan2_f64`]`(x, 1)` with the sign of `x` kept (so
+/// `atan(-0) = -0`, as libm's). With `x = 1` folded in, a tilt below 14 deg (`|x| <= 0.2553`)
+/// costs no division. Within 1 ulp of libm's `atan` (tested below). `+-Inf` gives `+-pi/2`, NaN
+/// gives NaN.
+#[inline]
+pub fn atan_f64(x: f64) -> f64 {
+    atan_reduced(x, &POLY_F64)
+}
+
+/// `atan(x)` in single precision only, as [`atan_f64`]: within 2 ulp of the true value.
+#[inline]
+pub fn atan_f32(x: f32) -> f32 {
+    atan_reduced(x, &POLY_F32)
+}
+
+/// `atan(|x|)` by the reduction of [`atan2_reduced`] at `x = 1`, then the sign of `x`.
+#[inline(always)]
+fn atan_reduced<T: Real, const N: usize>(x: T, poly: &[T; N]) -> T {
+    let a = atan2_reduced(x.abs(), T::one(), poly);
+    if x.is_sign_negative() { -a } else { a }
+}
+
 /// The reduction and the polynomial of [`atan2_f64`] and [`atan2_f32`]. For `a = |y| / |x|` near
 /// a centre `c`, `atan(a) = atan(c) + atan(r)` with `r = (a - c) / (1 + a c)`, written as
 /// `r = (|y| - c |x|) / (|x| + c |y|)`; around infinity `atan(a) = pi/2 + atan(-|x| / |y|)`.
@@ -145,17 +167,19 @@ fn atan2_reduced<T: Real, const N: usize>(y: T, x: T, poly: &[T; N]) -> T {
         odd_poly(ay / ax, poly)
     } else {
         let half = T::c(0.5);
-        let (num, den, k) = if ay <= b(1) {
-            (ay - half * ax, ax + half * ay, 0)
+        // Each branch names its centre's constants, so that their split folds at compile time
+        // (split at run time, from an index, it costs f64 arithmetic, which a Cortex-M4F does in
+        // software).
+        let (num, den, (hi, lo)) = if ay <= b(1) {
+            (ay - half * ax, ax + half * ay, split::<T>(ATAN_CENTRES[0]))
         } else if ay <= b(2) {
-            (ay - ax, ax + ay, 1)
+            (ay - ax, ax + ay, split::<T>(ATAN_CENTRES[1]))
         } else if ay <= b(3) {
-            (ay - (ax + ax), ax + (ay + ay), 2)
+            (ay - (ax + ax), ax + (ay + ay), split::<T>(ATAN_CENTRES[2]))
         } else {
             // NaN lands here and stays NaN.
-            (-ax, ay, 3)
+            (-ax, ay, split::<T>(ATAN_CENTRES[3]))
         };
-        let (hi, lo) = split::<T>(ATAN_CENTRES[k]);
         hi + (odd_poly(num / den, poly) + lo)
     };
     let a = if x < T::zero() {
@@ -175,15 +199,38 @@ fn split<T: Real>((hi, lo): (f64, f64)) -> (T, T) {
     (h, T::c((hi - h.to_f64()) + lo))
 }
 
-/// `r + r^3 P(r^2)` by Horner's rule.
+/// `r + r^3 P(r^2)`, `P` by Estrin's scheme: pairs `c_i z + c_(i+1)` combined with `z^2`, `z^4`,
+/// ..., a dependency chain of about `2 log2 N` multiply-adds instead of Horner's `N` (the tick's
+/// latency, not its instruction count, is what the polynomial adds to: 72 cycles of chain for
+/// Horner's 9 terms in f64 at 4-cycle multiplies and adds, 32 for Estrin's).
 #[inline(always)]
 fn odd_poly<T: Real, const N: usize>(r: T, poly: &[T; N]) -> T {
     let z = r * r;
-    let mut p = poly[0];
-    for &c in &poly[1..] {
-        p = p * z + c;
+    r + r * z * estrin(z, poly)
+}
+
+/// `P(z) = poly[0] z^(N-1) + ... + poly[N-1]` (highest power first) by Estrin's scheme.
+#[inline(always)]
+fn estrin<T: Real, const N: usize>(z: T, poly: &[T; N]) -> T {
+    // Level 0: the coefficients from the lowest power up; each level halves the list,
+    // combining neighbours as `lo + hi x` with `x = z, z^2, z^4, ...`.
+    let mut terms = [T::zero(); N];
+    for (t, &c) in terms.iter_mut().zip(poly.iter().rev()) {
+        *t = c;
     }
-    r + r * z * p
+    let (mut len, mut x) = (N, z);
+    while len > 1 {
+        let half = len / 2;
+        for i in 0..half {
+            terms[i] = terms[2 * i] + terms[2 * i + 1] * x;
+        }
+        if len % 2 == 1 {
+            terms[half] = terms[len - 1];
+        }
+        len = half + len % 2;
+        x = x * x;
+    }
+    terms[0]
 }
 
 #[cfg(test)]
@@ -356,5 +403,49 @@ mod atan2_tests {
         check::<f32>(atan2_f32);
         assert_eq!(atan2_f64(1e-300, 1.0), 1e-300);
         assert_eq!(atan2_f32(1e-30, 1.0), 1e-30);
+    }
+
+    /// `atan` agrees with libm's within 1 ulp in `f64` and with the truth within 2 ulp in
+    /// `f32`, over the tick's range (dense near 0 and every reduction bound) and far beyond.
+    #[test]
+    fn atan_within_one_ulp_of_libm() {
+        let (mut worst64, mut worst32): (f64, f64) = (0.0, 0.0);
+        let mut check = |x: f64| {
+            for v in [x, -x] {
+                worst64 = worst64.max(ulps(atan_f64(v), v.atan()));
+                let v32 = v as f32;
+                worst32 = worst32.max(ulps(atan_f32(v32), f64::from(v32).atan()));
+            }
+        };
+        for i in 0..=400_000 {
+            check(i as f64 * 2.5e-5); // [0, 10], through the four bounds
+        }
+        for k in -300..=300 {
+            check(10f64.powf(f64::from(k) / 10.0)); // 1e-30 .. 1e30
+        }
+        for b in BOUNDS {
+            for j in -2000..=2000 {
+                check(b * (1.0 + f64::from(j) * 1e-9));
+            }
+        }
+        assert!(worst64 <= 1.0, "f64: worst {worst64} ulp");
+        assert!(worst32 <= 2.0, "f32: worst {worst32} ulp");
+        std::println!("atan: worst {worst64} ulp (f64, from libm), {worst32} ulp (f32, from f64)");
+    }
+
+    #[test]
+    fn atan_special_values() {
+        assert_eq!(atan_f64(0.0).to_bits(), 0.0f64.to_bits());
+        assert_eq!(atan_f64(-0.0).to_bits(), (-0.0f64).to_bits());
+        assert_eq!(atan_f32(-0.0).to_bits(), (-0.0f32).to_bits());
+        assert_eq!(atan_f64(f64::INFINITY), FRAC_PI_2);
+        assert_eq!(atan_f64(f64::NEG_INFINITY), -FRAC_PI_2);
+        assert_eq!(atan_f32(f32::INFINITY), core::f32::consts::FRAC_PI_2);
+        assert!(atan_f64(f64::NAN).is_nan() && atan_f32(f32::NAN).is_nan());
+        assert_eq!(atan_f64(1.0), core::f64::consts::FRAC_PI_4);
+        // Odd: atan(-x) = -atan(x) to the bit.
+        for x in [1e-300, 0.1, 0.2553, 0.7, 1.3, 3.9, 4.1, 1e300] {
+            assert_eq!(atan_f64(-x), -atan_f64(x));
+        }
     }
 }
