@@ -4,11 +4,10 @@
 
 use crate::class::{Frozen, apply};
 use crate::controller::Controller;
-use crate::convert::{Bool, Column, Conv, Name, Obj, Real, U64, V, V3s, type_name};
+use crate::convert::{Column, Conv, Obj, Real, V, V3s, type_name};
 use crate::design::{AttitudePidConfig, Design, PdGains};
 use crate::errors::{Exc, err, invalid, invalid_type, sim};
-use crate::events::{EventList, applied_dict};
-use crate::reference::{InitialState, RefArg};
+use crate::events::applied_dict;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 use quadctl_sim::config::{MAX_CONTROL_PERIOD, MAX_DT, MAX_DURATION, MIN_DT};
@@ -80,66 +79,53 @@ fn default_duration(c: &mut CoreConfig, given: &dyn Fn(&str) -> bool) -> PyResul
     Ok(())
 }
 
-frozen_class! {
-    /// Everything one run needs (the Rust `SimConfig`, field by field); validated when made,
-    /// errors name the field and its range. `None` means the Rust default: paper model, RK4,
-    /// dt = control_period = 1 ms, the scenario's duration (step 10 s, circle 20 s), no
-    /// drag/wind/noise/mismatch, `Design.paper()`, Table 1 PID, seed 0, no events, the PD
-    /// law's default gains. `events`: a list of at most 8 `quadctl.Event`s, each with `t` in
-    /// [0, duration]. `reference`: what to fly (a `Hover`, `Lemniscate`, `Waypoints` or
-    /// `SampledTrajectory`; a scenario name means `scenario=`; None the scenario's path); with
-    /// no `duration` the run lasts the reference's default (waypoints, samples: the last time
-    /// + 2 s; a lemniscate: two laps; a hover: 10 s). `initial_state`: the `State` at t = 0
-    /// (None: at rest at the reference's start, or the scenario's). `attitude=` is the
-    /// deprecated name of `attitude_pid=`.
-    SimConfig(CoreConfig) = CoreConfig::paper(quadctl_sim::Scenario::Step, quadctl_core::LawKind::InverseOptimal);
-    prefix ""; check |c: &CoreConfig| c.validate().map_err(sim);
-    aliases [attitude => "attitude_pid"];
-    redirect crate::reference::redirect_scenario_name;
-    after default_duration;
-    fields {
-        /// `"step"`, `"circle"`, `"figure8"` or `"mission"`.
-        scenario: Name => scenario,
-        /// The position law: `"ioc"`, `"lqr"`, `"pd"` or `"lqr_tilt"`.
-        law: Name => law,
-        /// `"paper"` or `"rigid"`.
-        model: Name => model,
-        /// `"rk4"` or `"euler"`.
-        integrator: Name => integrator,
-        /// Simulated time [s], in (0, 3600].
-        duration: Real => duration,
-        /// Integration step [s], in [1e-6, 0.01].
-        dt: Real => dt,
-        /// Control period [s], a multiple of dt in [dt, 0.1].
-        control_period: Real => control_period,
-        /// Ideal-attitude mode (Assumption 3).
-        ideal_attitude: Bool => ideal_attitude,
-        /// Rotor time constant of the rigid model [s].
-        rotor_time_constant: Real => rotor_time_constant,
-        /// Linear drag per earth axis [N s/m] (a 3-vector or one number).
-        drag: V3s => options.drag,
-        /// Wind (a `Wind` or a dict of its fields).
-        wind: Obj<Wind, true> => options.wind,
-        /// Sensor noise (a `SensorNoise` or a dict of its fields).
-        noise: Obj<SensorNoise, true> => options.noise,
-        /// Parameter mismatch (a `Mismatch` or a dict of its fields).
-        mismatch: Obj<Mismatch, true> => options.mismatch,
-        /// The controller's design.
-        design: Obj<Design, true> => design,
-        /// The attitude PID.
-        attitude_pid: Obj<AttitudePidConfig, true> => attitude_pid,
-        /// Seed of every random draw of the run.
-        seed: U64 => seed,
-        /// The timed events, as given (a list of `Event`).
-        events: EventList => events,
-        /// Gains of the PD law (used when `law` is `"pd"`).
-        pd: Obj<PdGains, true> => pd,
-        /// What to fly: a `Hover`, `Lemniscate`, `Waypoints` or `SampledTrajectory` (None: the
-        /// scenario's own path; a scenario name sets `scenario`).
-        reference: RefArg => reference,
-        /// The state at t = 0 (a `State` or a (12,) array; None: at rest at the reference's
-        /// start, or the scenario's start).
-        initial_state: InitialState => initial_state,
+/// The converter of each kind token of `quadctl_sim::sim_config_fields!`.
+mod kind {
+    pub(crate) use crate::convert::{Bool, Name, Real, U64, V3s};
+    pub(crate) use crate::reference::InitialState;
+    /// A class of the bindings, or a dict of its fields.
+    pub(crate) type Obj<P> = crate::convert::Obj<P, true>;
+    pub(crate) type Events = crate::events::EventList;
+    pub(crate) type Reference = crate::reference::RefArg;
+}
+
+/// `frozen_class!` with the field list of `quadctl_sim::sim_config_fields!`, each kind token
+/// mapped to its converter ([`kind`]).
+macro_rules! sim_config_class {
+    (
+        head { $($head:tt)* }
+        extra { $($extra:tt)* }
+        fields {
+            $( $(#[doc = $doc:literal])+ $f:ident: $k:ident $(<$arg:ident>)? => $($path:ident).+, )+
+        }
+    ) => {
+        frozen_class! {
+            $($head)*
+            fields { $( $(#[doc = $doc])+ $f: kind::$k $(<$arg>)? => $($path).+, )+ }
+            extra { $($extra)* }
+        }
+    };
+}
+
+quadctl_sim::sim_config_fields! {
+    sim_config_class
+    head {
+        /// Everything one run needs (the Rust `SimConfig`, field by field); validated when made,
+        /// errors name the field and its range. `None` means the Rust default: paper model, RK4,
+        /// dt = control_period = 1 ms, the scenario's duration (step 10 s, circle 20 s), no
+        /// drag/wind/noise/mismatch, `Design.paper()`, Table 1 PID, seed 0, no events, the PD
+        /// law's default gains. `events`: a list of at most 8 `quadctl.Event`s, each with `t` in
+        /// [0, duration]. `reference`: what to fly (a `Hover`, `Lemniscate`, `Waypoints` or
+        /// `SampledTrajectory`; a scenario name means `scenario=`; None the scenario's path); with
+        /// no `duration` the run lasts the reference's default (waypoints, samples: the last time
+        /// + 2 s; a lemniscate: two laps; a hover: 10 s). `initial_state`: the `State` at t = 0
+        /// (None: at rest at the reference's start, or the scenario's). `attitude=` is the
+        /// deprecated name of `attitude_pid=`.
+        SimConfig(CoreConfig) = CoreConfig::paper(quadctl_sim::Scenario::Step, quadctl_core::LawKind::InverseOptimal);
+        prefix ""; check |c: &CoreConfig| c.validate().map_err(sim);
+        aliases [attitude => "attitude_pid"];
+        redirect crate::reference::redirect_scenario_name;
+        after default_duration;
     }
     extra {
         /// Number of control periods N (the trace has N + 1 samples).
@@ -168,10 +154,35 @@ pub(crate) struct SimResult {
     external: bool,
 }
 
-/// The trace's columns (the getters of `SimResult`, its arrays and its pickled form); the
-/// Rust `Trace` is the one definition of the names, this list must name each of its fields.
-macro_rules! trace_columns {
-    (columns { $($(#[$m:meta])* $f:ident,)+ } extra { $($extra:tt)* }) => {
+/// The shape of a column's array in its getter's docstring, from its Rust element type.
+macro_rules! column_shape {
+    (f64) => {
+        "Shape (N,), float64."
+    };
+    ([f64; $n:literal]) => {
+        concat!("Shape (N, ", $n, "), float64.")
+    };
+    (u32) => {
+        "Shape (N,), uint32."
+    };
+}
+
+/// `SimResult`'s getters, its arrays and its pickled form from the trace's one column list
+/// (`quadctl_sim::trace_fields!`, whose doc comments become the docstrings), and its other
+/// methods (`extra`).
+macro_rules! sim_result_methods {
+    (
+        extra { $($extra:tt)* }
+        columns {
+            |$($v:ident),*|
+            $(
+                #[doc = $doc:literal]
+                $f:ident: $ty:tt, $unit:literal, [$($csv:literal),*]
+                @ $at:literal $({ $($part:ident),+ })?
+                <- $push:expr;
+            )+
+        }
+    ) => {
         /// The trace as arrays by name.
         fn trace_arrays(py: Python<'_>, tr: Trace) -> PyResult<Bound<'_, PyDict>> {
             let d = PyDict::new(py);
@@ -189,7 +200,10 @@ macro_rules! trace_columns {
         }
         #[pymethods]
         impl SimResult {
-            $($(#[$m])* #[getter]
+            $(#[doc = $doc]
+            #[doc = ""]
+            #[doc = column_shape!($ty)]
+            #[getter]
             fn $f<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
                 self.get(py, stringify!($f))
             })+
@@ -237,51 +251,8 @@ pub(crate) fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<
     Ok(d)
 }
 
-trace_columns! {
-    columns {
-    /// Time t_k [s], (N,).
-    t,
-    /// True position (X, Y, Z) [m], (N, 3).
-    position,
-    /// True velocity [m/s], (N, 3).
-    velocity,
-    /// True Euler angles (phi, theta, psi) [rad], (N, 3).
-    attitude,
-    /// True Euler angle rates [rad/s], (N, 3).
-    attitude_rate,
-    /// Reference position [m], (N, 3).
-    position_ref,
-    /// Reference velocity [m/s], (N, 3).
-    velocity_ref,
-    /// Reference attitude (phi_d, theta_d, psi_d) [rad], (N, 3).
-    attitude_ref,
-    /// Commanded thrust u1 [N], (N,).
-    thrust,
-    /// Commanded torques (u2, u3, u4) [N m], (N, 3).
-    torque,
-    /// Rotor speeds Omega_i [rad/s], (N, 4).
-    rotor_speed,
-    /// chi_z = [z - z_d, zdot - zdot_d] (14), (N, 2).
-    chi_z,
-    /// chi_p (36), (N, 4).
-    chi_p,
-    /// (int e_x, int e_y, int e_z) [m s] of the integral action (zeros without), (N, 3).
-    integral,
-    /// V_z = chi_z^T P_z chi_z, (N,).
-    lyapunov_z,
-    /// V_p = chi_p^T P_p chi_p, (N,).
-    lyapunov_p,
-    /// Pseudo altitude input v1 [N] (17), (N,).
-    v1,
-    /// gamma_alt = T1^2 gamma_z (19), (N,).
-    gamma_alt,
-    /// Position input u_p = [u11, u22] (39), (N, 2).
-    u_p,
-    /// gamma_p u1~^2 (41), (N,).
-    gamma_pos,
-    /// Guard/limit flags per tick (see quadctl.FLAGS), (N,) uint32.
-    flags,
-    }
+quadctl_sim::trace_fields! {
+    sim_result_methods
     extra {
         /// The configuration that was run.
         #[getter]

@@ -177,6 +177,67 @@ pub struct SimConfig {
     pub events: Events,
 }
 
+/// Calls `$callback! { <the tokens after the callback> fields { ... } }` with the field list
+/// of the Python `SimConfig`, in constructor order: the one list the bindings build that class
+/// from (constructor, getters, `to_dict`, `replace`, pickling, `repr`). Each line is `doc name:
+/// Kind => path.in.SimConfig,`; `Kind` says how the bindings convert the value: `Real` (a
+/// float), `Bool`, `U64`, `Name` (a kind's name, e.g. `"rk4"`), `V3s` (a 3-vector or one
+/// number), `Obj<T>` (the Python class of the Rust `T`, or a dict of its fields), `Events`,
+/// `Reference`, `InitialState`. A new field is its line in [`SimConfig`], here, and its
+/// property in `python/quadctl/_core.pyi`.
+#[macro_export]
+macro_rules! sim_config_fields {
+    ($callback:ident $($with:tt)*) => {
+        $callback! {
+            $($with)*
+            fields {
+                /// `"step"`, `"circle"`, `"figure8"` or `"mission"`.
+                scenario: Name => scenario,
+                /// The position law: `"ioc"`, `"lqr"`, `"pd"` or `"lqr_tilt"`.
+                law: Name => law,
+                /// `"paper"` or `"rigid"`.
+                model: Name => model,
+                /// `"rk4"` or `"euler"`.
+                integrator: Name => integrator,
+                /// Simulated time [s], in (0, 3600].
+                duration: Real => duration,
+                /// Integration step [s], in [1e-6, 0.01].
+                dt: Real => dt,
+                /// Control period [s], a multiple of dt in [dt, 0.1].
+                control_period: Real => control_period,
+                /// Ideal-attitude mode (Assumption 3).
+                ideal_attitude: Bool => ideal_attitude,
+                /// Rotor time constant of the rigid model [s].
+                rotor_time_constant: Real => rotor_time_constant,
+                /// Linear drag per earth axis [N s/m] (a 3-vector or one number).
+                drag: V3s => options.drag,
+                /// Wind (a `Wind` or a dict of its fields).
+                wind: Obj<Wind> => options.wind,
+                /// Sensor noise (a `SensorNoise` or a dict of its fields).
+                noise: Obj<SensorNoise> => options.noise,
+                /// Parameter mismatch (a `Mismatch` or a dict of its fields).
+                mismatch: Obj<Mismatch> => options.mismatch,
+                /// The controller's design.
+                design: Obj<Design> => design,
+                /// The attitude PID.
+                attitude_pid: Obj<AttitudePidConfig> => attitude_pid,
+                /// Seed of every random draw of the run.
+                seed: U64 => seed,
+                /// The timed events, as given (a list of `Event`).
+                events: Events => events,
+                /// Gains of the PD law (used when `law` is `"pd"`).
+                pd: Obj<PdGains> => pd,
+                /// What to fly: a `Hover`, `Lemniscate`, `Waypoints` or `SampledTrajectory` (None: the
+                /// scenario's own path; a scenario name sets `scenario`).
+                reference: Reference => reference,
+                /// The state at t = 0 (a `State` or a (12,) array; None: at rest at the reference's
+                /// start, or the scenario's start).
+                initial_state: InitialState => initial_state,
+            }
+        }
+    };
+}
+
 impl SimConfig {
     /// The paper's setting for `scenario` and `law`: paper model, RK4, `dt = T_c = 1 ms`, the
     /// scenario's default duration, no options, `Design::paper()`, Table 1 PID, seed 0, no

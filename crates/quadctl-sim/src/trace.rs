@@ -2,11 +2,13 @@
 //! field into a numpy array without per-element work (`Vec<[f64; 3]>` is one contiguous
 //! `n x 3` block of `f64`).
 //!
-//! The columns are defined once, in the `trace_columns!` list below: each line gives the field,
-//! its element type, unit, CSV component names (none: not in the CSV) and how a tick fills it.
-//! From that list come the [`Trace`] struct, [`Trace::with_capacity`], [`Trace::push`] and the
-//! public table [`COLUMNS`] (name, unit, description, accessor) that the CSV writer and the
-//! Python bindings iterate. A new column is one line here.
+//! The columns are defined once, in the [`trace_fields!`] list below: each line gives the field,
+//! its element type, unit, CSV component names (none: not in the CSV), its place in the MCAP
+//! log's `/telemetry` message and how a tick fills it. From that list come the [`Trace`] struct,
+//! [`Sample`] (one tick), [`Trace::with_capacity`], [`Trace::push`] and the public table
+//! [`COLUMNS`] (name, unit, description, telemetry paths, accessors) that the CSV writer and the
+//! MCAP sink iterate; the Python bindings expand the same list into `SimResult`'s getters. A new
+//! column is one line here (and its property in `python/quadctl/_core.pyi`).
 
 use nalgebra::Vector4;
 use quadctl_core::{Command, Reference, State};
@@ -23,8 +25,14 @@ pub struct Column {
     /// Names of its components in the CSV trace, e.g. `["x", "y", "z"]`; empty if the CSV
     /// leaves the column out.
     pub csv: &'static [&'static str],
+    /// Where each component is in a `/telemetry` message of the MCAP log: the dotted path of
+    /// each, in order, e.g. `["state.position.x", "state.position.y", "state.position.z"]`; one
+    /// path for a scalar column.
+    pub telemetry: &'static [&'static str],
     /// The column's data in `trace`.
     pub data: fn(&Trace) -> ColumnData<'_>,
+    /// The column's value in one [`Sample`] (`len` 1 in the same layout as [`Column::data`]).
+    pub sample: fn(&Sample) -> ColumnData<'_>,
 }
 
 /// A column's samples, borrowed: floats (`width` per sample, row-major) or flag bits.
@@ -72,14 +80,52 @@ impl AsColumn for u32 {
     }
 }
 
-/// Defines [`Trace`], its `with_capacity` and `push`, and [`COLUMNS`] from one list of
-/// `doc field: type, unit, [csv names] <- expression of (t, state, reference, command,
-/// rotor_speed)`.
+/// `&["<at>"]` for a scalar column, `&["<at>.<part>", ...]` for a vector one.
+macro_rules! telemetry_paths {
+    ($at:literal) => {
+        &[$at]
+    };
+    ($at:literal, $($part:ident),+) => {
+        &[$(concat!($at, ".", stringify!($part))),+]
+    };
+}
+
+/// Defines [`Sample`], [`Trace`], its `with_capacity` and `push`, and [`COLUMNS`] from the list
+/// of [`trace_fields!`].
 macro_rules! trace_columns {
     (
-        |$t:ident, $s:ident, $r:ident, $c:ident, $w:ident|
-        $( #[doc = $doc:literal] $field:ident: $ty:ty, $unit:literal, [$($csv:literal),*] <- $push:expr; )*
+        columns {
+            |$t:ident, $s:ident, $r:ident, $c:ident, $w:ident|
+            $(
+                #[doc = $doc:literal]
+                $field:ident: $ty:ty, $unit:literal, [$($csv:literal),*]
+                @ $at:literal $({ $($part:ident),+ })?
+                <- $push:expr;
+            )*
+        }
     ) => {
+        /// One tick of a [`Trace`]: every column's value at `t_k`, as [`Trace::push`] appends it
+        /// (and the MCAP sink writes it into `/telemetry`).
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct Sample {
+            $( #[doc = $doc] pub $field: $ty, )*
+        }
+
+        impl Sample {
+            /// The values of tick `t` (same arguments as [`Trace::push`]).
+            #[inline]
+            pub fn new(
+                t: f64,
+                state: &State<f64>,
+                reference: &Reference<f64>,
+                command: &Command<f64>,
+                rotor_speed: &Vector4<f64>,
+            ) -> Self {
+                let ($t, $s, $r, $c, $w) = (t, state, reference, command, rotor_speed);
+                Self { $( $field: $push, )* }
+            }
+        }
+
         /// One sample per control tick `t_k = k T_c`, `k = 0..=N`. Every field has the same
         /// length.
         ///
@@ -107,8 +153,13 @@ macro_rules! trace_columns {
                 command: &Command<f64>,
                 rotor_speed: &Vector4<f64>,
             ) {
-                let ($t, $s, $r, $c, $w) = (t, state, reference, command, rotor_speed);
-                $( self.$field.push($push); )*
+                self.push_sample(&Sample::new(t, state, reference, command, rotor_speed));
+            }
+
+            /// Appends one tick's values.
+            #[inline]
+            pub fn push_sample(&mut self, sample: &Sample) {
+                $( self.$field.push(sample.$field); )*
             }
         }
 
@@ -119,58 +170,98 @@ macro_rules! trace_columns {
                 unit: $unit,
                 description: $doc.trim_ascii(),
                 csv: &[$($csv),*],
+                telemetry: telemetry_paths!($at $(, $($part),+)?),
                 data: |tr: &Trace| <$ty as AsColumn>::column(&tr.$field),
+                sample: |s: &Sample| <$ty as AsColumn>::column(core::slice::from_ref(&s.$field)),
             }, )*
         ];
     };
 }
 
-trace_columns! {
-    |t, s, r, c, w|
-    /// Time `t_k` [s].
-    t: f64, "s", ["t"] <- t;
-    /// True position `(X, Y, Z)` [m].
-    position: [f64; 3], "m", ["x", "y", "z"] <- s.position.into();
-    /// True velocity [m/s].
-    velocity: [f64; 3], "m/s", ["vx", "vy", "vz"] <- s.velocity.into();
-    /// True Euler angles `(phi, theta, psi)` [rad].
-    attitude: [f64; 3], "rad", ["roll", "pitch", "yaw"] <- s.attitude.into();
-    /// True Euler angle rates [rad/s].
-    attitude_rate: [f64; 3], "rad/s", [] <- s.attitude_rate.into();
-    /// Reference position `(x_d, y_d, z_d)` [m].
-    position_ref: [f64; 3], "m", ["x_ref", "y_ref", "z_ref"] <- r.position.into();
-    /// Reference velocity [m/s].
-    velocity_ref: [f64; 3], "m/s", [] <- r.velocity.into();
-    /// Reference attitude `(phi_d, theta_d, psi_d)` [rad] (after the tilt limit).
-    attitude_ref: [f64; 3], "rad", ["roll_ref", "pitch_ref", "yaw_ref"]
-        <- c.diagnostics.attitude_ref.into();
-    /// Commanded thrust `u1` [N].
-    thrust: f64, "N", ["u1"] <- c.wrench.thrust;
-    /// Commanded torques `(u2, u3, u4)` [N m].
-    torque: [f64; 3], "N m", ["u2", "u3", "u4"] <- c.wrench.torque.into();
-    /// Rotor speeds `Omega_i` [rad/s]: the plant's (rigid model) or the mixer's for the command (paper model, which has no rotors).
-    rotor_speed: [f64; 4], "rad/s", ["omega1", "omega2", "omega3", "omega4"] <- (*w).into();
-    /// `chi_z = [z - z_d, zdot - zdot_d]` (14), from the measured state.
-    chi_z: [f64; 2], "", [] <- c.diagnostics.position.chi_z.into();
-    /// `chi_p = [x - x_d, y - y_d, xdot - xdot_d, ydot - ydot_d]` (36), from the measured state.
-    chi_p: [f64; 4], "", [] <- c.diagnostics.position.chi_p.into();
-    /// `(int e_x, int e_y, int e_z)` [m s] the law used (integral action; zero without).
-    integral: [f64; 3], "m s", [] <- c.diagnostics.position.integral.into();
-    /// `V_z = chi_z^T P_z chi_z` (Theorem 1), over the augmented `chi_z` with integral action.
-    lyapunov_z: f64, "", ["lyapunov_z"] <- c.diagnostics.position.lyapunov_z;
-    /// `V_p = chi_p^T P_p chi_p` (Theorem 2).
-    lyapunov_p: f64, "", ["lyapunov_p"] <- c.diagnostics.position.lyapunov_p;
-    /// Pseudo altitude input `v1` [N] (17).
-    v1: f64, "N", [] <- c.diagnostics.position.v1;
-    /// `gamma_alt = T1^2 gamma_z` (19).
-    gamma_alt: f64, "", [] <- c.diagnostics.position.gamma_alt;
-    /// Position input `u_p = [u11, u22]` (39).
-    u_p: [f64; 2], "", [] <- c.diagnostics.position.u_p.into();
-    /// `gamma_p u1~^2`, the scalar of `Gamma_p` (41).
-    gamma_pos: f64, "", [] <- c.diagnostics.position.gamma_pos;
-    /// Every guard and limit that acted ([`quadctl_core::Flags`] bits).
-    flags: u32, "", ["flags"] <- c.diagnostics.flags.0;
+/// Calls `$callback! { <the tokens after the callback> columns { |t, s, r, c, w| ... } }` with
+/// the one list of the trace's columns, in field order: the list that defines [`Trace`],
+/// [`Sample`] and [`COLUMNS`] here, and from which the Python bindings make `SimResult`'s
+/// getters (with these doc comments as docstrings).
+///
+/// Each line is `doc field: type, unit, [CSV component names] @ "telemetry.path" {components}
+/// <- value`: the type is `f64`, `[f64; N]` or `u32` (flag bits); the CSV names are empty if the
+/// CSV leaves the column out; the `/telemetry` place is a dotted path, with one member per
+/// component for a vector (`@ "state.position" {x, y, z}` puts `x` at `state.position.x`); the
+/// value is an expression of the tick's time `t`, true state `s`, reference `r`, command `c`
+/// and rotor speeds `w`. A new column is one line here (and its property in `_core.pyi`).
+#[macro_export]
+macro_rules! trace_fields {
+    ($callback:ident $($with:tt)*) => {
+        $callback! {
+            $($with)*
+            columns {
+                |t, s, r, c, w|
+                /// Time `t_k` [s].
+                t: f64, "s", ["t"] @ "t" <- t;
+                /// True position `(X, Y, Z)` [m].
+                position: [f64; 3], "m", ["x", "y", "z"] @ "state.position" {x, y, z}
+                    <- s.position.into();
+                /// True velocity [m/s].
+                velocity: [f64; 3], "m/s", ["vx", "vy", "vz"] @ "state.velocity" {x, y, z}
+                    <- s.velocity.into();
+                /// True Euler angles `(phi, theta, psi)` [rad].
+                attitude: [f64; 3], "rad", ["roll", "pitch", "yaw"]
+                    @ "state.attitude" {roll, pitch, yaw} <- s.attitude.into();
+                /// True Euler angle rates [rad/s].
+                attitude_rate: [f64; 3], "rad/s", []
+                    @ "state.attitude_rate" {roll, pitch, yaw} <- s.attitude_rate.into();
+                /// Reference position `(x_d, y_d, z_d)` [m].
+                position_ref: [f64; 3], "m", ["x_ref", "y_ref", "z_ref"]
+                    @ "reference.position" {x, y, z} <- r.position.into();
+                /// Reference velocity [m/s].
+                velocity_ref: [f64; 3], "m/s", [] @ "reference.velocity" {x, y, z}
+                    <- r.velocity.into();
+                /// Reference attitude `(phi_d, theta_d, psi_d)` [rad] (after the tilt limit).
+                attitude_ref: [f64; 3], "rad", ["roll_ref", "pitch_ref", "yaw_ref"]
+                    @ "diagnostics.attitude_ref" {roll, pitch, yaw}
+                    <- c.diagnostics.attitude_ref.into();
+                /// Commanded thrust `u1` [N].
+                thrust: f64, "N", ["u1"] @ "command.u1" <- c.wrench.thrust;
+                /// Commanded torques `(u2, u3, u4)` [N m].
+                torque: [f64; 3], "N m", ["u2", "u3", "u4"] @ "command" {u2, u3, u4}
+                    <- c.wrench.torque.into();
+                /// Rotor speeds `Omega_i` [rad/s]: the plant's (rigid model) or the mixer's for the command (paper model, which has no rotors).
+                rotor_speed: [f64; 4], "rad/s", ["omega1", "omega2", "omega3", "omega4"]
+                    @ "command.rotor_speed" {r1, r2, r3, r4} <- (*w).into();
+                /// `chi_z = [z - z_d, zdot - zdot_d]` (14), from the measured state.
+                chi_z: [f64; 2], "", [] @ "diagnostics.chi_z" {z, vz}
+                    <- c.diagnostics.position.chi_z.into();
+                /// `chi_p = [x - x_d, y - y_d, xdot - xdot_d, ydot - ydot_d]` (36), from the measured state.
+                chi_p: [f64; 4], "", [] @ "diagnostics.chi_p" {x, y, vx, vy}
+                    <- c.diagnostics.position.chi_p.into();
+                /// `(int e_x, int e_y, int e_z)` [m s] the law used (integral action; zero without).
+                integral: [f64; 3], "m s", [] @ "diagnostics.integral" {x, y, z}
+                    <- c.diagnostics.position.integral.into();
+                /// `V_z = chi_z^T P_z chi_z` (Theorem 1), over the augmented `chi_z` with integral action.
+                lyapunov_z: f64, "", ["lyapunov_z"] @ "diagnostics.V_z"
+                    <- c.diagnostics.position.lyapunov_z;
+                /// `V_p = chi_p^T P_p chi_p` (Theorem 2).
+                lyapunov_p: f64, "", ["lyapunov_p"] @ "diagnostics.V_p"
+                    <- c.diagnostics.position.lyapunov_p;
+                /// Pseudo altitude input `v1` [N] (17).
+                v1: f64, "N", [] @ "diagnostics.v1" <- c.diagnostics.position.v1;
+                /// `gamma_alt = T1^2 gamma_z` (19).
+                gamma_alt: f64, "", [] @ "diagnostics.gamma_alt"
+                    <- c.diagnostics.position.gamma_alt;
+                /// Position input `u_p = [u11, u22]` (39).
+                u_p: [f64; 2], "", [] @ "diagnostics.u_p" {u11, u22}
+                    <- c.diagnostics.position.u_p.into();
+                /// `gamma_p u1~^2`, the scalar of `Gamma_p` (41).
+                gamma_pos: f64, "", [] @ "diagnostics.gamma_pos"
+                    <- c.diagnostics.position.gamma_pos;
+                /// Every guard and limit that acted ([`quadctl_core::Flags`] bits).
+                flags: u32, "", ["flags"] @ "diagnostics.flags" <- c.diagnostics.flags.0;
+            }
+        }
+    };
 }
+
+trace_fields!(trace_columns);
 
 impl Trace {
     /// Number of samples.

@@ -3,8 +3,9 @@
 //! [`McapSink`] writes a chunked, zstd-compressed MCAP file. The 3-D topics carry Foxglove's
 //! published message types (the `foxglove` crate's [`foxglove::messages`], protobuf, with the
 //! schemas Foxglove publishes); quadctl's own topics are JSON (message encoding `json`) whose
-//! JSON Schema is generated from the message type (schemars, every definition inlined since
-//! Foxglove resolves no `$ref`).
+//! JSON Schema is generated from the message type (schemars; `/telemetry`'s from the trace's
+//! column list and schemars types, see [`telemetry`]; every definition inlined since Foxglove
+//! resolves no `$ref`).
 //!
 //! | topic | schema | when | what |
 //! |---|---|---|---|
@@ -24,9 +25,11 @@
 //! topics, since JSON has no NaN; a `null` where the schema says `number` marks exactly those
 //! values (protobuf carries them as they are).
 //!
-//! `/telemetry` fields (Plot paths are `/telemetry.<field>`; vectors are objects with `x, y, z`
-//! or `roll, pitch, yaw` members, rotor values have `r1..r4`); [`telemetry`] has each field's
-//! meaning, unit and equation:
+//! `/telemetry` holds every trace column ([`crate::TRACE_COLUMNS`]) at the place its line in
+//! `trace.rs` gives ([`TRACE_PATHS`]), and the parts the trace does not carry; Plot paths are
+//! `/telemetry.<field>`, vectors are objects with `x, y, z` or `roll, pitch, yaw` members, rotor
+//! values have `r1..r4`. The message's JSON Schema ([`telemetry`]) has each field's meaning,
+//! unit and equation. Today:
 //!
 //! ```text
 //! t                                   simulation time [s]
@@ -58,7 +61,7 @@
 //! | `transform.rs` | `/tf`: the ZYX attitude as a quaternion |
 //! | `scene.rs` | `/reference_path` and `/vehicle` |
 //! | `parts.rs` | the vectors and state of the JSON messages |
-//! | `telemetry.rs` | `/telemetry` and where each trace column is in it |
+//! | `telemetry.rs` | `/telemetry`: the trace's columns and the other parts, merged; [`TRACE_PATHS`] |
 //! | `event.rs` | `/events` |
 //! | `metadata.rs` | the `quadctl.run` metadata record |
 

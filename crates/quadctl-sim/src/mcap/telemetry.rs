@@ -1,21 +1,35 @@
-//! `/telemetry` (`quadctl.Telemetry`): one message per control tick, whose JSON Schema is
-//! derived from the message type `TelemetryMsg` itself (the doc comment of each field is its
-//! description, with the unit and the paper's equation), and [`TRACE_PATHS`]: where each column
-//! of the trace ([`crate::TRACE_COLUMNS`]) is in the message.
+//! `/telemetry` (`quadctl.Telemetry`): one message per control tick, and [`TRACE_PATHS`]: where
+//! each column of the trace ([`crate::TRACE_COLUMNS`]) is in the message.
 //!
-//! A new trace column is one line in `trace.rs`; a test here fails until the message carries it
-//! (a field below and its line in [`TRACE_PATHS`]). The table is written into every file's
-//! metadata ([`super::TRACE_PATHS_KEY`]), so a reader rebuilds the trace from `/telemetry` without
-//! a table of its own (`python/tests/_mcap_io.py` does).
+//! The message is built from two lists: the trace's columns, each at the place its line in
+//! `trace.rs` gives ([`crate::trace::Column::telemetry`]), and [`EXTRAS`] below, what the trace
+//! does not carry (the measured state, the tracking error, the mixer's command, ...), each a
+//! typed part at a dotted path. Both are merged once into a tree ([`Layout`]) from which come
+//! the message's JSON Schema (a real, strict one: every object lists its properties, all
+//! required, no other allowed; descriptions from the columns' doc comments and the parts' doc
+//! comments, whose JSON Schema schemars derives) and, per tick, the message itself, written
+//! straight into the channel's reused buffer. A new trace column is one line in `trace.rs`: it
+//! appears here, in the schema and in [`TRACE_PATHS`] with no edit to this file.
+//!
+//! [`TRACE_PATHS`] is written into every file's metadata ([`super::TRACE_PATHS_KEY`]), so a
+//! reader rebuilds the trace from `/telemetry` without a table of its own
+//! (`python/tests/_mcap_io.py` does).
 
+use super::TELEMETRY_SCHEMA_NAME;
 use super::parts::{Rotors, Rpy, StateMsg, WrenchMsg, Xyz};
 use crate::sink::TickRecord;
-use quadctl_core::Flags;
+use crate::trace::{COLUMNS, ColumnData, Sample, Trace};
+use foxglove::Encode;
+use foxglove::bytes::BufMut;
+use quadctl_core::{Command, Flags, Reference, State};
+use schemars::generate::SchemaSettings;
 use schemars::{JsonSchema, Schema, SchemaGenerator};
 use serde::ser::SerializeStruct;
 use serde::{Serialize, Serializer};
 use serde_json::{Map, Value, json};
 use std::borrow::Cow;
+use std::io::Write;
+use std::sync::LazyLock;
 
 /// The guard and limit bits of [`Flags`], with the names the telemetry uses for them.
 const FLAG_NAMES: [(&str, Flags); 11] = Flags::NAMED;
@@ -30,97 +44,25 @@ pub struct TracePath {
     pub paths: &'static [&'static str],
 }
 
-/// Every column of [`crate::TRACE_COLUMNS`] in the same order, with its place in `/telemetry`.
-pub const TRACE_PATHS: &[TracePath] = &[
-    at("t", &["t"]),
-    at(
-        "position",
-        &["state.position.x", "state.position.y", "state.position.z"],
-    ),
-    at(
-        "velocity",
-        &["state.velocity.x", "state.velocity.y", "state.velocity.z"],
-    ),
-    at(
-        "attitude",
-        &[
-            "state.attitude.roll",
-            "state.attitude.pitch",
-            "state.attitude.yaw",
-        ],
-    ),
-    at(
-        "attitude_rate",
-        &[
-            "state.attitude_rate.roll",
-            "state.attitude_rate.pitch",
-            "state.attitude_rate.yaw",
-        ],
-    ),
-    at(
-        "position_ref",
-        &[
-            "reference.position.x",
-            "reference.position.y",
-            "reference.position.z",
-        ],
-    ),
-    at(
-        "velocity_ref",
-        &[
-            "reference.velocity.x",
-            "reference.velocity.y",
-            "reference.velocity.z",
-        ],
-    ),
-    at(
-        "attitude_ref",
-        &[
-            "diagnostics.attitude_ref.roll",
-            "diagnostics.attitude_ref.pitch",
-            "diagnostics.attitude_ref.yaw",
-        ],
-    ),
-    at("thrust", &["command.u1"]),
-    at("torque", &["command.u2", "command.u3", "command.u4"]),
-    at(
-        "rotor_speed",
-        &[
-            "command.rotor_speed.r1",
-            "command.rotor_speed.r2",
-            "command.rotor_speed.r3",
-            "command.rotor_speed.r4",
-        ],
-    ),
-    at("chi_z", &["diagnostics.chi_z.z", "diagnostics.chi_z.vz"]),
-    at(
-        "chi_p",
-        &[
-            "diagnostics.chi_p.x",
-            "diagnostics.chi_p.y",
-            "diagnostics.chi_p.vx",
-            "diagnostics.chi_p.vy",
-        ],
-    ),
-    at(
-        "integral",
-        &[
-            "diagnostics.integral.x",
-            "diagnostics.integral.y",
-            "diagnostics.integral.z",
-        ],
-    ),
-    at("lyapunov_z", &["diagnostics.V_z"]),
-    at("lyapunov_p", &["diagnostics.V_p"]),
-    at("v1", &["diagnostics.v1"]),
-    at("gamma_alt", &["diagnostics.gamma_alt"]),
-    at("u_p", &["diagnostics.u_p.u11", "diagnostics.u_p.u22"]),
-    at("gamma_pos", &["diagnostics.gamma_pos"]),
-    at("flags", &["diagnostics.flags"]),
-];
+/// Every column of [`crate::TRACE_COLUMNS`] in the same order, with its place in `/telemetry`
+/// (the [`crate::trace::Column::telemetry`] of each).
+pub const TRACE_PATHS: &[TracePath] = &trace_paths();
 
-const fn at(column: &'static str, paths: &'static [&'static str]) -> TracePath {
-    TracePath { column, paths }
+/// [`TRACE_PATHS`], read off [`COLUMNS`] at compile time.
+const fn trace_paths() -> [TracePath; COLUMNS.len()] {
+    let mut out = [TracePath {
+        column: "",
+        paths: &[],
+    }; COLUMNS.len()];
+    let mut i = 0;
+    while i < out.len() {
+        out[i] = TracePath {
+            column: COLUMNS[i].name,
+            paths: COLUMNS[i].telemetry,
+        };
+        i += 1;
+    }
+    out
 }
 
 /// [`TRACE_PATHS`] as JSON: `{column: [path, ...]}`.
@@ -132,41 +74,333 @@ pub(super) fn trace_paths_json() -> Value {
     Value::Object(columns)
 }
 
-/// `quadctl.Telemetry`: one simulation tick of quadctl: plant state, measured state, reference,
-/// command and controller diagnostics. Equation numbers refer to 'Inverse Optimal Design for
-/// Position Control of a Quadrotor'. A null number is a non-finite value.
-#[derive(Debug, Clone, Copy, Serialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-#[schemars(title = "quadctl.Telemetry")]
+/// Description of the whole message (the schema's).
+const DESCRIPTION: &str = "One simulation tick of quadctl: plant state, measured state, \
+    reference, command and controller diagnostics. Equation numbers refer to 'Inverse Optimal \
+    Design for Position Control of a Quadrotor'. A null number is a non-finite value.";
+
+/// The message's top-level members, in the order they appear, with the description of those
+/// that group columns and parts (a part's own description replaces its group's).
+const GROUPS: &[(&str, &str)] = &[
+    ("state", "True plant state"),
+    ("measured", "State seen by the controller"),
+    ("reference", "Reference at t, (8)-(9)"),
+    (
+        "tracking_error",
+        "True position minus reference position [m]",
+    ),
+    (
+        "command",
+        "Command applied during the tick: the law's wrench and the mixer's rotor speeds (52)",
+    ),
+    (
+        "diagnostics",
+        "Controller diagnostics (quadctl_core::Diagnostics)",
+    ),
+];
+
+/// One tick as the message is written from it: the trace's [`Sample`] and what [`EXTRAS`] read.
+#[derive(Debug, Clone, Copy)]
 pub(super) struct TelemetryMsg {
-    /// Simulation time [s]
-    t: f64,
-    /// True plant state
-    state: StateMsg,
-    /// State seen by the controller
-    measured: StateMsg,
-    /// Reference at t
-    reference: ReferenceMsg,
-    /// True position minus reference position [m]
-    tracking_error: TrackingErrorMsg,
-    /// Command applied during the tick
-    command: CommandMsg,
-    /// Controller diagnostics (quadctl_core::Diagnostics)
-    diagnostics: DiagnosticsMsg,
+    sample: Sample,
+    state: State<f64>,
+    measured: State<f64>,
+    reference: Reference<f64>,
+    command: Command<f64>,
 }
 
-/// The reference of (8)-(9) at `t`.
-#[derive(Debug, Clone, Copy, Serialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-struct ReferenceMsg {
-    /// Reference position [m]
-    position: Xyz,
-    /// Reference velocity [m/s]
-    velocity: Xyz,
+impl TelemetryMsg {
+    /// The message of one tick.
+    pub(super) fn new(rec: &TickRecord<'_>) -> Self {
+        Self {
+            sample: Sample::new(
+                rec.t,
+                rec.state,
+                rec.reference,
+                rec.command,
+                rec.rotor_speed,
+            ),
+            state: *rec.state,
+            measured: *rec.measured,
+            reference: *rec.reference,
+            command: *rec.command,
+        }
+    }
+}
+
+/// A part of the message that is not a trace column: a value of a type that serde writes and
+/// schemars describes, at a dotted path.
+struct Extra {
+    /// Dotted path, e.g. `"reference.acceleration"`.
+    path: &'static str,
+    /// The field's description (its unit and the paper's equation).
+    description: &'static str,
+    /// The value's JSON Schema.
+    schema: fn(&mut SchemaGenerator) -> Schema,
+    /// Writes the value of a tick as JSON.
+    write: fn(&TelemetryMsg, &mut dyn Write) -> serde_json::Result<()>,
+}
+
+/// The [`EXTRAS`] table from `doc "path": Type = |m| value of m;` lines.
+macro_rules! extras {
+    ($( #[doc = $doc:literal] $path:literal: $ty:ty = |$m:ident| $value:expr; )*) => {
+        /// Every part of `/telemetry` that is not a trace column, in message order.
+        const EXTRAS: &[Extra] = &[$(Extra {
+            path: $path,
+            description: $doc.trim_ascii(),
+            schema: |generator| generator.subschema_for::<$ty>(),
+            write: |$m, out| {
+                let value: $ty = $value;
+                serde_json::to_writer(out, &value)
+            },
+        }),*];
+    };
+}
+
+extras! {
+    /// State seen by the controller (after any measurement noise or delay)
+    "measured": StateMsg = |m| (&m.measured).into();
     /// Reference acceleration [m/s^2]
-    acceleration: Xyz,
+    "reference.acceleration": Xyz = |m| (&m.reference.acceleration).into();
     /// Reference yaw psi_d [rad]
-    yaw: f64,
+    "reference.yaw": f64 = |m| m.reference.yaw;
+    /// True position minus reference position [m]
+    "tracking_error": TrackingErrorMsg = |m| {
+        let e = m.state.position - m.reference.position;
+        TrackingErrorMsg { x: e.x, y: e.y, z: e.z, norm: e.norm() }
+    };
+    /// Commanded Omega_i^2 from the mixer (52) [rad^2/s^2]
+    "command.rotor_speed_sq": Rotors = |m| (&m.command.rotor_speed_sq).into();
+    /// Thrust u1 of the position law (21) [N]
+    "diagnostics.thrust": f64 = |m| m.command.diagnostics.position.thrust;
+    /// Reference roll phi_d (44) [rad]
+    "diagnostics.roll_ref": f64 = |m| m.command.diagnostics.position.roll_ref;
+    /// Reference pitch theta_d (43) [rad]
+    "diagnostics.pitch_ref": f64 = |m| m.command.diagnostics.position.pitch_ref;
+    /// Attitude error, yaw wrapped to (-pi, pi] [rad]
+    "diagnostics.attitude_error": Rpy = |m| (&m.command.diagnostics.attitude_error).into();
+    /// Wrench the rotors produce after rotor limits
+    "diagnostics.achieved": WrenchMsg = |m| (&m.command.diagnostics.achieved).into();
+    /// Commanded minus achieved wrench
+    "diagnostics.residual": WrenchMsg = |m| (&m.command.diagnostics.residual).into();
+    /// The bits of flags by name
+    "diagnostics.flag": FlagBits = |m| FlagBits(m.command.diagnostics.flags);
+    /// Guards that acted in the position law (bit set)
+    "diagnostics.position_flags": u32 = |m| m.command.diagnostics.position.flags.0;
+}
+
+/// A leaf of the message: component `component` of trace column `column` ([`COLUMNS`] index),
+/// or the part [`EXTRAS`]`[i]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Leaf {
+    Column { column: usize, component: usize },
+    Extra(usize),
+}
+
+/// The message's tree: an object of named members, or a leaf; each with its description.
+#[derive(Debug, Clone, PartialEq)]
+enum Node {
+    Object {
+        description: Option<String>,
+        members: Vec<(&'static str, Node)>,
+    },
+    Leaf {
+        description: String,
+        leaf: Leaf,
+    },
+}
+
+/// The merged tree of the columns and [`EXTRAS`], built once.
+#[derive(Debug)]
+pub(super) struct Layout(Node);
+
+/// The one [`Layout`] (a column at the place of another, or inside a leaf, panics here: a bug
+/// of the two lists, which every test that writes a log catches).
+static LAYOUT: LazyLock<Layout> = LazyLock::new(Layout::build);
+
+impl Node {
+    fn object(description: Option<String>) -> Self {
+        Self::Object {
+            description,
+            members: Vec::new(),
+        }
+    }
+
+    /// The member `name` of this object, made (an empty object) if missing.
+    fn member(&mut self, name: &'static str, at: &str) -> &mut Node {
+        let Self::Object { members, .. } = self else {
+            panic!("/telemetry: {at} is inside a leaf");
+        };
+        let i = match members.iter().position(|(n, _)| *n == name) {
+            Some(i) => i,
+            None => {
+                members.push((name, Self::object(None)));
+                members.len() - 1
+            }
+        };
+        &mut members[i].1
+    }
+
+    /// Puts `leaf` at the dotted `path`; the object that holds it gets `parent` as its
+    /// description if it has none yet.
+    fn insert(
+        &mut self,
+        path: &'static str,
+        leaf: Leaf,
+        description: String,
+        parent: Option<&str>,
+    ) {
+        let (dir, name) = path
+            .rsplit_once('.')
+            .map_or((None, path), |(d, n)| (Some(d), n));
+        let mut node = self;
+        for key in dir.into_iter().flat_map(|d| d.split('.')) {
+            node = node.member(key, path);
+        }
+        if let (
+            Self::Object {
+                description: d @ None,
+                ..
+            },
+            Some(p),
+        ) = (&mut *node, parent)
+        {
+            *d = Some(p.to_owned());
+        }
+        let slot = node.member(name, path);
+        // A leaf may take the place of a group still empty (its description is the leaf's).
+        let empty = matches!(slot, Self::Object { members, .. } if members.is_empty());
+        assert!(empty, "/telemetry: two values at {path}");
+        *slot = Self::Leaf { description, leaf };
+    }
+}
+
+impl Layout {
+    fn build() -> Self {
+        let mut root = Node::object(Some(DESCRIPTION.to_owned()));
+        for (name, description) in GROUPS {
+            *root.member(name, name) = Node::object(Some((*description).to_owned()));
+        }
+        for (column, c) in COLUMNS.iter().enumerate() {
+            let scalar = c.telemetry.len() == 1;
+            for (component, path) in c.telemetry.iter().enumerate() {
+                let leaf = Leaf::Column { column, component };
+                let name = path.rsplit('.').next().unwrap_or(path);
+                let description = match scalar {
+                    true => c.description.to_owned(),
+                    false => format!("{name} of: {}", c.description),
+                };
+                let parent = (!scalar).then_some(c.description);
+                root.insert(path, leaf, description, parent);
+            }
+        }
+        for (i, e) in EXTRAS.iter().enumerate() {
+            root.insert(e.path, Leaf::Extra(i), e.description.to_owned(), None);
+        }
+        Self(root)
+    }
+
+    /// The message's JSON Schema (draft 07, every subschema inlined: Foxglove resolves no
+    /// `$ref`).
+    fn schema(&self) -> Value {
+        let settings = SchemaSettings::draft07().with(|s| s.inline_subschemas = true);
+        let mut generator = settings.into_generator();
+        let mut schema = node_schema(&self.0, &mut generator);
+        if let Value::Object(o) = &mut schema {
+            o.insert(
+                "$schema".into(),
+                json!("http://json-schema.org/draft-07/schema#"),
+            );
+            o.insert("title".into(), json!(TELEMETRY_SCHEMA_NAME));
+        }
+        schema
+    }
+}
+
+/// The JSON Schema of `node`: a strict object, a number (or an unsigned integer for flag
+/// bits), or an extra's own schema with its description.
+fn node_schema(node: &Node, generator: &mut SchemaGenerator) -> Value {
+    let mut schema = match node {
+        Node::Object { members, .. } => {
+            let properties: Map<String, Value> = members
+                .iter()
+                .map(|(name, m)| ((*name).to_owned(), node_schema(m, generator)))
+                .collect();
+            let required: Vec<&str> = members.iter().map(|(name, _)| *name).collect();
+            json!({
+                "type": "object",
+                "properties": properties,
+                "required": required,
+                "additionalProperties": false,
+            })
+        }
+        Node::Leaf { leaf, .. } => match *leaf {
+            Leaf::Column { column, .. } => match (COLUMNS[column].data)(&Trace::default()) {
+                ColumnData::Float { .. } => json!({"type": "number", "format": "double"}),
+                ColumnData::Flags(_) => {
+                    json!({"type": "integer", "format": "uint32", "minimum": 0})
+                }
+            },
+            Leaf::Extra(i) => (EXTRAS[i].schema)(generator).to_value(),
+        },
+    };
+    let description = match node {
+        Node::Object { description, .. } => description.as_deref(),
+        Node::Leaf { description, .. } => Some(description.as_str()),
+    };
+    if let (Value::Object(o), Some(d)) = (&mut schema, description) {
+        o.insert("description".into(), json!(d));
+    }
+    schema
+}
+
+/// Writes `node` of `msg` as JSON to `out`.
+fn write_node(node: &Node, msg: &TelemetryMsg, out: &mut dyn Write) -> serde_json::Result<()> {
+    let io = serde_json::Error::io;
+    match node {
+        Node::Object { members, .. } => {
+            out.write_all(b"{").map_err(io)?;
+            for (i, (name, member)) in members.iter().enumerate() {
+                if i > 0 {
+                    out.write_all(b",").map_err(io)?;
+                }
+                serde_json::to_writer(&mut *out, name)?;
+                out.write_all(b":").map_err(io)?;
+                write_node(member, msg, out)?;
+            }
+            out.write_all(b"}").map_err(io)
+        }
+        Node::Leaf { leaf, .. } => match *leaf {
+            Leaf::Column { column, component } => match (COLUMNS[column].sample)(&msg.sample) {
+                ColumnData::Float { values, .. } => serde_json::to_writer(out, &values[component]),
+                ColumnData::Flags(bits) => serde_json::to_writer(out, &bits[0]),
+            },
+            Leaf::Extra(i) => (EXTRAS[i].write)(msg, out),
+        },
+    }
+}
+
+/// `quadctl.Telemetry` as a JSON channel: the schema of [`LAYOUT`], each message written by
+/// walking it.
+impl Encode for TelemetryMsg {
+    type Error = serde_json::Error;
+
+    fn get_schema() -> Option<foxglove::Schema> {
+        let data = serde_json::to_vec(&LAYOUT.schema()).expect("a JSON value serializes");
+        Some(foxglove::Schema::new(
+            TELEMETRY_SCHEMA_NAME,
+            "jsonschema",
+            Cow::Owned(data),
+        ))
+    }
+
+    fn get_message_encoding() -> String {
+        "json".to_owned()
+    }
+
+    fn encode(&self, buf: &mut impl BufMut) -> Result<(), Self::Error> {
+        write_node(&LAYOUT.0, self, &mut buf.writer())
+    }
 }
 
 /// True position minus reference position.
@@ -181,105 +415,6 @@ struct TrackingErrorMsg {
     z: f64,
     /// Euclidean norm [m]
     norm: f64,
-}
-
-/// The command of the tick: the law's wrench and the mixer's rotor speeds (52).
-#[derive(Debug, Clone, Copy, Serialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-struct CommandMsg {
-    /// Commanded thrust u1 [N], before rotor limits
-    u1: f64,
-    /// Commanded roll torque u2 [N m]
-    u2: f64,
-    /// Commanded pitch torque u3 [N m]
-    u3: f64,
-    /// Commanded yaw torque u4 [N m]
-    u4: f64,
-    /// Actual rotor speeds Omega_i [rad/s]
-    rotor_speed: Rotors,
-    /// Commanded Omega_i^2 from the mixer (52) [rad^2/s^2]
-    rotor_speed_sq: Rotors,
-}
-
-/// Altitude error state chi_z (14).
-#[derive(Debug, Clone, Copy, Serialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-struct ChiZ {
-    /// z - z_d [m]
-    z: f64,
-    /// zdot - zdot_d [m/s]
-    vz: f64,
-}
-
-/// Horizontal error state chi_p (36).
-#[derive(Debug, Clone, Copy, Serialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-struct ChiP {
-    /// x - x_d [m]
-    x: f64,
-    /// y - y_d [m]
-    y: f64,
-    /// xdot - xdot_d [m/s]
-    vx: f64,
-    /// ydot - ydot_d [m/s]
-    vy: f64,
-}
-
-/// Position input u_p (39), (42).
-#[derive(Debug, Clone, Copy, Serialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-struct Up {
-    /// u11
-    u11: f64,
-    /// u22
-    u22: f64,
-}
-
-/// The controller's diagnostics of the tick.
-#[derive(Debug, Clone, Copy, Serialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-struct DiagnosticsMsg {
-    /// Thrust u1 of the position law (21) [N]
-    thrust: f64,
-    /// Reference roll phi_d (44) [rad]
-    roll_ref: f64,
-    /// Reference pitch theta_d (43) [rad]
-    pitch_ref: f64,
-    /// Altitude error state chi_z (14)
-    chi_z: ChiZ,
-    /// Horizontal error state chi_p (36)
-    chi_p: ChiP,
-    /// Integral of the position error (int e_x, int e_y, int e_z) the law used [m s]; zero
-    /// without integral action
-    integral: Xyz,
-    /// Lyapunov value V_z = chi_z^T P_z chi_z (Theorem 1)
-    #[serde(rename = "V_z")]
-    lyapunov_z: f64,
-    /// Lyapunov value V_p = chi_p^T P_p chi_p (Theorem 2)
-    #[serde(rename = "V_p")]
-    lyapunov_p: f64,
-    /// Pseudo altitude input v1 (17) [N]
-    v1: f64,
-    /// Position input u_p (39), (42)
-    u_p: Up,
-    /// gamma_alt = T1^2 gamma_z (19)
-    gamma_alt: f64,
-    /// gamma_p u1~^2, the scalar of Gamma_p (41)
-    gamma_pos: f64,
-    /// Reference attitude after the tilt limit [rad]
-    attitude_ref: Rpy,
-    /// Attitude error, yaw wrapped to (-pi, pi] [rad]
-    attitude_error: Rpy,
-    /// Wrench the rotors produce after rotor limits
-    achieved: WrenchMsg,
-    /// Commanded minus achieved wrench
-    residual: WrenchMsg,
-    /// Every guard and limit that acted this tick (bit set)
-    flags: u32,
-    /// The bits of flags by name
-    flag: FlagBits,
-    /// Guards that acted in the position law (bit set)
-    position_flags: u32,
 }
 
 /// [`Flags`] as one boolean per named bit, in [`FLAG_NAMES`] order.
@@ -319,73 +454,5 @@ impl JsonSchema for FlagBits {
         schema.insert("required".into(), required.into());
         schema.insert("additionalProperties".into(), false.into());
         Schema::from(schema)
-    }
-}
-
-impl TelemetryMsg {
-    /// The message of one tick.
-    pub(super) fn new(rec: &TickRecord<'_>) -> Self {
-        let reference = rec.reference;
-        let command = rec.command;
-        let d = &command.diagnostics;
-        let p = &d.position;
-        let e = rec.state.position - reference.position;
-        Self {
-            t: rec.t,
-            state: rec.state.into(),
-            measured: rec.measured.into(),
-            reference: ReferenceMsg {
-                position: (&reference.position).into(),
-                velocity: (&reference.velocity).into(),
-                acceleration: (&reference.acceleration).into(),
-                yaw: reference.yaw,
-            },
-            tracking_error: TrackingErrorMsg {
-                x: e.x,
-                y: e.y,
-                z: e.z,
-                norm: e.norm(),
-            },
-            command: CommandMsg {
-                u1: command.wrench.thrust,
-                u2: command.wrench.torque.x,
-                u3: command.wrench.torque.y,
-                u4: command.wrench.torque.z,
-                rotor_speed: rec.rotor_speed.into(),
-                rotor_speed_sq: (&command.rotor_speed_sq).into(),
-            },
-            diagnostics: DiagnosticsMsg {
-                thrust: p.thrust,
-                roll_ref: p.roll_ref,
-                pitch_ref: p.pitch_ref,
-                chi_z: ChiZ {
-                    z: p.chi_z.x,
-                    vz: p.chi_z.y,
-                },
-                chi_p: ChiP {
-                    x: p.chi_p.x,
-                    y: p.chi_p.y,
-                    vx: p.chi_p.z,
-                    vy: p.chi_p.w,
-                },
-                integral: (&p.integral).into(),
-                lyapunov_z: p.lyapunov_z,
-                lyapunov_p: p.lyapunov_p,
-                v1: p.v1,
-                u_p: Up {
-                    u11: p.u_p.x,
-                    u22: p.u_p.y,
-                },
-                gamma_alt: p.gamma_alt,
-                gamma_pos: p.gamma_pos,
-                attitude_ref: (&d.attitude_ref).into(),
-                attitude_error: (&d.attitude_error).into(),
-                achieved: (&d.achieved).into(),
-                residual: (&d.residual).into(),
-                flags: d.flags.0,
-                flag: FlagBits(d.flags),
-                position_flags: p.flags.0,
-            },
-        }
     }
 }

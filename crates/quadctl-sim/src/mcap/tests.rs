@@ -771,7 +771,7 @@ fn the_json_schemas_are_foxglove_parsable_and_strict() {
         Some(Flags::NAMED.len())
     );
     let units = &telemetry["properties"]["state"]["properties"]["velocity"]["description"];
-    assert_eq!(units, "Velocity [m/s]");
+    assert_eq!(units, "True velocity [m/s].");
 }
 
 #[test]
