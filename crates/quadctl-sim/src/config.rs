@@ -9,7 +9,7 @@ use crate::events::Events;
 use crate::flight_reference::FlightReference;
 use crate::integrator::IntegratorKind;
 use crate::kind::named_kind;
-use crate::plant::DEFAULT_ROTOR_TIME_CONSTANT;
+use crate::plant::{DEFAULT_ROTOR_TIME_CONSTANT, PlantParams};
 use nalgebra::Vector3;
 use quadctl_core::pid::AttitudePidConfig;
 use quadctl_core::reference::{AscendingCircle, PATH_WAYPOINTS, Path, Setpoint, Trajectory};
@@ -322,6 +322,18 @@ impl SimConfig {
             duration: reference.default_duration(self.scenario),
             reference,
             ..self
+        }
+    }
+
+    /// The plant parameters the configuration describes: the design's vehicle with the
+    /// mismatch applied, the drag, the rotor time constant, and the attitude frozen in
+    /// ideal-attitude mode.
+    pub fn plant_params(&self) -> PlantParams {
+        PlantParams {
+            vehicle: self.options.mismatch.apply(&self.design.vehicle),
+            drag: Vector3::from(self.options.drag),
+            rotor_time_constant: self.rotor_time_constant,
+            freeze_attitude: self.ideal_attitude,
         }
     }
 

@@ -162,13 +162,9 @@ pub fn compare(config: &SimConfig) -> Result<Vec<SimResult>, SimError> {
 
 /// The plant parameters `config` describes: the design's vehicle with the mismatch applied,
 /// the drag, the rotor time constant, and the attitude frozen in ideal-attitude mode.
+/// ([`SimConfig::plant_params`]).
 pub fn plant_params(config: &SimConfig) -> PlantParams {
-    PlantParams {
-        vehicle: config.options.mismatch.apply(&config.design.vehicle),
-        drag: Vector3::from(config.options.drag),
-        rotor_time_constant: config.rotor_time_constant,
-        freeze_attitude: config.ideal_attitude,
-    }
+    config.plant_params()
 }
 
 /// Runs `config`'s reference, initial state, plant and numerics with any controller (for
