@@ -42,7 +42,7 @@ def test_arrays_shapes_and_dtypes(step: quadctl.SimResult) -> None:
     n = len(step)
     assert n == step.config.ticks + 1 == 10001
     expected = {
-        "t": (n,), "position": (n, 3), "velocity": (n, 3), "attitude": (n, 3), "attitude_rate": (n, 3),
+        "t": (n,), "position": (n, 3), "velocity": (n, 3), "attitude": (n, 3), "attitude_rate": (n, 3), "tilt": (n,),
         "attitude_ref": (n, 3), "position_ref": (n, 3), "velocity_ref": (n, 3), "thrust": (n,),
         "torque": (n, 3), "rotor_speed": (n, 4), "chi_z": (n, 2), "chi_p": (n, 4), "integral": (n, 3), "lyapunov_z": (n,),
         "lyapunov_p": (n,), "v1": (n,), "gamma_alt": (n,), "u_p": (n, 2), "gamma_pos": (n,), "flags": (n,),

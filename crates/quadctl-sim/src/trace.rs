@@ -210,6 +210,9 @@ macro_rules! trace_fields {
                 /// True Euler angle rates [rad/s].
                 attitude_rate: [f64; 3], "rad/s", []
                     @ "state.attitude_rate" {roll, pitch, yaw} <- s.attitude_rate.into();
+                /// True tilt [rad]: the angle between the body z axis and the earth z axis, `acos(R_33)` with `R_33 = cos(phi) cos(theta)` of the rotation (2), what a tilt limit bounds (its largest value is `Metrics::max_tilt`).
+                tilt: f64, "rad", [] @ "state.tilt"
+                    <- (s.attitude.x.cos() * s.attitude.y.cos()).clamp(-1.0, 1.0).acos();
                 /// Reference position `(x_d, y_d, z_d)` [m].
                 position_ref: [f64; 3], "m", ["x_ref", "y_ref", "z_ref"]
                     @ "reference.position" {x, y, z} <- r.position.into();
@@ -294,7 +297,7 @@ mod tests {
         let mut controller = quadctl_core::Controller::paper().unwrap();
         let command = controller.step(&state, &reference, 1e-3);
         tr.push(0.5, &state, &reference, &command, &Vector4::repeat(300.0));
-        assert_eq!(COLUMNS.len(), 21);
+        assert_eq!(COLUMNS.len(), 22);
         let names: Vec<&str> = COLUMNS.iter().map(|c| c.name).collect();
         assert_eq!(names[..3], ["t", "position", "velocity"]);
         for c in COLUMNS {
@@ -316,5 +319,44 @@ mod tests {
             }
         );
         assert_eq!(position.unit, "m");
+    }
+
+    /// The tilt column is the angle between body z and earth z, and its largest value is the
+    /// metric `max_tilt` bit for bit (same formula, same order of operations).
+    #[test]
+    fn tilt_is_the_angle_to_the_vertical_and_its_max_is_the_metric() {
+        let mut tr = Trace::with_capacity(3);
+        let reference = Reference::setpoint(nalgebra::Vector3::zeros());
+        let mut controller = quadctl_core::Controller::paper().unwrap();
+        for (roll, pitch) in [(0.0, 0.0), (0.3, 0.0), (0.2, -0.4)] {
+            let mut state = State::at_rest(nalgebra::Vector3::zeros());
+            state.attitude = nalgebra::Vector3::new(roll, pitch, 1.0);
+            let command = controller.step(&state, &reference, 1e-3);
+            tr.push(0.0, &state, &reference, &command, &Vector4::zeros());
+        }
+        assert_eq!(tr.tilt[0], 0.0);
+        // A roll alone tilts body z by the roll angle (yaw turns it about e_z: no tilt).
+        assert!((tr.tilt[1] - 0.3).abs() < 1e-15);
+        // Body z in the earth frame is the third column of R (2) (taken at zero yaw, which
+        // keeps its angle to e_z).
+        let (roll, pitch) = (0.2f64, -0.4f64);
+        let body_z = nalgebra::Vector3::new(
+            pitch.sin() * roll.cos(),
+            -roll.sin(),
+            pitch.cos() * roll.cos(),
+        );
+        let angle = body_z.angle(&nalgebra::Vector3::z());
+        assert!(
+            (tr.tilt[2] - angle).abs() < 1e-12,
+            "{} vs {angle}",
+            tr.tilt[2]
+        );
+        let metrics = crate::Metrics::from_trace(
+            &tr,
+            &nalgebra::Matrix2::identity(),
+            &nalgebra::Matrix4::identity(),
+        );
+        let max = tr.tilt.iter().copied().fold(0.0f64, f64::max);
+        assert_eq!(max.to_bits(), metrics.max_tilt.to_bits());
     }
 }
