@@ -813,6 +813,7 @@ class SimConfig(_Frozen):
         control_period: _Real | None = None,
         ideal_attitude: bool | None = None,
         rotor_time_constant: _Real | None = None,
+        gravity_scale: _Real | None = None,
         drag: ArrayLike | None = None,
         wind: _WindLike | None = None,
         noise: _NoiseLike | None = None,
@@ -844,6 +845,8 @@ class SimConfig(_Frozen):
     def ideal_attitude(self) -> bool: ...
     @property
     def rotor_time_constant(self) -> float: ...
+    @property
+    def gravity_scale(self) -> float: ...
     @property
     def drag(self) -> _FloatArray: ...
     @property
@@ -945,6 +948,7 @@ class _SimFields(TypedDict, total=False):
     control_period: _Real
     ideal_attitude: bool
     rotor_time_constant: _Real
+    gravity_scale: _Real
     drag: ArrayLike
     wind: _WindLike
     noise: _NoiseLike

@@ -135,6 +135,17 @@ def test_options_change_the_run() -> None:
     np.testing.assert_allclose(ideal.attitude[late, :2], ideal.attitude_ref[late, :2], rtol=0, atol=FIXED_POINT_TOL)
 
 
+
+def test_gravity_scale_is_a_checked_config_field() -> None:
+    # The plant falls with 1.05 g, the law hovers on its model's g: the step settles below 1 m.
+    heavy = quadctl.simulate("step", gravity_scale=1.05)
+    assert heavy.config.gravity_scale == 1.05
+    assert heavy.position[-1, 2] < 1.0 - 0.01
+    assert quadctl.SimConfig().gravity_scale == 1.0
+    for bad in (0.4, 2.5, float("nan")):
+        with pytest.raises(quadctl.InvalidConfigError, match=r"gravity_scale.*\[0\.5, 2\]"):
+            quadctl.SimConfig(gravity_scale=bad)
+
 def test_rigid_model_runs() -> None:
     r = quadctl.simulate("step", model="rigid", duration=10)
     assert r.config.model == "rigid"

@@ -27,6 +27,10 @@ pub const MAX_CONTROL_PERIOD: f64 = 0.1;
 /// Largest number of control ticks of one run (bounds the trace's memory, about 350 bytes a
 /// tick, to about 700 MB).
 pub const MAX_TICKS: usize = 2_000_000;
+/// Smallest [`SimConfig::gravity_scale`].
+pub const MIN_GRAVITY_SCALE: f64 = 0.5;
+/// Largest [`SimConfig::gravity_scale`].
+pub const MAX_GRAVITY_SCALE: f64 = 2.0;
 /// Relative tolerance of "a multiple of": `control_period / dt` and `duration /
 /// control_period` are taken as integers when within this of one (relative to the integer).
 pub const MULTIPLE_TOL: f64 = 1e-9;
@@ -160,6 +164,14 @@ pub struct SimConfig {
     /// Rotor time constant of the rigid model [s], finite, in `[1e-3, 1]`. Default
     /// [`DEFAULT_ROTOR_TIME_CONSTANT`] (5 ms). Ignored by the paper model.
     pub rotor_time_constant: f64,
+    /// The plant's gravity over the controller's: the plant falls with `g = gravity_scale *
+    /// design.vehicle.gravity`, while the controller keeps its model's `g` in the hover thrust
+    /// `g m / (cos(phi) cos(theta))` of (21). Finite, in `[MIN_GRAVITY_SCALE,
+    /// MAX_GRAVITY_SCALE]` = `[0.5, 2]`. Default 1 (the plant has the model's `g`, bit for bit).
+    /// Another value is a model error the law does not see: without integral action the
+    /// altitude settles off the reference (below it for a scale above 1); integral action
+    /// removes the offset.
+    pub gravity_scale: f64,
     /// Drag, wind, sensor noise, parameter mismatch: all off by default.
     pub options: Options,
     /// The controller's design: vehicle model, weights, limits. Default [`Design::paper`]. The
@@ -209,6 +221,8 @@ macro_rules! sim_config_fields {
                 ideal_attitude: Bool => ideal_attitude,
                 /// Rotor time constant of the rigid model [s].
                 rotor_time_constant: Real => rotor_time_constant,
+                /// The plant's gravity over the controller's model gravity, in [0.5, 2].
+                gravity_scale: Real => gravity_scale,
                 /// Linear drag per earth axis [N s/m] (a 3-vector or one number).
                 drag: V3s => options.drag,
                 /// Wind (a `Wind` or a dict of its fields).
@@ -255,6 +269,7 @@ impl SimConfig {
             control_period: 1e-3,
             ideal_attitude: false,
             rotor_time_constant: DEFAULT_ROTOR_TIME_CONSTANT,
+            gravity_scale: 1.0,
             options: Options::default(),
             design: Design::paper(),
             attitude_pid: AttitudePidConfig::paper(),
@@ -326,11 +341,13 @@ impl SimConfig {
     }
 
     /// The plant parameters the configuration describes: the design's vehicle with the
-    /// mismatch applied, the drag, the rotor time constant, and the attitude frozen in
-    /// ideal-attitude mode.
+    /// mismatch and [`SimConfig::gravity_scale`] applied, the drag, the rotor time constant,
+    /// and the attitude frozen in ideal-attitude mode.
     pub fn plant_params(&self) -> PlantParams {
+        let mut vehicle = self.options.mismatch.apply(&self.design.vehicle);
+        vehicle.gravity *= self.gravity_scale;
         PlantParams {
-            vehicle: self.options.mismatch.apply(&self.design.vehicle),
+            vehicle,
             drag: Vector3::from(self.options.drag),
             rotor_time_constant: self.rotor_time_constant,
             freeze_attitude: self.ideal_attitude,
@@ -399,6 +416,13 @@ impl SimConfig {
             1e-3,
             1.0,
             "finite, in [1e-3, 1] [s]",
+        )?;
+        SimError::check(
+            "gravity_scale",
+            self.gravity_scale,
+            MIN_GRAVITY_SCALE,
+            MAX_GRAVITY_SCALE,
+            "finite, in [0.5, 2] (plant gravity / the design's)",
         )?;
         if self.model == ModelKind::Rigid && self.dt > 0.5 * self.rotor_time_constant {
             return Err(SimError::InvalidConfig {
@@ -523,6 +547,54 @@ mod tests {
             Err(SimError::InvalidConfig { field, .. }) => field,
             other => panic!("expected InvalidConfig, got {other:?}"),
         }
+    }
+
+    /// A plant heavier-pulled than the model: range checked with the field named; the paper's
+    /// step settles below the setpoint by the offset the altitude law needs to make up the
+    /// unseen `(scale - 1) m g`, which integral action removes; a scale of 1 is the default.
+    #[test]
+    fn gravity_scale_is_checked_and_acts_on_the_plant_only() {
+        let base = SimConfig::paper(Scenario::Step, LawKind::InverseOptimal);
+        for bad in [0.49, 2.01, f64::NAN, f64::INFINITY] {
+            let c = SimConfig {
+                gravity_scale: bad,
+                ..base.clone()
+            };
+            match c.validate() {
+                Err(e @ SimError::InvalidConfig { field, .. }) => {
+                    assert_eq!(field, "gravity_scale");
+                    assert!(e.to_string().contains("[0.5, 2]"), "{e}");
+                }
+                other => panic!("{bad}: expected InvalidConfig, got {other:?}"),
+            }
+        }
+        let g = base.design.vehicle.gravity;
+        let heavy = SimConfig {
+            gravity_scale: 1.05,
+            ..base.clone()
+        };
+        assert_eq!(heavy.plant_params().vehicle.gravity, 1.05 * g);
+        assert_eq!(
+            heavy.plant_params().vehicle.mass,
+            base.plant_params().vehicle.mass
+        );
+        let final_z = |c: &SimConfig| {
+            let r = crate::simulate(c, &mut crate::NullSink).unwrap();
+            r.trace.position.last().unwrap()[2] - r.trace.position_ref.last().unwrap()[2]
+        };
+        assert!(final_z(&base).abs() < 1e-3);
+        let offset = final_z(&heavy);
+        assert!(offset < -0.01, "{offset}");
+        let mut integral = heavy.clone();
+        integral.design.integral = quadctl_core::IntegralAction::on(g);
+        let with_integral = final_z(&SimConfig {
+            duration: 30.0,
+            ..integral
+        });
+        assert!(
+            with_integral.abs() < 0.1 * offset.abs(),
+            "{with_integral} vs {offset}"
+        );
     }
 
     #[test]
