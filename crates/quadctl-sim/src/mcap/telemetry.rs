@@ -138,7 +138,7 @@ struct Extra {
     /// The value's JSON Schema.
     schema: fn(&mut SchemaGenerator) -> Schema,
     /// Writes the value of a tick as JSON.
-    write: fn(&TelemetryMsg, &mut dyn Write) -> serde_json::Result<()>,
+    write: fn(&TelemetryMsg, &mut Vec<u8>) -> serde_json::Result<()>,
 }
 
 /// The [`EXTRAS`] table from `doc "path": Type = |m| value of m;` lines.
@@ -354,8 +354,13 @@ fn node_schema(node: &Node, generator: &mut SchemaGenerator) -> Value {
     schema
 }
 
+thread_local! {
+    /// The JSON of the message being encoded (kept between messages, so no allocation per tick).
+    static SCRATCH: std::cell::RefCell<Vec<u8>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
 /// Writes `node` of `msg` as JSON to `out`.
-fn write_node(node: &Node, msg: &TelemetryMsg, out: &mut dyn Write) -> serde_json::Result<()> {
+fn write_node(node: &Node, msg: &TelemetryMsg, out: &mut Vec<u8>) -> serde_json::Result<()> {
     let io = serde_json::Error::io;
     match node {
         Node::Object { members, .. } => {
@@ -398,8 +403,15 @@ impl Encode for TelemetryMsg {
         "json".to_owned()
     }
 
+    /// Writes into a reused per-thread buffer (every write a plain `Vec` append) and hands the
+    /// bytes on in one copy.
     fn encode(&self, buf: &mut impl BufMut) -> Result<(), Self::Error> {
-        write_node(&LAYOUT.0, self, &mut buf.writer())
+        SCRATCH.with_borrow_mut(|json| {
+            json.clear();
+            write_node(&LAYOUT.0, self, json)?;
+            buf.put_slice(json);
+            Ok(())
+        })
     }
 }
 
