@@ -7,7 +7,7 @@
 //! | `dt`, `control_period` | plant step and control period [s] |
 //! | `reference_path_points` | points of `/reference_path` |
 //! | `quadctl_version` | the workspace version that wrote the file |
-//! | `initial_state` | the state at `t = 0` as JSON, the `/telemetry` `state` layout |
+//! | `initial_state` | the state at `t = 0` as JSON, the `/telemetry` `measured` layout (position, velocity, attitude, attitude_rate) |
 //! | `mass`, `arm_span` | the simulated vehicle's mass [kg] and longest arm [m] |
 //! | [`TRACE_PATHS_KEY`] | [`super::TRACE_PATHS`] as JSON `{column: [path, ...]}` |
 
