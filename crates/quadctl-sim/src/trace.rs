@@ -2,7 +2,7 @@
 //! field into a numpy array without per-element work (`Vec<[f64; 3]>` is one contiguous
 //! `n x 3` block of `f64`).
 //!
-//! The columns are defined once, in the [`trace_fields!`] list below: each line gives the field,
+//! The columns are defined once, in the [`crate::trace_fields!`] list below: each line gives the field,
 //! its element type, unit, CSV component names (none: not in the CSV), its place in the MCAP
 //! log's `/telemetry` message and how a tick fills it. From that list come the [`Trace`] struct,
 //! [`Sample`] (one tick), [`Trace::with_capacity`], [`Trace::push`] and the public table
@@ -91,7 +91,7 @@ macro_rules! telemetry_paths {
 }
 
 /// Defines [`Sample`], [`Trace`], its `with_capacity` and `push`, and [`COLUMNS`] from the list
-/// of [`trace_fields!`].
+/// of [`crate::trace_fields!`].
 macro_rules! trace_columns {
     (
         columns {

@@ -2,9 +2,9 @@
 //! each column of the trace ([`crate::TRACE_COLUMNS`]) is in the message.
 //!
 //! The message is built from two lists: the trace's columns, each at the place its line in
-//! `trace.rs` gives ([`crate::trace::Column::telemetry`]), and [`EXTRAS`] below, what the trace
+//! `trace.rs` gives ([`crate::trace::Column::telemetry`]), and `EXTRAS` below, what the trace
 //! does not carry (the measured state, the tracking error, the mixer's command, ...), each a
-//! typed part at a dotted path. Both are merged once into a tree ([`Layout`]) from which come
+//! typed part at a dotted path. Both are merged once into a tree (`Layout`) from which come
 //! the message's JSON Schema (a real, strict one: every object lists its properties, all
 //! required, no other allowed; descriptions from the columns' doc comments and the parts' doc
 //! comments, whose JSON Schema schemars derives) and, per tick, the message itself, written
