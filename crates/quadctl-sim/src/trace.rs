@@ -309,6 +309,14 @@ mod tests {
                 ColumnData::Flags(f) => assert_eq!(f, tr.flags.as_slice()),
             }
             assert!(!c.description.is_empty() && !c.description.starts_with(' '));
+            // One tick's value is the trace's only row, with one telemetry path per component.
+            let sample = Sample::new(0.5, &state, &reference, &command, &Vector4::repeat(300.0));
+            assert_eq!((c.sample)(&sample), (c.data)(&tr), "{}", c.name);
+            let width = match (c.sample)(&sample) {
+                ColumnData::Float { width, .. } => width,
+                ColumnData::Flags(_) => 1,
+            };
+            assert_eq!(c.telemetry.len(), width, "{}", c.name);
         }
         let position = COLUMNS.iter().find(|c| c.name == "position").unwrap();
         assert_eq!(
