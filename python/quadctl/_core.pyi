@@ -204,6 +204,19 @@ class _Diagnostics(_Thrust[_S], Generic[_S, _B]):
     @property
     def flags(self) -> _B: ...
 
+class _LawParts:
+    """The controller a `Controller` runs and a `SimConfig` configures: the position law's name,
+    the design and the attitude PID."""
+
+    @property
+    def law(self) -> str: ...
+    @property
+    def design(self) -> Design: ...
+    @property
+    def attitude_pid(self) -> AttitudePidConfig: ...
+    @property
+    def attitude(self) -> AttitudePidConfig: ...  # deprecated name of attitude_pid
+
 # ----------------------------------------------------------------------------------- exceptions
 
 class QuadctlError(Exception): ...
@@ -592,7 +605,7 @@ class Command(_Diagnostics[float, int]):
     def to_dict(self) -> dict[str, Any]: ...
 
 @final
-class Controller:
+class Controller(_LawParts):
     def __new__(
         cls,
         law: _LawName | None = None,
@@ -605,14 +618,6 @@ class Controller:
     def paper() -> Controller: ...
     @staticmethod
     def for_vehicle(vehicle: Vehicle) -> Controller: ...
-    @property
-    def law(self) -> str: ...
-    @property
-    def design(self) -> Design: ...
-    @property
-    def attitude_pid(self) -> AttitudePidConfig: ...
-    @property
-    def attitude(self) -> AttitudePidConfig: ...  # deprecated name of attitude_pid
     @property
     def pd(self) -> PdGains | None: ...
     @property
@@ -823,7 +828,7 @@ _NoiseLike: TypeAlias = SensorNoise | dict[str, Any]
 _MismatchLike: TypeAlias = Mismatch | dict[str, Any]
 
 @final
-class SimConfig(_Frozen):
+class SimConfig(_Frozen, _LawParts):
     def __new__(
         cls,
         scenario: _ScenarioName | None = None,
@@ -852,8 +857,6 @@ class SimConfig(_Frozen):
     @property
     def scenario(self) -> str: ...
     @property
-    def law(self) -> str: ...
-    @property
     def model(self) -> str: ...
     @property
     def integrator(self) -> str: ...
@@ -877,12 +880,6 @@ class SimConfig(_Frozen):
     def noise(self) -> SensorNoise: ...
     @property
     def mismatch(self) -> Mismatch: ...
-    @property
-    def design(self) -> Design: ...
-    @property
-    def attitude_pid(self) -> AttitudePidConfig: ...
-    @property
-    def attitude(self) -> AttitudePidConfig: ...  # deprecated name of attitude_pid
     @property
     def seed(self) -> int: ...
     @property
