@@ -29,11 +29,13 @@
 //! `trace.rs` gives ([`TRACE_PATHS`]), and the parts the trace does not carry; Plot paths are
 //! `/telemetry.<field>`, vectors are objects with `x, y, z` or `roll, pitch, yaw` members, rotor
 //! values have `r1..r4`. The message's JSON Schema ([`telemetry`]) has each field's meaning,
-//! unit and equation. Today:
+//! unit and equation. At the time of writing (the schema, written into every file, is
+//! the reference):
 //!
 //! ```text
 //! t                                   simulation time [s]
 //! state, measured                     position, velocity [m, m/s], attitude, attitude_rate [rad, rad/s]
+//!                                     (state also tilt [rad])
 //! reference                           position, velocity, acceleration, yaw
 //! tracking_error                      x, y, z, norm of state.position - reference.position [m]
 //! command                             u1 [N], u2..u4 [N m], rotor_speed [rad/s], rotor_speed_sq [rad^2/s^2]
