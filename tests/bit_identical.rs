@@ -1,5 +1,6 @@
 //! Refactors must not move a single bit: every scenario's trace, hashed, against the hashes of
-//! main at 806fc32 (2026-12-15, before the single-source refactor of issue 12).
+//! main at 806fc32 (2026-12-15, before the single-source refactor of issue 12), updated once for
+//! an intended change of numbers (the crate's own `atan` in (43), (44), 2026-12-22).
 //!
 //! Each case runs the simulator through its public API and hashes the trace's time, true state,
 //! references, command, rotor speeds, internal signals and flags (FNV-1a over the IEEE bits),
@@ -163,47 +164,49 @@ fn hash_monte_carlo() -> u64 {
     h.0
 }
 
-/// The hashes of main at 806fc32.
+/// The hashes of main at 806fc32, with the one intended change since: the reference angles
+/// (43), (44) by the crate's own `atan` (issue 7, 2026-12-22; every inverse optimal run moves at
+/// rounding level, the LQR and PD runs keep 806fc32's hashes).
 const EXPECTED: &[(&str, u64)] = &[
-    ("paper/step/ioc", 0x7a060b90de0cd54c),
+    ("paper/step/ioc", 0x482eb743283137fe),
     ("paper/step/lqr", 0x3190656380067040),
     ("paper/step/pd", 0xd8b697842c8d865b),
     ("paper/step/lqr_tilt", 0x34adcc3c414f8d4d),
-    ("paper/circle/ioc", 0x899728d38d324e05),
+    ("paper/circle/ioc", 0x0dc5e2431b9a39bc),
     ("paper/circle/lqr", 0x435ad0502bfdfa43),
     ("paper/circle/pd", 0x787df185f45ce847),
     ("paper/circle/lqr_tilt", 0x37891907be4698df),
-    ("paper/figure8/ioc", 0xac45cead0e64e83d),
+    ("paper/figure8/ioc", 0x6ba0ec5a487e2e06),
     ("paper/figure8/lqr", 0x8a5f29d1d87701c7),
     ("paper/figure8/pd", 0x080974315de21a36),
     ("paper/figure8/lqr_tilt", 0x3ec1e469655b9a7e),
-    ("paper/mission/ioc", 0xf8ca0a2a27f5557c),
+    ("paper/mission/ioc", 0x8d702bcc42414d03),
     ("paper/mission/lqr", 0xfa44ade3b0210fea),
     ("paper/mission/pd", 0x5867aef121c72cc2),
     ("paper/mission/lqr_tilt", 0x72a8e3b5ae6b7ace),
-    ("rigid/paper/step", 0xeed8631fbc3bb69d),
-    ("rigid/paper/circle", 0x9cea9b1dcea7182c),
-    ("rigid/paper/figure8", 0xf84333dee423272e),
-    ("rigid/paper/mission", 0x5fd8f36430cbb0e5),
-    ("rigid/crazyflie/step", 0x3d509c4d8243abd5),
-    ("rigid/crazyflie/circle", 0x82d467fdb7fe372e),
-    ("rigid/crazyflie/figure8", 0x11a7d712da1824fd),
-    ("rigid/crazyflie/mission", 0xa1736f6c59b9aafd),
-    ("rigid/hummingbird/step", 0xb3a68e4bf3bca385),
-    ("rigid/hummingbird/circle", 0x98b4242d02840b41),
-    ("rigid/hummingbird/figure8", 0x1b3e21e78a15e6a0),
-    ("rigid/hummingbird/mission", 0xf0d703d08e3273b8),
-    ("rigid/x500/step", 0xff30a5dbedb572a8),
-    ("rigid/x500/circle", 0x692a6b85b563434a),
-    ("rigid/x500/figure8", 0xd13c0ee7a62ccf60),
-    ("rigid/x500/mission", 0x2ff94555a944890f),
-    ("ideal/step", 0x1ae6b18fda12e1ca),
-    ("paper-design-rigid/step", 0xf6b69674d0334872),
-    ("ideal/circle", 0x7c7ed436c0024b44),
-    ("paper-design-rigid/circle", 0xcc361d94497c7ab3),
-    ("disturbed/circle", 0xe5cee411a63e8bbf),
-    ("events/x500/step", 0xfd7ab57ec21e52ec),
-    ("monte_carlo/step/12", 0xb17f845d293c2ecc),
+    ("rigid/paper/step", 0xc9e87ec39acb7dad),
+    ("rigid/paper/circle", 0x6803bb0600ece4e5),
+    ("rigid/paper/figure8", 0x864c832035701c10),
+    ("rigid/paper/mission", 0x22d163e13a4e47af),
+    ("rigid/crazyflie/step", 0x3e4664e65b0a8575),
+    ("rigid/crazyflie/circle", 0x350b1585595720c4),
+    ("rigid/crazyflie/figure8", 0x75daf27d43752fa8),
+    ("rigid/crazyflie/mission", 0x0c6d3c81c7c196f6),
+    ("rigid/hummingbird/step", 0x9d361364c2a80dc4),
+    ("rigid/hummingbird/circle", 0xbf6eb366585505a0),
+    ("rigid/hummingbird/figure8", 0xbb4c395cf29b2ce2),
+    ("rigid/hummingbird/mission", 0xb1e6d09fa0cbff8b),
+    ("rigid/x500/step", 0xb4b841017b32561d),
+    ("rigid/x500/circle", 0x851f9801785bdb0a),
+    ("rigid/x500/figure8", 0xd8029f669e3a26ac),
+    ("rigid/x500/mission", 0xa74dca2d747a0302),
+    ("ideal/step", 0x48601b84252ad7e6),
+    ("paper-design-rigid/step", 0xf8166e0f77583885),
+    ("ideal/circle", 0x6af1c20279e92f3e),
+    ("paper-design-rigid/circle", 0x95b7ab9e00bd9db7),
+    ("disturbed/circle", 0xf47a8f316269323e),
+    ("events/x500/step", 0x36509245cffd0cdd),
+    ("monte_carlo/step/12", 0x024f76cf1c7da35c),
 ];
 
 #[test]
