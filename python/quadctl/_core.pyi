@@ -666,11 +666,17 @@ class SensorNoise(_Frozen):
 @final
 class Mismatch(_Frozen):
     def __new__(
-        cls, mass_scale: _Real | None = None, inertia_scale: ArrayLike | None = None) -> Self: ...
+        cls,
+        mass_scale: _Real | None = None,
+        inertia_scale: ArrayLike | None = None,
+        thrust_factor_scale: _Real | None = None,
+    ) -> Self: ...
     @property
     def mass_scale(self) -> float: ...
     @property
     def inertia_scale(self) -> _FloatArray: ...
+    @property
+    def thrust_factor_scale(self) -> float: ...
 
 @final
 class Event(_Picklable):

@@ -257,3 +257,18 @@ def test_pd_gains_are_a_config_field() -> None:
     again = quadctl.simulate(r.config)
     np.testing.assert_array_equal(again.position, r.position)
     assert pickle.loads(pickle.dumps(r)).config.pd == pd
+
+
+def test_mismatch_thrust_factor_scale_weakens_the_rotors() -> None:
+    # The plant's rotors give 0.8 of the model's thrust per Omega^2; the controller does not
+    # know. At the hover the step ends in, thrust is m g either way, so the plant's rotor speeds
+    # sit 1 / sqrt(0.8) above the matched run's.
+    weak = quadctl.Mismatch(thrust_factor_scale=0.8)
+    assert weak.thrust_factor_scale == 0.8 and weak.mass_scale == 1.0
+    assert quadctl.Mismatch().thrust_factor_scale == 1.0
+    assert weak.replace(thrust_factor_scale=None) == quadctl.Mismatch()
+    runs = [quadctl.simulate("step", model="rigid", mismatch=m) for m in (quadctl.Mismatch(), weak)]
+    matched, weakened = (r.rotor_speed[-1].mean() for r in runs)
+    np.testing.assert_allclose(weakened / matched, 1 / np.sqrt(0.8), rtol=1e-3)
+    with pytest.raises(quadctl.InvalidConfigError, match=r"options\.mismatch\.thrust_factor_scale = 3.*\[0\.1, 2\]"):
+        quadctl.Mismatch(thrust_factor_scale=3.0)

@@ -4,7 +4,7 @@
 
 use crate::class::{Frozen, apply};
 use crate::controller::Controller;
-use crate::convert::{Column, Conv, Obj, Real, V, V3s, type_name};
+use crate::convert::{Column, Conv, Obj, type_name};
 use crate::design::{AttitudePidConfig, Design, PdGains};
 use crate::errors::{Exc, err, invalid, invalid_type, sim};
 use crate::events::applied_dict;
@@ -19,69 +19,12 @@ use quadctl_sim::{
 };
 use std::path::PathBuf;
 
-frozen_class! {
-    /// Wind: a constant mean `(wx, wy, wz)` [m/s] (each |.| <= 50) plus Ornstein-Uhlenbeck
-    /// gusts of stationary standard deviation `gust_std` [m/s] (in [0, 50]) and correlation
-    /// time `gust_time_constant` [s] (in [0.01, 1000], default 2). Acts through the drag, so a
-    /// run with wind needs `drag > 0`.
-    Wind(CoreWind) = CoreWind::NONE; prefix "options.wind.";
-    check |w: &CoreWind| w.validate().map_err(sim);
-    fields {
-        /// Mean wind [m/s].
-        mean: V<3> => mean,
-        /// Gust standard deviation [m/s].
-        gust_std: Real => gust_std,
-        /// Gust correlation time [s].
-        gust_time_constant: Real => gust_time_constant,
-    }
-    extra {}
-}
-
-frozen_class! {
-    /// White Gaussian noise on the measured state, per component and control tick: standard
-    /// deviations (not variances) of position [m] (in [0, 10]), velocity [m/s] (in [0, 10]),
-    /// attitude [rad] (in [0, 0.5]) and Euler-angle rate [rad/s] (in [0, 10]). Default 0.
-    SensorNoise(CoreNoise) = CoreNoise::default(); prefix "options.noise.";
-    check |n: &CoreNoise| n.validate().map_err(sim);
-    fields {
-        /// Position noise std [m].
-        position_std: Real => position_std,
-        /// Velocity noise std [m/s].
-        velocity_std: Real => velocity_std,
-        /// Attitude noise std [rad].
-        attitude_std: Real => attitude_std,
-        /// Euler-angle rate noise std [rad/s].
-        rate_std: Real => rate_std,
-    }
-    extra {}
-}
-
-frozen_class! {
-    /// Parameter mismatch: plant mass and inertia = the controller's model values times these
-    /// scales (each in [0.1, 10], default 1). `inertia_scale` is a 3-vector or one number.
-    Mismatch(CoreMismatch) = CoreMismatch::default(); prefix "options.mismatch.";
-    check |m: &CoreMismatch| m.validate().map_err(sim);
-    fields {
-        /// Plant mass / model mass.
-        mass_scale: Real => mass_scale,
-        /// Plant inertia / model inertia per axis.
-        inertia_scale: V3s => inertia_scale,
-    }
-    extra {}
-}
-
-/// A scenario or a reference given without a duration runs for the reference's default
-/// (`FlightReference::default_duration`: the scenario's own for its path).
-fn default_duration(c: &mut CoreConfig, given: &dyn Fn(&str) -> bool) -> PyResult<()> {
-    if (given("scenario") || given("reference")) && !given("duration") {
-        c.duration = c.reference.default_duration(c.scenario);
-    }
-    Ok(())
-}
-
-/// The converter of each kind token of `quadctl_sim::sim_config_fields!`.
+/// The converter of each kind token of the field lists of quadctl-sim
+/// (`sim_config_fields!`, `wind_fields!`, `sensor_noise_fields!`, `mismatch_fields!`).
 mod kind {
     pub(crate) use crate::convert::{Bool, Name, Real, U64, V3s};
+    /// A 3-vector.
+    pub(crate) type V3 = crate::convert::V<3>;
     pub(crate) use crate::reference::InitialState;
     /// A class of the bindings, or a dict of its fields.
     pub(crate) type Obj<P> = crate::convert::Obj<P, true>;
@@ -89,9 +32,9 @@ mod kind {
     pub(crate) type Reference = crate::reference::RefArg;
 }
 
-/// `frozen_class!` with the field list of `quadctl_sim::sim_config_fields!`, each kind token
-/// mapped to its converter ([`kind`]).
-macro_rules! sim_config_class {
+/// `frozen_class!` with a field list of quadctl-sim, each kind token mapped to its converter
+/// ([`kind`]).
+macro_rules! listed_class {
     (
         head { $($head:tt)* }
         extra { $($extra:tt)* }
@@ -107,8 +50,54 @@ macro_rules! sim_config_class {
     };
 }
 
+quadctl_sim::wind_fields! {
+    listed_class
+    head {
+        /// Wind: a constant mean `(wx, wy, wz)` [m/s] (each |.| <= 50) plus Ornstein-Uhlenbeck
+        /// gusts of stationary standard deviation `gust_std` [m/s] (in [0, 50]) and correlation
+        /// time `gust_time_constant` [s] (in [0.01, 1000], default 2). Acts through the drag, so
+        /// a run with wind needs `drag > 0`.
+        Wind(CoreWind) = CoreWind::NONE; prefix "options.wind.";
+        check |w: &CoreWind| w.validate().map_err(sim);
+    }
+    extra {}
+}
+
+quadctl_sim::sensor_noise_fields! {
+    listed_class
+    head {
+        /// White Gaussian noise on the measured state, per component and control tick: standard
+        /// deviations (not variances) of position [m] (in [0, 10]), velocity [m/s] (in [0, 10]),
+        /// attitude [rad] (in [0, 0.5]) and Euler-angle rate [rad/s] (in [0, 10]). Default 0.
+        SensorNoise(CoreNoise) = CoreNoise::default(); prefix "options.noise.";
+        check |n: &CoreNoise| n.validate().map_err(sim);
+    }
+    extra {}
+}
+
+quadctl_sim::mismatch_fields! {
+    listed_class
+    head {
+        /// Parameter mismatch: plant mass, inertia and rotor thrust factor = the controller's
+        /// model values times these scales (mass and inertia in [0.1, 10], thrust factor in
+        /// [0.1, 2], default 1). `inertia_scale` is a 3-vector or one number.
+        Mismatch(CoreMismatch) = CoreMismatch::NONE; prefix "options.mismatch.";
+        check |m: &CoreMismatch| m.validate().map_err(sim);
+    }
+    extra {}
+}
+
+/// A scenario or a reference given without a duration runs for the reference's default
+/// (`FlightReference::default_duration`: the scenario's own for its path).
+fn default_duration(c: &mut CoreConfig, given: &dyn Fn(&str) -> bool) -> PyResult<()> {
+    if (given("scenario") || given("reference")) && !given("duration") {
+        c.duration = c.reference.default_duration(c.scenario);
+    }
+    Ok(())
+}
+
 quadctl_sim::sim_config_fields! {
-    sim_config_class
+    listed_class
     head {
         /// Everything one run needs (the Rust `SimConfig`, field by field); validated when made,
         /// errors name the field and its range. `None` means the Rust default: paper model, RK4,

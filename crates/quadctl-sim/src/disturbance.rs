@@ -315,9 +315,93 @@ impl Options {
     }
 }
 
+/// Calls `$callback! { <the tokens after the callback> fields { ... } }` with the field list of
+/// the Python `Wind`, in constructor order (the form of [`crate::sim_config_fields!`]): the one
+/// list the bindings build the class from. A new field is its line in [`Wind`], here, and its
+/// property in `python/quadctl/_core.pyi`; a field missing here fails to compile (the test below).
+#[macro_export]
+macro_rules! wind_fields {
+    ($callback:ident $($with:tt)*) => {
+        $callback! {
+            $($with)*
+            fields {
+                /// Mean wind [m/s].
+                mean: V3 => mean,
+                /// Gust standard deviation [m/s].
+                gust_std: Real => gust_std,
+                /// Gust correlation time [s].
+                gust_time_constant: Real => gust_time_constant,
+            }
+        }
+    };
+}
+
+/// The field list of the Python `SensorNoise`, as [`wind_fields!`].
+#[macro_export]
+macro_rules! sensor_noise_fields {
+    ($callback:ident $($with:tt)*) => {
+        $callback! {
+            $($with)*
+            fields {
+                /// Position noise std [m].
+                position_std: Real => position_std,
+                /// Velocity noise std [m/s].
+                velocity_std: Real => velocity_std,
+                /// Attitude noise std [rad].
+                attitude_std: Real => attitude_std,
+                /// Euler-angle rate noise std [rad/s].
+                rate_std: Real => rate_std,
+            }
+        }
+    };
+}
+
+/// The field list of the Python `Mismatch`, as [`wind_fields!`].
+#[macro_export]
+macro_rules! mismatch_fields {
+    ($callback:ident $($with:tt)*) => {
+        $callback! {
+            $($with)*
+            fields {
+                /// Plant mass / model mass.
+                mass_scale: Real => mass_scale,
+                /// Plant inertia / model inertia per axis.
+                inertia_scale: V3s => inertia_scale,
+                /// Plant rotor thrust factor / model thrust factor.
+                thrust_factor_scale: Real => thrust_factor_scale,
+            }
+        }
+    };
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Each Python field list names every field of its struct: the destructuring below is
+    /// built from the list and is exhaustive, so a struct field the list leaves out (and the
+    /// bindings would silently not expose) fails to compile.
+    #[test]
+    fn the_python_field_lists_cover_every_field() {
+        macro_rules! exhaustive {
+            ($ty:ident $value:expr; fields { $( $(#[doc = $d:literal])+ $f:ident: $k:ident => $path:ident, )+ }) => {{
+                let $ty { $($path: _),+ } = $value;
+                [$(stringify!($f)),+]
+            }};
+        }
+        assert_eq!(
+            crate::wind_fields!(exhaustive Wind Wind::NONE;),
+            ["mean", "gust_std", "gust_time_constant"]
+        );
+        assert_eq!(
+            crate::sensor_noise_fields!(exhaustive SensorNoise SensorNoise::default();).len(),
+            4
+        );
+        assert_eq!(
+            crate::mismatch_fields!(exhaustive Mismatch Mismatch::NONE;),
+            ["mass_scale", "inertia_scale", "thrust_factor_scale"]
+        );
+    }
 
     /// Long-run sample std of the gust process against sigma: 200 000 ticks at T_c = 1 ms with
     /// tau = 0.05 s give about 2000 correlation times, so the relative standard error of the
