@@ -50,9 +50,22 @@ macro_rules! listed_class {
     };
 }
 
-quadctl_sim::wind_fields! {
-    listed_class
-    head {
+/// The classes of `quadctl_sim::option_fields!`'s three lists, each a [`listed_class!`] with its
+/// head here.
+macro_rules! option_classes {
+    (
+        wind { $($wh:tt)* } sensor_noise { $($nh:tt)* } mismatch { $($mh:tt)* }
+        wind $w:tt sensor_noise $n:tt mismatch $m:tt
+    ) => {
+        listed_class! { head { $($wh)* } extra {} fields $w }
+        listed_class! { head { $($nh)* } extra {} fields $n }
+        listed_class! { head { $($mh)* } extra {} fields $m }
+    };
+}
+
+quadctl_sim::option_fields! {
+    option_classes
+    wind {
         /// Wind: a constant mean `(wx, wy, wz)` [m/s] (each |.| <= 50) plus Ornstein-Uhlenbeck
         /// gusts of stationary standard deviation `gust_std` [m/s] (in [0, 50]) and correlation
         /// time `gust_time_constant` [s] (in [0.01, 1000], default 2). Acts through the drag, so
@@ -60,31 +73,20 @@ quadctl_sim::wind_fields! {
         Wind(CoreWind) = CoreWind::NONE; prefix "options.wind.";
         check |w: &CoreWind| w.validate().map_err(sim);
     }
-    extra {}
-}
-
-quadctl_sim::sensor_noise_fields! {
-    listed_class
-    head {
+    sensor_noise {
         /// White Gaussian noise on the measured state, per component and control tick: standard
         /// deviations (not variances) of position [m] (in [0, 10]), velocity [m/s] (in [0, 10]),
         /// attitude [rad] (in [0, 0.5]) and Euler-angle rate [rad/s] (in [0, 10]). Default 0.
         SensorNoise(CoreNoise) = CoreNoise::default(); prefix "options.noise.";
         check |n: &CoreNoise| n.validate().map_err(sim);
     }
-    extra {}
-}
-
-quadctl_sim::mismatch_fields! {
-    listed_class
-    head {
+    mismatch {
         /// Parameter mismatch: plant mass, inertia and rotor thrust factor = the controller's
         /// model values times these scales (mass and inertia in [0.1, 10], thrust factor in
         /// [0.1, 2], default 1). `inertia_scale` is a 3-vector or one number.
         Mismatch(CoreMismatch) = CoreMismatch::NONE; prefix "options.mismatch.";
         check |m: &CoreMismatch| m.validate().map_err(sim);
     }
-    extra {}
 }
 
 /// A scenario or a reference given without a duration runs for the reference's default

@@ -315,16 +315,17 @@ impl Options {
     }
 }
 
-/// Calls `$callback! { <the tokens after the callback> fields { ... } }` with the field list of
-/// the Python `Wind`, in constructor order (the form of [`crate::sim_config_fields!`]): the one
-/// list the bindings build the class from. A new field is its line in [`Wind`], here, and its
-/// property in `python/quadctl/_core.pyi`; a field missing here fails to compile (the test below).
+/// Calls `$callback! { <the tokens after the callback> wind { ... } sensor_noise { ... }
+/// mismatch { ... } }` with the field lists of the Python `Wind`, `SensorNoise` and `Mismatch`,
+/// each in constructor order and in the form of [`crate::sim_config_fields!`]: the one list the
+/// bindings build each class from. A new field is its line in the struct, here, and its property
+/// in `python/quadctl/_core.pyi`; a field missing here fails to compile (the test below).
 #[macro_export]
-macro_rules! wind_fields {
+macro_rules! option_fields {
     ($callback:ident $($with:tt)*) => {
         $callback! {
             $($with)*
-            fields {
+            wind {
                 /// Mean wind [m/s].
                 mean: V3 => mean,
                 /// Gust standard deviation [m/s].
@@ -332,17 +333,7 @@ macro_rules! wind_fields {
                 /// Gust correlation time [s].
                 gust_time_constant: Real => gust_time_constant,
             }
-        }
-    };
-}
-
-/// The field list of the Python `SensorNoise`, as [`wind_fields!`].
-#[macro_export]
-macro_rules! sensor_noise_fields {
-    ($callback:ident $($with:tt)*) => {
-        $callback! {
-            $($with)*
-            fields {
+            sensor_noise {
                 /// Position noise std [m].
                 position_std: Real => position_std,
                 /// Velocity noise std [m/s].
@@ -352,17 +343,7 @@ macro_rules! sensor_noise_fields {
                 /// Euler-angle rate noise std [rad/s].
                 rate_std: Real => rate_std,
             }
-        }
-    };
-}
-
-/// The field list of the Python `Mismatch`, as [`wind_fields!`].
-#[macro_export]
-macro_rules! mismatch_fields {
-    ($callback:ident $($with:tt)*) => {
-        $callback! {
-            $($with)*
-            fields {
+            mismatch {
                 /// Plant mass / model mass.
                 mass_scale: Real => mass_scale,
                 /// Plant inertia / model inertia per axis.
@@ -384,21 +365,25 @@ mod tests {
     #[test]
     fn the_python_field_lists_cover_every_field() {
         macro_rules! exhaustive {
-            ($ty:ident $value:expr; fields { $( $(#[doc = $d:literal])+ $f:ident: $k:ident => $path:ident, )+ }) => {{
+            ($ty:ident, $value:expr, { $( $(#[doc = $d:literal])+ $f:ident: $k:ident => $path:ident, )+ }) => {{
                 let $ty { $($path: _),+ } = $value;
                 [$(stringify!($f)),+]
             }};
         }
+        macro_rules! named {
+            (wind $w:tt sensor_noise $n:tt mismatch $m:tt) => {
+                (
+                    exhaustive!(Wind, Wind::NONE, $w).to_vec(),
+                    exhaustive!(SensorNoise, SensorNoise::default(), $n).len(),
+                    exhaustive!(Mismatch, Mismatch::NONE, $m).to_vec(),
+                )
+            };
+        }
+        let (wind, noise, mismatch) = crate::option_fields!(named);
+        assert_eq!(wind, ["mean", "gust_std", "gust_time_constant"]);
+        assert_eq!(noise, 4);
         assert_eq!(
-            crate::wind_fields!(exhaustive Wind Wind::NONE;),
-            ["mean", "gust_std", "gust_time_constant"]
-        );
-        assert_eq!(
-            crate::sensor_noise_fields!(exhaustive SensorNoise SensorNoise::default();).len(),
-            4
-        );
-        assert_eq!(
-            crate::mismatch_fields!(exhaustive Mismatch Mismatch::NONE;),
+            mismatch,
             ["mass_scale", "inertia_scale", "thrust_factor_scale"]
         );
     }
