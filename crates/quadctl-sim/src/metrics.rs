@@ -65,7 +65,7 @@ pub struct Metrics {
     /// started). `None` if `e_0,i = 0`.
     pub overshoot: [Option<f64>; 3],
     /// Largest tilt [rad]: the angle between the body z axis and the vertical,
-    /// `acos(cos(phi) cos(theta))`, over all samples.
+    /// `acos(cos(phi) cos(theta))`, over all samples (the largest of the trace's `tilt`).
     pub max_tilt: f64,
     /// Time during which any guard or limit flag was raised [s] (sum of the control periods of
     /// the flagged ticks, the last tick excluded).
@@ -146,13 +146,8 @@ impl Metrics {
             let beyond = errors().map(|e| -e[i] * s).fold(0.0f64, f64::max);
             Some(beyond / e0[i].abs())
         });
-        // acos is decreasing: the largest tilt is the acos of the smallest cos(phi) cos(theta).
-        let min_tilt_cosine = trace
-            .attitude
-            .iter()
-            .map(|a| a[0].cos() * a[1].cos())
-            .fold(1.0f64, f64::min);
-        let max_tilt = min_tilt_cosine.clamp(-1.0, 1.0).acos();
+        // The trace's tilt column holds acos(cos(phi) cos(theta)) per tick already.
+        let max_tilt = trace.tilt.iter().copied().fold(0.0f64, f64::max);
 
         let mut time_saturated = 0.0;
         let mut time_rotor_saturated = 0.0;
@@ -288,6 +283,7 @@ mod tests {
             tr.position_ref.push([0.0; 3]);
             tr.velocity.push([0.0; 3]);
             tr.attitude.push([0.0, if k == 3 { 0.5 } else { 0.0 }, 0.0]);
+            tr.tilt.push(if k == 3 { 0.5 } else { 0.0 });
             tr.attitude_rate.push([0.0; 3]);
             tr.velocity_ref.push([0.0; 3]);
             tr.attitude_ref.push([0.0; 3]);

@@ -330,7 +330,7 @@ mod tests {
     }
 
     /// The tilt column is the angle between body z and earth z, and its largest value is the
-    /// metric `max_tilt` bit for bit (same formula, same order of operations).
+    /// metric `max_tilt` (which the metrics read off this column).
     #[test]
     fn tilt_is_the_angle_to_the_vertical_and_its_max_is_the_metric() {
         let mut tr = Trace::with_capacity(3);
