@@ -1,5 +1,6 @@
 //! The tick's own trigonometry: single-precision sine and cosine that stay in single precision,
-//! and an `atan2` for the attitude of an estimator's rotation in both precisions.
+//! an `atan2` for the attitude of an estimator's rotation and an `atan` for the reference angles
+//! (43), (44), both in both precisions.
 //!
 //! The `libm` crate's `sinf`, `cosf` and `sincosf` (the FreeBSD/musl kernels `k_sinf`, `k_cosf`
 //! and `rem_pio2f`) evaluate their polynomials and the argument reduction in `f64`. On a
@@ -20,6 +21,8 @@
 //! evaluate an odd polynomial fitted for this crate (below), at about half the instructions of
 //! glibc's `atan` and in `f32` in single precision only. Tested below over the whole range:
 //! worst 1 ulp from libm's `atan2` in `f64`, 1.39 ulp from the true value in `f32`.
+//! [`atan_f64`] and [`atan_f32`] are the same reduction at `x = 1` (1 ulp from libm's `atan`,
+//! 1.42 ulp in `f32`); the polynomial is evaluated by Estrin's scheme.
 
 use crate::real::Real;
 
